@@ -1,0 +1,174 @@
+//! The `granular` command line: argument definitions and the commands.
+
+use crate::config::{ConfigError, Derived, Scenario};
+use crate::runner::{RunError, Runner};
+use clap::{Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::{Path, PathBuf};
+
+/// Exit code for bad input (scenario, arguments).
+pub const EXIT_BAD_INPUT: i32 = 2;
+/// Exit code for a run that stopped (instability, I/O).
+pub const EXIT_RUN_FAILED: i32 = 1;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "granular",
+    version,
+    about = "DEM sandbox for boundary-driven granular shear flow, recorded with Rerun"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(clap::Args, Debug, Clone)]
+pub struct ScenarioArgs {
+    /// Scenario file (TOML).
+    pub scenario: PathBuf,
+    /// Override a scenario key, e.g. --set material.friction=0.1 (repeatable).
+    #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
+    pub overrides: Vec<String>,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Run a scenario and write a recording.
+    Run {
+        #[command(flatten)]
+        scenario: ScenarioArgs,
+        /// Recording file (default recordings/<name>.rrd).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Simulated duration [s] (overrides run.duration).
+        #[arg(long)]
+        duration: Option<f64>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Do not write a recording (benchmarking).
+        #[arg(long)]
+        no_record: bool,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Validate a scenario and print its derived quantities.
+    Check {
+        #[command(flatten)]
+        scenario: ScenarioArgs,
+    },
+}
+
+/// A failure with its exit code.
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    #[error("{0}")]
+    BadArgument(String),
+    #[error(transparent)]
+    Run(#[from] RunError),
+}
+
+impl CliError {
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            Self::Config(_) | Self::BadArgument(_) => EXIT_BAD_INPUT,
+            Self::Run(RunError::Setup(_)) => EXIT_BAD_INPUT,
+            Self::Run(_) => EXIT_RUN_FAILED,
+        }
+    }
+}
+
+/// Runs the parsed command line.
+pub fn execute(cli: Cli) -> Result<(), CliError> {
+    match cli.command {
+        Command::Check { scenario } => {
+            let s = Scenario::load(&scenario.scenario, &scenario.overrides)?;
+            print_check(&s);
+            Ok(())
+        }
+        Command::Run {
+            scenario,
+            out,
+            duration,
+            threads,
+            no_record,
+            quiet,
+        } => {
+            let mut overrides = scenario.overrides.clone();
+            if let Some(d) = duration {
+                overrides.push(format!("run.duration={d:?}"));
+            }
+            let s = Scenario::load(&scenario.scenario, &overrides)?;
+            let threads = threads.unwrap_or(0);
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .map_err(|e| CliError::BadArgument(format!("--threads {threads}: {e}")))?;
+            let out = if no_record {
+                None
+            } else {
+                Some(out.unwrap_or_else(|| Path::new("recordings").join(format!("{}.rrd", s.name))))
+            };
+            pool.install(|| run(s, out.as_deref(), quiet))
+        }
+    }
+}
+
+fn run(s: Scenario, out: Option<&Path>, quiet: bool) -> Result<(), CliError> {
+    let duration = s.run.duration;
+    eprintln!("granular: packing {} ...", s.name);
+    let mut runner = Runner::new(s, out)?;
+    let bar = if quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new((duration * 1000.0).round() as u64)
+    };
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{bar:40} {msg} sim {pos}/{len} ms  [{elapsed_precise} < {eta_precise}]",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let start = std::time::Instant::now();
+    let dt = runner.derived.dt;
+    let result = runner.run_for(duration, |sim| {
+        bar.set_position((sim.time * 1000.0).round() as u64);
+        let rate = sim.step as f64 / start.elapsed().as_secs_f64().max(1e-9);
+        bar.set_message(format!("{rate:.0} steps/s"));
+    });
+    bar.finish_and_clear();
+    let summary = result?;
+    println!("{} finished (dt = {dt:.3e} s)", runner.scenario.name);
+    println!("{summary}");
+    if let Some(path) = out {
+        println!("recording            {}", path.display());
+    }
+    Ok(())
+}
+
+fn print_check(s: &Scenario) {
+    let d = Derived::new(s);
+    println!("scenario {}: valid", s.name);
+    for (name, value) in d.table() {
+        println!("  {name:32} {value:.6e}");
+    }
+    let m = s.material.density * std::f64::consts::PI / 6.0 * s.material.diameter.powi(3);
+    println!("  {:32} {:.6e}", "flow_particle_mass_kg", m);
+    match crate::engine::build(s) {
+        Ok(setup) => {
+            let sim = &setup.simulation;
+            println!("  {:32} {}", "free_spheres", sim.n_dynamic());
+            println!(
+                "  {:32} {}",
+                "wall_spheres",
+                sim.bodies.len() - sim.n_dynamic()
+            );
+            println!("  {:32} {:?}", "species_counts", setup.species_counts);
+            println!("  {:32} {}", "intruders", sim.intruders.len());
+        }
+        Err(e) => println!("  setup failed: {e}"),
+    }
+}

@@ -1,0 +1,256 @@
+//! Range checks on a parsed scenario; every error names the key, the value and what is allowed.
+
+use super::{ConfigError, Derived, IntruderStart, Scenario};
+
+/// Largest solids fraction the radius-growth packing reaches reliably.
+pub const MAX_SOLIDS_FRACTION: f64 = 0.58;
+
+fn finite(key: &str, v: f64) -> Result<f64, ConfigError> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(ConfigError::invalid(key, v, "must be a finite number"))
+    }
+}
+
+fn positive(key: &str, v: f64) -> Result<f64, ConfigError> {
+    if finite(key, v)? > 0.0 {
+        Ok(v)
+    } else {
+        Err(ConfigError::invalid(key, v, "must be > 0"))
+    }
+}
+
+fn non_negative(key: &str, v: f64) -> Result<f64, ConfigError> {
+    if finite(key, v)? >= 0.0 {
+        Ok(v)
+    } else {
+        Err(ConfigError::invalid(key, v, "must be >= 0"))
+    }
+}
+
+impl Scenario {
+    /// Checks every value against its allowed range.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        if self.name.is_empty()
+            || !self
+                .name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+        {
+            return Err(ConfigError::invalid(
+                "name",
+                format!("{:?}", self.name),
+                "must be non-empty, letters, digits, '_' or '-'",
+            ));
+        }
+        let m = &self.material;
+        positive("material.diameter", m.diameter)?;
+        positive("material.density", m.density)?;
+        if !(finite("material.restitution", m.restitution)? > 0.0 && m.restitution <= 1.0) {
+            return Err(ConfigError::invalid(
+                "material.restitution",
+                m.restitution,
+                "must be in (0, 1]",
+            ));
+        }
+        non_negative("material.friction", m.friction)?;
+
+        let c = &self.contact;
+        match &c.hertz {
+            Some(h) => {
+                positive("contact.hertz.youngs_modulus", h.youngs_modulus)?;
+                positive("contact.hertz.v_max", h.v_max)?;
+                if !(finite("contact.hertz.poisson_ratio", h.poisson_ratio)? > -1.0
+                    && h.poisson_ratio < 0.5)
+                {
+                    return Err(ConfigError::invalid(
+                        "contact.hertz.poisson_ratio",
+                        h.poisson_ratio,
+                        "must be in (-1, 0.5)",
+                    ));
+                }
+            }
+            None => {
+                positive("contact.k1", c.k1)?;
+            }
+        }
+        positive("contact.kt_ratio", c.kt_ratio)?;
+        non_negative("contact.unloading_slope", c.unloading_slope)?;
+        if finite("contact.steps_per_collision", c.steps_per_collision)? < 5.0 {
+            return Err(ConfigError::invalid(
+                "contact.steps_per_collision",
+                c.steps_per_collision,
+                "must be >= 5 (fewer steps per collision make the integration unstable; 30 is the default)",
+            ));
+        }
+
+        let g = &self.geometry;
+        positive("geometry.length_x_d", g.length_x_d)?;
+        positive("geometry.gap_y_d", g.gap_y_d)?;
+        positive("geometry.depth_z_d", g.depth_z_d)?;
+        positive("geometry.skin_d", g.skin_d)?;
+        for axis in &g.periodic {
+            if !matches!(axis.as_str(), "x" | "y" | "z") {
+                return Err(ConfigError::invalid(
+                    "geometry.periodic",
+                    format!("{axis:?}"),
+                    "entries must be \"x\", \"y\" or \"z\"",
+                ));
+            }
+        }
+        let periodic_y = g.periodic.iter().any(|a| a == "y");
+        let periodic_z = g.periodic.iter().any(|a| a == "z");
+
+        let w = &self.walls;
+        positive("walls.sphere_diameter_d", w.sphere_diameter_d)?;
+        finite("walls.lower_velocity", w.lower_velocity)?;
+        finite("walls.upper_velocity", w.upper_velocity)?;
+        if w.bumpy && periodic_y {
+            return Err(ConfigError::invalid(
+                "walls.bumpy",
+                true,
+                "bumpy walls lie in planes normal to y; y cannot also be periodic",
+            ));
+        }
+        if w.floor && periodic_z {
+            return Err(ConfigError::invalid(
+                "walls.floor",
+                true,
+                "the floor is the plane z = 0; z cannot also be periodic",
+            ));
+        }
+        for (k, v) in self.gravity.iter().enumerate() {
+            finite(&format!("gravity[{k}]"), *v)?;
+        }
+
+        let p = &self.packing;
+        let nu = positive("packing.solids_fraction", p.solids_fraction)?;
+        if nu > MAX_SOLIDS_FRACTION {
+            return Err(ConfigError::invalid(
+                "packing.solids_fraction",
+                nu,
+                &format!(
+                    "must be <= {MAX_SOLIDS_FRACTION} (denser beds cannot be packed by radius growth)"
+                ),
+            ));
+        }
+        let f0 = positive("packing.initial_radius_fraction", p.initial_radius_fraction)?;
+        if f0 > 1.0 {
+            return Err(ConfigError::invalid(
+                "packing.initial_radius_fraction",
+                f0,
+                "must be in (0, 1]",
+            ));
+        }
+        non_negative("packing.bed_height_d", p.bed_height_d)?;
+
+        let mut share_sum = 0.0;
+        let mut largest_d = 1.0_f64;
+        for (k, sp) in self.species.iter().enumerate() {
+            largest_d = largest_d.max(positive(
+                &format!("species[{k}].diameter_d"),
+                sp.diameter_d,
+            )?);
+            share_sum += positive(&format!("species[{k}].volume_share"), sp.volume_share)?;
+            if let Some(rho) = sp.density {
+                positive(&format!("species[{k}].density"), rho)?;
+            }
+        }
+        if !self.species.is_empty() && (share_sum - 1.0).abs() > 1e-9 {
+            return Err(ConfigError::invalid(
+                "species[*].volume_share",
+                share_sum,
+                "the shares must add up to 1",
+            ));
+        }
+
+        let derived = Derived::new(self);
+        let gap_d = g.gap_y_d;
+        for (k, intruder) in self.intruder.iter().enumerate() {
+            let key = |f: &str| format!("intruder[{k}].{f}");
+            let phi = positive(&key("size_ratio"), intruder.size_ratio)?;
+            largest_d = largest_d.max(phi);
+            match (intruder.density_ratio, intruder.mass_ratio) {
+                (Some(_), Some(_)) => {
+                    return Err(ConfigError::invalid(
+                        &key("mass_ratio"),
+                        "set",
+                        "give density_ratio or mass_ratio, not both",
+                    ));
+                }
+                (Some(r), None) => {
+                    positive(&key("density_ratio"), r)?;
+                }
+                (None, Some(r)) => {
+                    positive(&key("mass_ratio"), r)?;
+                }
+                (None, None) => {}
+            }
+            if w.bumpy {
+                let wall_r_d = 0.5 * w.sphere_diameter_d;
+                if phi + 2.0 * wall_r_d >= gap_d {
+                    return Err(ConfigError::invalid(
+                        &key("size_ratio"),
+                        phi,
+                        &format!(
+                            "an intruder of {phi} d does not fit in a gap of {gap_d} d between wall spheres of {} d",
+                            w.sphere_diameter_d
+                        ),
+                    ));
+                }
+            }
+            if let Some(pos) = intruder.position_d {
+                for (a, v) in pos.iter().enumerate() {
+                    finite(&format!("intruder[{k}].position_d[{a}]"), *v)?;
+                }
+            }
+            if intruder.start == IntruderStart::Floor && !w.floor {
+                return Err(ConfigError::invalid(
+                    &key("start"),
+                    "\"floor\"",
+                    "needs walls.floor = true",
+                ));
+            }
+        }
+
+        // Minimum image needs every periodic length >= 2 x the largest neighbour cutoff.
+        let cutoff_d = largest_d + g.skin_d;
+        for (axis, len) in [("x", g.length_x_d), ("y", g.gap_y_d), ("z", g.depth_z_d)] {
+            if g.periodic.iter().any(|a| a == axis) && len < 2.0 * cutoff_d {
+                return Err(ConfigError::invalid(
+                    &format!(
+                        "geometry.{}",
+                        match axis {
+                            "x" => "length_x_d",
+                            "y" => "gap_y_d",
+                            _ => "depth_z_d",
+                        }
+                    ),
+                    len,
+                    &format!(
+                        "a periodic length must be >= 2 x the neighbour cutoff (largest diameter + skin = {cutoff_d} d), i.e. >= {} d",
+                        2.0 * cutoff_d
+                    ),
+                ));
+            }
+        }
+
+        let r = &self.run;
+        positive("run.duration", r.duration)?;
+        positive("run.frame_interval", r.frame_interval)?;
+        non_negative("run.points_interval", r.points_interval)?;
+        positive("run.max_overlap_d", r.max_overlap_d)?;
+        if r.zones == 0 {
+            return Err(ConfigError::invalid("run.zones", 0, "must be >= 1"));
+        }
+        if r.frame_interval < derived.dt {
+            return Err(ConfigError::invalid(
+                "run.frame_interval",
+                r.frame_interval,
+                &format!("must be >= the time step dt = {:.3e} s", derived.dt),
+            ));
+        }
+        Ok(())
+    }
+}

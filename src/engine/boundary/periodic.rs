@@ -1,0 +1,58 @@
+//! The simulation cell: bounds, periodic axes, minimum image and wrapping.
+
+use crate::engine::particles::Vec3;
+
+/// Axis-aligned cell `[lo, lo + lengths)`, periodic on selected axes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Domain {
+    /// Lower corner [m].
+    pub lo: Vec3,
+    /// Edge lengths [m].
+    pub lengths: Vec3,
+    /// Periodic flags for x, y, z.
+    pub periodic: [bool; 3],
+}
+
+impl Domain {
+    /// Minimum-image separation vector (`r_j - r_i` reduced on periodic axes).
+    #[inline]
+    pub fn min_image(&self, mut d: Vec3) -> Vec3 {
+        for a in 0..3 {
+            if self.periodic[a] {
+                let l = self.lengths[a];
+                d[a] -= l * (d[a] / l).round();
+            }
+        }
+        d
+    }
+
+    /// Wraps a position into the cell on periodic axes; updates the image counters.
+    #[inline]
+    pub fn wrap(&self, p: &mut Vec3, image: &mut [i32; 3]) {
+        for a in 0..3 {
+            if self.periodic[a] {
+                let l = self.lengths[a];
+                let lo = self.lo[a];
+                if p[a] >= lo + l {
+                    let k = ((p[a] - lo) / l).floor();
+                    p[a] -= k * l;
+                    image[a] += k as i32;
+                } else if p[a] < lo {
+                    let k = ((lo - p[a]) / l).ceil();
+                    p[a] += k * l;
+                    image[a] -= k as i32;
+                }
+                // Guard against p == lo + l after rounding.
+                if p[a] >= lo + l {
+                    p[a] -= l;
+                    image[a] += 1;
+                }
+            }
+        }
+    }
+
+    /// Cell volume [m^3].
+    pub fn volume(&self) -> f64 {
+        self.lengths.x * self.lengths.y * self.lengths.z
+    }
+}

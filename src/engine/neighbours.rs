@@ -1,0 +1,272 @@
+//! Cell-grid Verlet neighbour lists that keep contact history (SPEC §4).
+//!
+//! Pairs `(i, j)` with `i` a free sphere and `j > i` (free or wall) whose gap
+//! is below the search distance (skin) are listed sorted by `(i, j)` in rows
+//! (CSR). A rebuild is O(N): counting sort of spheres into cells of edge at
+//! least `2 R_max + skin`, then a 27-cell search. Histories of touching pairs
+//! are carried over by merging the old and new sorted lists.
+
+use super::boundary::Domain;
+use super::contact::ContactHistory;
+use super::particles::{Bodies, Vec3};
+
+/// Per-pair force output of the last force evaluation.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PairForce {
+    /// Contact force on sphere i [N] (j receives the opposite).
+    pub force: Vec3,
+    /// `n x F_t` on i [N]; torques are `(R_i - alpha/2) n x F_t` on i and
+    /// `(R_j - alpha/2) n x F_t` on j.
+    pub moment: Vec3,
+    /// Overlap alpha [m], 0 when not touching.
+    pub overlap: f64,
+}
+
+/// The neighbour list with per-pair history and force slots.
+#[derive(Clone, Debug, Default)]
+pub struct NeighbourList {
+    /// Search distance added to `R_i + R_j` [m].
+    pub skin: f64,
+    /// Pairs `(i, j)`, sorted.
+    pub pairs: Vec<[u32; 2]>,
+    /// Contact history of each pair.
+    pub history: Vec<ContactHistory>,
+    /// Force output of each pair.
+    pub output: Vec<PairForce>,
+    /// Row starts: pairs of free sphere `i` are `row_start[i]..row_start[i+1]`.
+    pub row_start: Vec<u32>,
+    /// Pairs in which free sphere `j` is the second member, grouped by `j`.
+    pub incoming: Vec<u32>,
+    /// Group starts of `incoming`.
+    pub incoming_start: Vec<u32>,
+    /// Number of rebuilds so far.
+    pub rebuilds: u64,
+    // Scratch buffers reused between rebuilds.
+    cell_of: Vec<u32>,
+    cell_start: Vec<u32>,
+    cell_bodies: Vec<u32>,
+    old_pairs: Vec<[u32; 2]>,
+    old_history: Vec<ContactHistory>,
+}
+
+/// Cell grid geometry.
+#[derive(Clone, Copy, Debug)]
+struct Grid {
+    lo: Vec3,
+    width: Vec3,
+    n: [usize; 3],
+}
+
+impl Grid {
+    fn new(domain: &Domain, min_width: f64) -> Self {
+        let mut n = [1usize; 3];
+        let mut width = Vec3::zeros();
+        for a in 0..3 {
+            let l = domain.lengths[a];
+            n[a] = ((l / min_width).floor() as usize).clamp(1, 1 << 10);
+            width[a] = l / n[a] as f64;
+        }
+        Self {
+            lo: domain.lo,
+            width,
+            n,
+        }
+    }
+
+    #[inline]
+    fn coord(&self, p: &Vec3) -> [usize; 3] {
+        let mut c = [0usize; 3];
+        for a in 0..3 {
+            let k = ((p[a] - self.lo[a]) / self.width[a]).floor();
+            c[a] = if k <= 0.0 {
+                0
+            } else {
+                (k as usize).min(self.n[a] - 1)
+            };
+        }
+        c
+    }
+
+    #[inline]
+    fn index(&self, c: [usize; 3]) -> usize {
+        (c[2] * self.n[1] + c[1]) * self.n[0] + c[0]
+    }
+
+    fn len(&self) -> usize {
+        self.n[0] * self.n[1] * self.n[2]
+    }
+
+    /// Neighbour coordinates along one axis (deduplicated).
+    #[inline]
+    fn axis_neighbours(&self, c: usize, a: usize, periodic: bool) -> ([usize; 3], usize) {
+        let n = self.n[a];
+        let mut out = [0usize; 3];
+        let mut len = 0;
+        for off in [-1i64, 0, 1] {
+            let k = c as i64 + off;
+            let k = if periodic {
+                k.rem_euclid(n as i64) as usize
+            } else if k < 0 || k >= n as i64 {
+                continue;
+            } else {
+                k as usize
+            };
+            if !out[..len].contains(&k) {
+                out[len] = k;
+                len += 1;
+            }
+        }
+        (out, len)
+    }
+}
+
+impl NeighbourList {
+    pub fn new(skin: f64) -> Self {
+        Self {
+            skin,
+            ..Default::default()
+        }
+    }
+
+    /// Number of pairs currently listed.
+    pub fn len(&self) -> usize {
+        self.pairs.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.pairs.is_empty()
+    }
+
+    /// Rebuilds the list from the current positions, keeping histories of listed pairs.
+    pub fn rebuild(&mut self, bodies: &Bodies, domain: &Domain) {
+        let n_dyn = bodies.n_dynamic;
+        let n_all = bodies.len();
+        let r_max = bodies.max_radius();
+        let grid = Grid::new(domain, 2.0 * r_max + self.skin);
+
+        // Counting sort of all spheres into cells.
+        self.cell_of.clear();
+        self.cell_of.extend(
+            bodies
+                .position
+                .iter()
+                .map(|p| grid.index(grid.coord(p)) as u32),
+        );
+        self.cell_start.clear();
+        self.cell_start.resize(grid.len() + 1, 0);
+        for &c in &self.cell_of {
+            self.cell_start[c as usize + 1] += 1;
+        }
+        for c in 0..grid.len() {
+            self.cell_start[c + 1] += self.cell_start[c];
+        }
+        self.cell_bodies.clear();
+        self.cell_bodies.resize(n_all, 0);
+        {
+            let mut fill: Vec<u32> = self.cell_start[..grid.len()].to_vec();
+            for (b, &c) in self.cell_of.iter().enumerate() {
+                self.cell_bodies[fill[c as usize] as usize] = b as u32;
+                fill[c as usize] += 1;
+            }
+        }
+
+        std::mem::swap(&mut self.pairs, &mut self.old_pairs);
+        std::mem::swap(&mut self.history, &mut self.old_history);
+        self.pairs.clear();
+        self.row_start.clear();
+        self.row_start.reserve(n_dyn + 1);
+        let mut row: Vec<u32> = Vec::with_capacity(64);
+        for i in 0..n_dyn {
+            self.row_start.push(self.pairs.len() as u32);
+            row.clear();
+            let pi = bodies.position[i];
+            let ri = bodies.radius[i];
+            let c = grid.coord(&pi);
+            let (xs, nx) = grid.axis_neighbours(c[0], 0, domain.periodic[0]);
+            let (ys, ny) = grid.axis_neighbours(c[1], 1, domain.periodic[1]);
+            let (zs, nz) = grid.axis_neighbours(c[2], 2, domain.periodic[2]);
+            for &cz in &zs[..nz] {
+                for &cy in &ys[..ny] {
+                    for &cx in &xs[..nx] {
+                        let cell = grid.index([cx, cy, cz]);
+                        let range =
+                            self.cell_start[cell] as usize..self.cell_start[cell + 1] as usize;
+                        for &j in &self.cell_bodies[range] {
+                            if (j as usize) <= i {
+                                continue;
+                            }
+                            let d = domain.min_image(bodies.position[j as usize] - pi);
+                            let reach = ri + bodies.radius[j as usize] + self.skin;
+                            if d.norm_squared() < reach * reach {
+                                row.push(j);
+                            }
+                        }
+                    }
+                }
+            }
+            row.sort_unstable();
+            self.pairs.extend(row.iter().map(|&j| [i as u32, j]));
+        }
+        self.row_start.push(self.pairs.len() as u32);
+
+        // Carry histories over by merging the sorted old and new lists.
+        self.history.clear();
+        self.history
+            .resize(self.pairs.len(), ContactHistory::default());
+        let mut k_old = 0;
+        for (k_new, pair) in self.pairs.iter().enumerate() {
+            while k_old < self.old_pairs.len() && self.old_pairs[k_old] < *pair {
+                k_old += 1;
+            }
+            if k_old < self.old_pairs.len() && self.old_pairs[k_old] == *pair {
+                self.history[k_new] = self.old_history[k_old];
+            }
+        }
+        self.output.clear();
+        self.output.resize(self.pairs.len(), PairForce::default());
+
+        // Transposed index: pairs where free sphere j is the second member.
+        self.incoming_start.clear();
+        self.incoming_start.resize(n_dyn + 1, 0);
+        for p in &self.pairs {
+            if (p[1] as usize) < n_dyn {
+                self.incoming_start[p[1] as usize + 1] += 1;
+            }
+        }
+        for j in 0..n_dyn {
+            self.incoming_start[j + 1] += self.incoming_start[j];
+        }
+        self.incoming.clear();
+        self.incoming.resize(self.incoming_start[n_dyn] as usize, 0);
+        let mut fill: Vec<u32> = self.incoming_start[..n_dyn].to_vec();
+        for (k, p) in self.pairs.iter().enumerate() {
+            let j = p[1] as usize;
+            if j < n_dyn {
+                self.incoming[fill[j] as usize] = k as u32;
+                fill[j] += 1;
+            }
+        }
+        self.rebuilds += 1;
+    }
+
+    /// Pairs of free sphere `i` as first member.
+    #[inline]
+    pub fn row(&self, i: usize) -> std::ops::Range<usize> {
+        self.row_start[i] as usize..self.row_start[i + 1] as usize
+    }
+
+    /// Pairs in which free sphere `j` is the second member.
+    #[inline]
+    pub fn incoming_of(&self, j: usize) -> &[u32] {
+        &self.incoming[self.incoming_start[j] as usize..self.incoming_start[j + 1] as usize]
+    }
+
+    /// Index of pair `(i, j)` if listed.
+    pub fn find(&self, i: usize, j: usize) -> Option<usize> {
+        let row = self.row(i);
+        self.pairs[row.clone()]
+            .binary_search_by_key(&(j as u32), |p| p[1])
+            .ok()
+            .map(|k| row.start + k)
+    }
+}

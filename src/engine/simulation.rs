@@ -1,0 +1,311 @@
+//! The simulation state and its time step: neighbour upkeep, pair forces,
+//! leapfrog integration, moving walls, stability checks.
+
+use super::boundary::{BumpyWall, Domain};
+use super::contact::{ContactHistory, ContactLaw, ContactModel};
+use super::forces::compute_pair_forces;
+use super::integrator::{IntegrationReport, StepContext, gather_and_integrate};
+use super::neighbours::NeighbourList;
+use super::particles::{Bodies, Vec3};
+use super::stability::{Instability, arr};
+
+/// Everything that evolves, plus the fixed parameters of the run.
+#[derive(Clone, Debug)]
+pub struct Simulation {
+    pub bodies: Bodies,
+    pub domain: Domain,
+    pub walls: Vec<BumpyWall>,
+    /// Height of the floor plane, if there is one [m].
+    pub floor_z: Option<f64>,
+    /// Floor contact history of each free sphere.
+    pub floor_history: Vec<ContactHistory>,
+    /// Gravity [m/s^2].
+    pub gravity: Vec3,
+    pub model: ContactModel,
+    pub neighbours: NeighbourList,
+    /// Time step [s].
+    pub dt: f64,
+    /// Simulated time [s].
+    pub time: f64,
+    /// Steps taken.
+    pub step: u64,
+    /// Reference (flow) diameter d for overlap ratios [m].
+    pub diameter: f64,
+    /// Largest overlap / d that stops the run.
+    pub overlap_limit_d: f64,
+    /// Allowed region on non-periodic axes.
+    pub bounds: (Vec3, Vec3),
+    /// Indices of intruders (free spheres).
+    pub intruders: Vec<usize>,
+    /// Largest overlap of the last step [m].
+    pub last_max_overlap: f64,
+    /// Largest overlap since the start (or the last reset) [m].
+    pub peak_overlap: f64,
+    /// Extra reach from radius growth since the last build (packing) [m].
+    pub growth_since_build: f64,
+    displacement: Vec<Vec3>,
+    wall_shift_since_build: f64,
+    needs_rebuild: bool,
+}
+
+impl Simulation {
+    /// A simulation from its parts; builds the neighbour list.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        bodies: Bodies,
+        domain: Domain,
+        walls: Vec<BumpyWall>,
+        floor_z: Option<f64>,
+        gravity: Vec3,
+        model: ContactModel,
+        dt: f64,
+        skin: f64,
+        diameter: f64,
+    ) -> Self {
+        let n = bodies.n_dynamic;
+        let margin = diameter;
+        let lo = domain.lo - Vec3::repeat(margin);
+        let mut hi = domain.lo + domain.lengths + Vec3::repeat(margin);
+        if floor_z.is_some() {
+            // Open top: a sphere may fly above the cell under gravity.
+            hi.z = domain.lo.z + 10.0 * domain.lengths.z;
+        }
+        let mut sim = Self {
+            bodies,
+            domain,
+            walls,
+            floor_z,
+            floor_history: vec![ContactHistory::default(); n],
+            gravity,
+            model,
+            neighbours: NeighbourList::new(skin),
+            dt,
+            time: 0.0,
+            step: 0,
+            diameter,
+            overlap_limit_d: 0.05,
+            bounds: (lo, hi),
+            intruders: Vec::new(),
+            last_max_overlap: 0.0,
+            peak_overlap: 0.0,
+            growth_since_build: 0.0,
+            displacement: vec![Vec3::zeros(); n],
+            wall_shift_since_build: 0.0,
+            needs_rebuild: true,
+        };
+        sim.rebuild_neighbours();
+        sim
+    }
+
+    /// Number of free spheres.
+    pub fn n_dynamic(&self) -> usize {
+        self.bodies.n_dynamic
+    }
+
+    /// Rebuilds the neighbour list now (histories kept).
+    pub fn rebuild_neighbours(&mut self) {
+        self.neighbours.rebuild(&self.bodies, &self.domain);
+        self.displacement
+            .iter_mut()
+            .for_each(|d| *d = Vec3::zeros());
+        self.wall_shift_since_build = 0.0;
+        self.growth_since_build = 0.0;
+        self.needs_rebuild = false;
+    }
+
+    /// Clears every contact history (after packing).
+    pub fn clear_contact_history(&mut self) {
+        self.neighbours
+            .history
+            .iter_mut()
+            .for_each(|h| *h = ContactHistory::default());
+        self.floor_history
+            .iter_mut()
+            .for_each(|h| *h = ContactHistory::default());
+    }
+
+    /// Advances one time step.
+    pub fn step(&mut self) -> Result<(), Instability> {
+        if self.needs_rebuild {
+            self.rebuild_neighbours();
+        }
+        let (pair_overlap, report) = match self.model {
+            ContactModel::Walton(law) => self.forces_and_motion(&law),
+            ContactModel::Linear(law) => self.forces_and_motion(&law),
+        };
+        self.advance_walls();
+        self.time += self.dt;
+        self.step += 1;
+
+        let max_overlap = pair_overlap.max(report.max_floor_overlap);
+        self.last_max_overlap = max_overlap;
+        self.peak_overlap = self.peak_overlap.max(max_overlap);
+        if let Some(i) = report.first_bad {
+            return Err(self.bad_sphere(i));
+        }
+        if max_overlap > self.overlap_limit_d * self.diameter {
+            return Err(self.overlap_instability(max_overlap, report.max_floor_overlap));
+        }
+        let reach =
+            report.max_displacement.max(self.wall_shift_since_build) + self.growth_since_build;
+        if 2.0 * reach > self.neighbours.skin {
+            self.needs_rebuild = true;
+        }
+        Ok(())
+    }
+
+    fn forces_and_motion<L: ContactLaw>(&mut self, law: &L) -> (f64, IntegrationReport) {
+        let pair_overlap = compute_pair_forces(
+            law,
+            &self.bodies,
+            &self.domain,
+            &mut self.neighbours,
+            self.dt,
+        );
+        let ctx = StepContext {
+            domain: &self.domain,
+            gravity: self.gravity,
+            dt: self.dt,
+            floor_z: self.floor_z,
+            bounds: self.bounds,
+        };
+        let report = gather_and_integrate(
+            law,
+            &mut self.bodies,
+            &self.neighbours,
+            &mut self.floor_history,
+            &mut self.displacement,
+            &ctx,
+        );
+        (pair_overlap, report)
+    }
+
+    /// Moves wall spheres with their imposed velocity, wrapping on periodic axes.
+    fn advance_walls(&mut self) {
+        let mut fastest: f64 = 0.0;
+        for k in self.bodies.wall_range() {
+            let v = self.bodies.velocity[k];
+            fastest = fastest.max(v.norm());
+            let mut p = self.bodies.position[k] + v * self.dt;
+            let mut image = [0; 3];
+            self.domain.wrap(&mut p, &mut image);
+            self.bodies.position[k] = p;
+        }
+        self.wall_shift_since_build += fastest * self.dt;
+    }
+
+    fn bad_sphere(&self, i: usize) -> Instability {
+        let p = self.bodies.position[i];
+        let v = self.bodies.velocity[i];
+        if p.iter().chain(v.iter()).all(|x| x.is_finite()) {
+            Instability::LeftCell {
+                step: self.step,
+                time: self.time,
+                i,
+                position: arr(&p),
+                lo: arr(&self.bounds.0),
+                hi: arr(&self.bounds.1),
+            }
+        } else {
+            let steps_per_collision = self.steps_per_collision();
+            Instability::NonFinite {
+                step: self.step,
+                time: self.time,
+                i,
+                position: arr(&p),
+                dt: self.dt,
+                steps_per_collision,
+            }
+        }
+    }
+
+    /// Steps per collision implied by dt: `tau / dt` with `tau = pi e sqrt(m / (2 K1))`
+    /// approximated by the undamped `pi sqrt(m / (2 K1))`.
+    fn steps_per_collision(&self) -> f64 {
+        let m = self.bodies.mass.first().copied().unwrap_or(1.0);
+        std::f64::consts::PI * (m / (2.0 * self.model.k1())).sqrt() / self.dt
+    }
+
+    fn overlap_instability(&self, max_overlap: f64, floor_overlap: f64) -> Instability {
+        let (i, j) = if floor_overlap >= max_overlap {
+            let i = (0..self.n_dynamic())
+                .find(|&i| {
+                    self.floor_z.is_some_and(|z| {
+                        self.bodies.radius[i] - (self.bodies.position[i].z - z) >= max_overlap
+                    })
+                })
+                .unwrap_or(0);
+            (i, usize::MAX)
+        } else {
+            let k = self
+                .neighbours
+                .output
+                .iter()
+                .position(|o| o.overlap >= max_overlap)
+                .unwrap_or(0);
+            let p = self.neighbours.pairs.get(k).copied().unwrap_or([0, 0]);
+            (p[0] as usize, p[1] as usize)
+        };
+        let limit = self.overlap_limit_d * self.diameter;
+        Instability::Overlap {
+            step: self.step,
+            time: self.time,
+            i,
+            j,
+            overlap_d: max_overlap / self.diameter,
+            limit_d: self.overlap_limit_d,
+            suggested_k1: self.model.k1() * (max_overlap / (0.5 * limit)).powi(2),
+        }
+    }
+
+    /// Runs for `duration` seconds of simulated time.
+    pub fn run_for(&mut self, duration: f64) -> Result<(), Instability> {
+        let steps = (duration / self.dt).round() as u64;
+        for _ in 0..steps {
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    /// Total translational + rotational kinetic energy of the free spheres [J],
+    /// with the half-step velocities.
+    pub fn kinetic_energy(&self) -> (f64, f64) {
+        let b = &self.bodies;
+        let mut trans = 0.0;
+        let mut rot = 0.0;
+        for i in 0..b.n_dynamic {
+            trans += 0.5 * b.mass[i] * b.velocity[i].norm_squared();
+            let inertia = 0.4 * b.mass[i] * b.radius[i] * b.radius[i];
+            rot += 0.5 * inertia * b.angular_velocity[i].norm_squared();
+        }
+        (trans, rot)
+    }
+
+    /// Total linear momentum of the free spheres [kg m/s].
+    pub fn momentum(&self) -> Vec3 {
+        let b = &self.bodies;
+        (0..b.n_dynamic).fold(Vec3::zeros(), |acc, i| acc + b.velocity[i] * b.mass[i])
+    }
+
+    /// Elastic energy stored in the contacts [J]: `K1 alpha^2 / 2` on loading
+    /// (for the linear model `kn alpha^2 / 2`).
+    pub fn elastic_energy(&self) -> f64 {
+        let k1 = self.model.k1();
+        let pairs: f64 = self
+            .neighbours
+            .output
+            .iter()
+            .map(|o| 0.5 * k1 * o.overlap * o.overlap)
+            .sum();
+        let floor: f64 = match self.floor_z {
+            Some(z) => (0..self.n_dynamic())
+                .map(|i| {
+                    let a = self.bodies.radius[i] - (self.bodies.position[i].z - z);
+                    if a > 0.0 { 0.5 * k1 * a * a } else { 0.0 }
+                })
+                .sum(),
+            None => 0.0,
+        };
+        pairs + floor
+    }
+}

@@ -1,0 +1,13 @@
+//! granular sandbox: 3-D soft-sphere DEM of boundary-driven granular shear
+//! flow (Walton–Braun / Walton contacts), recorded with Rerun.
+//!
+//! Data flow: [`config`] (scenario) → [`engine`] → [`diagnostics`] →
+//! [`record`] → analysis. The `granular` binary is a thin layer over
+//! [`runner`].
+
+pub mod cli;
+pub mod config;
+pub mod diagnostics;
+pub mod engine;
+pub mod record;
+pub mod runner;
