@@ -5,6 +5,7 @@
 //! [`record`] → analysis. The `granular` binary is a thin layer over
 //! [`runner`].
 
+pub mod analysis;
 pub mod cli;
 pub mod config;
 pub mod diagnostics;

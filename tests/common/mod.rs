@@ -1,0 +1,107 @@
+//! Shared builders for the physics tests.
+#![allow(dead_code)]
+
+use granular::engine::Simulation;
+use granular::engine::boundary::Domain;
+use granular::engine::contact::ContactModel;
+use granular::engine::particles::{Bodies, Vec3, species};
+
+/// Flow particle of SPEC §2: d = 0.02 m, rho = 2700 kg/m^3.
+pub const D: f64 = 0.02;
+pub const RHO: f64 = 2700.0;
+pub const K1: f64 = 1.16e5;
+
+pub fn flow_mass() -> f64 {
+    RHO * std::f64::consts::PI / 6.0 * D.powi(3)
+}
+
+/// A large closed (non-periodic) box around the origin.
+pub fn open_box(size: f64) -> Domain {
+    Domain {
+        lo: Vec3::repeat(-0.5 * size),
+        lengths: Vec3::repeat(size),
+        periodic: [false; 3],
+    }
+}
+
+/// Simulation of the given bodies in `domain`, no gravity, skin 0.1 d.
+pub fn simulation(bodies: Bodies, domain: Domain, model: ContactModel, dt: f64) -> Simulation {
+    let mut sim = Simulation::new(
+        bodies,
+        domain,
+        vec![],
+        None,
+        Vec3::zeros(),
+        model,
+        dt,
+        0.1 * D,
+        D,
+    );
+    sim.overlap_limit_d = 0.5;
+    sim
+}
+
+/// Two identical free spheres on the x axis, just apart, approaching at relative speed `v0`.
+pub fn head_on_pair(v0: f64) -> Bodies {
+    let mut b = Bodies::default();
+    let gap = 1e-6;
+    let i = b.push_dynamic(
+        Vec3::new(-0.5 * D - gap, 0.0, 0.0),
+        0.5 * D,
+        RHO,
+        species::FLOW,
+    );
+    let j = b.push_dynamic(
+        Vec3::new(0.5 * D + gap, 0.0, 0.0),
+        0.5 * D,
+        RHO,
+        species::FLOW,
+    );
+    b.velocity[i] = Vec3::new(0.5 * v0, 0.0, 0.0);
+    b.velocity[j] = Vec3::new(-0.5 * v0, 0.0, 0.0);
+    b
+}
+
+/// Record of one binary collision.
+#[derive(Debug, Default, Clone)]
+pub struct Collision {
+    /// Steps during which the normal force was positive.
+    pub steps_with_force: u64,
+    pub peak_overlap: f64,
+    pub peak_force: f64,
+    /// Overlap at which the normal force first returned to zero after the peak
+    /// (interpolated between the last step with force and the first without).
+    pub residual_overlap: f64,
+}
+
+/// Steps until spheres 0 and 1 separate; records their force and overlap.
+pub fn collide(sim: &mut Simulation, max_steps: u64) -> Collision {
+    let mut c = Collision::default();
+    let mut touched = false;
+    let mut last_force_overlap = 0.0;
+    for _ in 0..max_steps {
+        sim.step().expect("stable collision");
+        let Some(k) = sim.neighbours.find(0, 1) else {
+            if touched {
+                break;
+            }
+            continue;
+        };
+        let out = sim.neighbours.output[k];
+        let normal = sim.neighbours.history[k].normal_force;
+        if out.overlap > 0.0 {
+            touched = true;
+            c.peak_overlap = c.peak_overlap.max(out.overlap);
+            c.peak_force = c.peak_force.max(normal);
+            if normal > 0.0 {
+                c.steps_with_force += 1;
+                last_force_overlap = out.overlap;
+            } else if c.residual_overlap == 0.0 && c.steps_with_force > 0 {
+                c.residual_overlap = 0.5 * (last_force_overlap + out.overlap);
+            }
+        } else if touched {
+            break;
+        }
+    }
+    c
+}

@@ -1,0 +1,65 @@
+//! The same scenario and seed give bit-identical states on 1 and 2 threads, and twice.
+
+use granular::config::Scenario;
+use granular::engine::{Simulation, build};
+use std::path::Path;
+
+fn short_couette(seed: u64, threads: usize) -> Simulation {
+    let s = Scenario::load(
+        Path::new("scenarios/couette.toml"),
+        &[format!("seed={seed}"), "packing.growth_steps=500".into()],
+    )
+    .unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let mut sim = build(&s).unwrap().simulation;
+        sim.run_for(0.1).unwrap();
+        sim
+    })
+}
+
+fn state_bits(sim: &Simulation) -> Vec<u64> {
+    let b = &sim.bodies;
+    b.position
+        .iter()
+        .chain(&b.velocity)
+        .chain(&b.angular_velocity)
+        .flat_map(|v| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>())
+        .chain(sim.neighbours.history.iter().flat_map(|h| {
+            [
+                h.alpha_max.to_bits(),
+                h.tangential.x.to_bits(),
+                h.tangential.z.to_bits(),
+                h.turning_point.to_bits(),
+            ]
+        }))
+        .collect()
+}
+
+#[test]
+fn one_and_two_threads_give_identical_states() {
+    let one = short_couette(5, 1);
+    let two = short_couette(5, 2);
+    assert!(one.step > 4000);
+    assert_eq!(
+        state_bits(&one),
+        state_bits(&two),
+        "1-thread and 2-thread runs differ"
+    );
+}
+
+#[test]
+fn same_seed_twice_is_identical_and_seeds_differ() {
+    let a = short_couette(9, 2);
+    let b = short_couette(9, 2);
+    assert_eq!(state_bits(&a), state_bits(&b), "same seed twice differs");
+    let c = short_couette(10, 2);
+    assert_ne!(
+        state_bits(&a),
+        state_bits(&c),
+        "different seeds must give different packings"
+    );
+}

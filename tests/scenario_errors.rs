@@ -1,0 +1,180 @@
+//! Bad input: clear errors that name the key and the value, exit code 2.
+
+use granular::config::{ConfigError, Scenario};
+use std::path::Path;
+use std::process::Command;
+
+fn couette_with(overrides: &[&str]) -> Result<Scenario, ConfigError> {
+    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    Scenario::load(Path::new("scenarios/couette.toml"), &o)
+}
+
+fn message(overrides: &[&str]) -> String {
+    couette_with(overrides)
+        .expect_err("must be rejected")
+        .to_string()
+}
+
+#[test]
+fn out_of_range_values_name_key_value_and_range() {
+    for (set, key, value) in [
+        ("material.diameter=-0.02", "material.diameter", "-0.02"),
+        ("material.restitution=1.5", "material.restitution", "1.5"),
+        ("material.restitution=0.0", "material.restitution", "0"),
+        ("material.friction=-0.1", "material.friction", "-0.1"),
+        (
+            "packing.solids_fraction=0.7",
+            "packing.solids_fraction",
+            "0.7",
+        ),
+        ("contact.k1=0.0", "contact.k1", "0"),
+        (
+            "contact.steps_per_collision=2.0",
+            "contact.steps_per_collision",
+            "2",
+        ),
+        ("geometry.length_x_d=1.5", "geometry.length_x_d", "1.5"),
+        ("geometry.periodic=[\"w\"]", "geometry.periodic", "\"w\""),
+        ("run.duration=nan", "run.duration", "NaN"),
+    ] {
+        let m = message(&[set]);
+        assert!(
+            m.contains(key) && m.contains(value),
+            "{set}: message {m:?} must name {key} and {value}"
+        );
+        assert!(
+            m.contains("must"),
+            "{set}: message must say what is allowed: {m}"
+        );
+    }
+}
+
+#[test]
+fn intruder_larger_than_gap_is_rejected() {
+    let text = std::fs::read_to_string("scenarios/couette.toml").unwrap()
+        + "\n[[intruder]]\nsize_ratio = 15.5\n";
+    let err = Scenario::from_toml_str(&text, "inline", &[])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("intruder[0].size_ratio")
+            && err.contains("15.5")
+            && err.contains("does not fit"),
+        "{err}"
+    );
+}
+
+#[test]
+fn unknown_keys_and_wrong_types_name_the_key() {
+    let m = message(&["material.diamter=0.02"]);
+    assert!(m.contains("diamter"), "{m}");
+    let m = message(&["material.density=\"heavy\""]);
+    assert!(m.contains("density") || m.contains("invalid type"), "{m}");
+    let text = std::fs::read_to_string("scenarios/couette.toml")
+        .unwrap()
+        .replace("[walls]", "[walls]\nspeed = 3");
+    let m = Scenario::from_toml_str(&text, "typo.toml", &[])
+        .unwrap_err()
+        .to_string();
+    assert!(m.contains("speed") && m.contains("typo.toml"), "{m}");
+}
+
+#[test]
+fn overrides_change_values() {
+    let s = couette_with(&[
+        "material.friction=0.1",
+        "walls.upper_velocity=0.5",
+        "seed=42",
+    ])
+    .unwrap();
+    assert_eq!(s.material.friction, 0.1);
+    assert_eq!(s.walls.upper_velocity, 0.5);
+    assert_eq!(s.seed, 42);
+}
+
+fn granular(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_granular"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn cli_check_exits_2_with_the_key_named() {
+    let dir = std::env::temp_dir().join(format!("granular-errors-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let typo = dir.join("typo.toml");
+    std::fs::write(
+        &typo,
+        std::fs::read_to_string("scenarios/couette.toml")
+            .unwrap()
+            .replace("friction =", "fricton ="),
+    )
+    .unwrap();
+    let out = granular(&["check", typo.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("fricton"), "{err}");
+
+    let negative = dir.join("negative.toml");
+    std::fs::write(
+        &negative,
+        std::fs::read_to_string("scenarios/couette.toml")
+            .unwrap()
+            .replace("diameter = 0.02", "diameter = -0.02"),
+    )
+    .unwrap();
+    let out = granular(&["check", negative.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("material.diameter") && err.contains("-0.02"),
+        "{err}"
+    );
+
+    let out = granular(&["check", "no/such/file.toml"]);
+    assert_eq!(out.status.code(), Some(2));
+
+    let out = granular(&["check", "scenarios/couette.toml"]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("free_spheres") && text.contains("1565"),
+        "{text}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn cli_run_writes_a_recording_and_summary() {
+    let dir = std::env::temp_dir().join(format!("granular-run-{}", std::process::id()));
+    let out_path = dir.join("short.rrd");
+    let out = granular(&[
+        "run",
+        "scenarios/couette.toml",
+        "--duration",
+        "0.02",
+        "--quiet",
+        "--set",
+        "packing.growth_steps=300",
+        "--out",
+        out_path.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("particle-steps / s") && text.contains("largest overlap / d"),
+        "{text}"
+    );
+    assert!(std::fs::metadata(&out_path).unwrap().len() > 10_000);
+    std::fs::remove_dir_all(&dir).ok();
+}
