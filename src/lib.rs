@@ -12,3 +12,4 @@ pub mod diagnostics;
 pub mod engine;
 pub mod record;
 pub mod runner;
+pub mod scenarios;

@@ -11,6 +11,9 @@ use serde::{Deserialize, Serialize};
 pub struct Scenario {
     /// Name used for output files (`recordings/<name>.rrd`).
     pub name: String,
+    /// Which scenario module sets it up and which diagnostics matter.
+    #[serde(default = "default_kind")]
+    pub kind: ScenarioKind,
     /// Seed of the random number generator (initial packing).
     #[serde(default = "default_seed")]
     pub seed: u64,
@@ -38,6 +41,24 @@ pub struct Scenario {
 
 fn default_seed() -> u64 {
     1
+}
+
+fn default_kind() -> ScenarioKind {
+    ScenarioKind::Couette
+}
+
+/// Scenario family (SPEC §1, §7): one module each under `src/scenarios/`.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum ScenarioKind {
+    /// Zero-gravity Couette cell between bumpy walls at -U and +U (optionally intruders).
+    Couette,
+    /// Binary mixture in the Couette cell: size segregation.
+    Binary,
+    /// Gravity annulus slice: moving inner wall, fixed outer wall, floor, open top.
+    Annulus,
+    /// Periodic box without walls (tests, gases).
+    Box,
 }
 
 /// Flow-particle material (SPEC §2).
@@ -295,6 +316,14 @@ pub struct Run {
     pub zones: usize,
     /// Largest overlap / d that stops the run as unstable.
     pub max_overlap_d: f64,
+    /// Long-term averages start at this simulated time [s] (after the transient).
+    pub average_from: f64,
+    /// Interval between mean-square-displacement snapshots [s].
+    pub msd_interval: f64,
+    /// Longest MSD lag, in snapshots.
+    pub msd_max_lag: usize,
+    /// Strips along x for the secondary flow V_y(x); 0 = Lx / R (width R).
+    pub vy_strips: usize,
 }
 
 impl Default for Run {
@@ -305,6 +334,10 @@ impl Default for Run {
             points_interval: 0.0,
             zones: 16,
             max_overlap_d: 0.05,
+            average_from: 3.0,
+            msd_interval: 0.05,
+            msd_max_lag: 200,
+            vy_strips: 0,
         }
     }
 }

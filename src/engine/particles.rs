@@ -14,6 +14,18 @@ pub mod species {
     pub const LARGE: u16 = 2;
     pub const SMALL: u16 = 3;
     pub const WALL: u16 = 4;
+
+    /// Name of a species id.
+    pub fn name(id: u16) -> &'static str {
+        match id {
+            FLOW => "flow",
+            INTRUDER => "intruder",
+            LARGE => "large",
+            SMALL => "small",
+            WALL => "wall",
+            _ => "unknown",
+        }
+    }
 }
 
 /// All spheres of a simulation.
