@@ -2,7 +2,7 @@
 //! read diagnostics. The `granular` CLI is a thin layer over this.
 
 use crate::config::{Derived, Scenario};
-use crate::diagnostics::zone_profiles;
+use crate::diagnostics::{Diagnostics, DiagnosticsContext, FrameReport, RunReport, zone_profiles};
 use crate::engine::particles::species;
 use crate::engine::{Instability, SetupError, Simulation, build};
 use crate::record::{RecordError, Recorder};
@@ -68,6 +68,9 @@ pub struct Runner {
     pub derived: Derived,
     pub sim: Simulation,
     recorder: Option<Recorder>,
+    pub diagnostics: Diagnostics,
+    /// Diagnostics of the latest frame.
+    pub last_frame: Option<FrameReport>,
     steps_per_frame: u64,
     steps_per_points: u64,
     wall_time: f64,
@@ -110,11 +113,17 @@ impl Runner {
             }
             None => None,
         };
+        let diagnostics = Diagnostics::new(
+            DiagnosticsContext::new(&scenario, &derived, &setup.simulation),
+            &setup.simulation,
+        );
         let mut runner = Self {
             scenario,
             derived,
             sim: setup.simulation,
             recorder,
+            diagnostics,
+            last_frame: None,
             steps_per_frame,
             steps_per_points,
             wall_time: 0.0,
@@ -193,7 +202,13 @@ impl Runner {
         (p.mean_velocity_x[0] / u, p.mean_velocity_x[1] / u)
     }
 
+    /// End-of-run report (long-term profiles, headline numbers).
+    pub fn report(&self) -> RunReport {
+        self.diagnostics.report(&self.scenario, &self.sim)
+    }
+
     fn record_frame(&mut self) -> Result<(), RunError> {
+        self.last_frame = Some(self.diagnostics.observe(&self.sim));
         let Some(rec) = &self.recorder else {
             return Ok(());
         };

@@ -52,6 +52,9 @@ pub enum Command {
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
+        /// Run report (TOML); default next to the recording, `<name>.summary.toml`.
+        #[arg(long)]
+        summary: Option<PathBuf>,
     },
     /// Validate a scenario and print its derived quantities.
     Check {
@@ -96,6 +99,7 @@ pub fn execute(cli: Cli) -> Result<(), CliError> {
             threads,
             no_record,
             quiet,
+            summary,
         } => {
             let mut overrides = scenario.overrides.clone();
             if let Some(d) = duration {
@@ -112,12 +116,19 @@ pub fn execute(cli: Cli) -> Result<(), CliError> {
             } else {
                 Some(out.unwrap_or_else(|| Path::new("recordings").join(format!("{}.rrd", s.name))))
             };
-            pool.install(|| run(s, out.as_deref(), quiet))
+            let summary =
+                summary.or_else(|| out.as_ref().map(|o| o.with_extension("summary.toml")));
+            pool.install(|| run(s, out.as_deref(), summary.as_deref(), quiet))
         }
     }
 }
 
-fn run(s: Scenario, out: Option<&Path>, quiet: bool) -> Result<(), CliError> {
+fn run(
+    s: Scenario,
+    out: Option<&Path>,
+    summary_path: Option<&Path>,
+    quiet: bool,
+) -> Result<(), CliError> {
     let duration = s.run.duration;
     eprintln!("granular: packing {} ...", s.name);
     let mut runner = Runner::new(s, out)?;
@@ -146,7 +157,63 @@ fn run(s: Scenario, out: Option<&Path>, quiet: bool) -> Result<(), CliError> {
     if let Some(path) = out {
         println!("recording            {}", path.display());
     }
+    let report = runner.report();
+    print_report(&report);
+    if let Some(path) = summary_path {
+        std::fs::write(path, report.to_toml()).map_err(|e| {
+            CliError::BadArgument(format!("cannot write summary {}: {e}", path.display()))
+        })?;
+        println!("summary              {}", path.display());
+    }
     Ok(())
+}
+
+fn print_report(r: &crate::diagnostics::RunReport) {
+    let fmt = |v: &[f64]| {
+        v.iter()
+            .map(|x| format!("{x:7.3}"))
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    if r.frames_averaged == 0 {
+        println!(
+            "long-term averages   none (run shorter than run.average_from = {} s)",
+            r.average_from
+        );
+    } else {
+        println!(
+            "long-term averages   {} frames from t = {} s",
+            r.frames_averaged, r.average_from
+        );
+        println!("  y/H                {}", fmt(&r.zone_centres_over_h));
+        println!("  u/U                {}", fmt(&r.long_term.velocity));
+        println!("  T/(d g)^2          {}", fmt(&r.long_term.temperature));
+        println!("  solids fraction    {}", fmt(&r.long_term.solids_fraction));
+        println!("  P_yy kinetic*      {}", fmt(&r.long_term.pyy_kinetic));
+        println!("  P_yy collisional*  {}", fmt(&r.long_term.pyy_collisional));
+        println!(
+            "  slip lower/upper   {:.4} {:.4}",
+            r.slip_lower, r.slip_upper
+        );
+    }
+    for (k, i) in r.intruders.iter().enumerate() {
+        println!(
+            "intruder {k}: phi {} T_c {:?} s, final Y* {:.3}, RMS Y/d {:.3}, RMS V_y/U {:.4}, RMS F_y* {:.3}, rise time {:?} s",
+            i.size_ratio,
+            i.critical_time,
+            i.final_y_star,
+            i.rms_y_over_d,
+            i.rms_vy_over_u,
+            i.rms_fy_nonzero_normalised,
+            i.rise_time
+        );
+    }
+    for d in &r.diffusion {
+        println!(
+            "diffusion {:10} D = {:.3e} m^2/s, D_y = {:.3e} m^2/s",
+            d.species, d.d_3d, d.d_y
+        );
+    }
 }
 
 fn print_check(s: &Scenario) {

@@ -8,7 +8,7 @@ use super::profiles::{ZoneProfiles, Zones, zone_profiles_of};
 use super::secondary::vy_of_x;
 use super::walls::{WallStress, slip, wall_stresses};
 use crate::analysis::stats::rms;
-use crate::config::{Derived, Scenario, WallArrangement, derived};
+use crate::config::{Derived, Scenario};
 use crate::engine::Simulation;
 use crate::engine::particles::species;
 use serde::Serialize;
@@ -27,9 +27,9 @@ pub struct DiagnosticsContext {
     pub gap: f64,
     pub lower_velocity: f64,
     pub upper_velocity: f64,
-    /// Wall-sphere radius and arrangement, for Y_m.
+    /// Wall-sphere radius and in-plane hollow radius rho of the wall lattice, for Y_m.
     pub wall_radius: f64,
-    pub arrangement: WallArrangement,
+    pub hollow_radius: f64,
     /// Per-species profiles: (species id, name), when the scenario has several species.
     pub species: Vec<(u16, String)>,
     pub average_from: f64,
@@ -42,7 +42,7 @@ pub struct DiagnosticsContext {
 }
 
 impl DiagnosticsContext {
-    pub fn new(s: &Scenario, d: &Derived) -> Self {
+    pub fn new(s: &Scenario, d: &Derived, sim: &Simulation) -> Self {
         let [lx, h, lz] = d.lengths;
         let wall_speed = s
             .walls
@@ -93,7 +93,11 @@ impl DiagnosticsContext {
             lower_velocity: s.walls.lower_velocity,
             upper_velocity: s.walls.upper_velocity,
             wall_radius: d.wall_radius,
-            arrangement: s.walls.arrangement,
+            hollow_radius: sim
+                .walls
+                .first()
+                .map(|w| w.hollow_radius(s.walls.arrangement))
+                .unwrap_or(0.0),
             species,
             average_from: s.run.average_from,
             vy_strips: if s.run.vy_strips > 0 {
@@ -107,14 +111,12 @@ impl DiagnosticsContext {
         }
     }
 
-    /// Closest approach `Y_m` of a sphere of radius `r` to a wall plane [m].
+    /// Closest approach `Y_m = sqrt((r + r_w)^2 - rho^2)` of a sphere of radius `r`
+    /// to a wall plane, for the lattice actually built [m].
     pub fn closest_approach(&self, r: f64) -> f64 {
-        match self.arrangement {
-            WallArrangement::Square => derived::closest_approach_square(r, self.wall_radius),
-            WallArrangement::Triangular => {
-                derived::closest_approach_triangular(r, self.wall_radius)
-            }
-        }
+        ((r + self.wall_radius).powi(2) - self.hollow_radius.powi(2))
+            .max(0.0)
+            .sqrt()
     }
 
     /// Stress normalisation `rho d^2 gamma_dot^2` [Pa].

@@ -9,10 +9,7 @@ use super::contact::{LinearHistory, LinearLaw, LinearSpringDashpot, WaltonLaw};
 use super::packing::{PackingReport, Region, grow_radii, place_random};
 use super::particles::{Bodies, Vec3, species};
 use super::simulation::Simulation;
-use crate::config::{
-    ContactModelKind, Derived, IntruderStart, Scenario, UnloadingKind, WallArrangement,
-    derived::{closest_approach_square, closest_approach_triangular},
-};
+use crate::config::{ContactModelKind, Derived, IntruderStart, Scenario, UnloadingKind};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
@@ -55,20 +52,6 @@ pub fn contact_model(s: &Scenario, d: &Derived) -> ContactModel {
             },
             tangential: LinearHistory::new(d.kt0, mu),
         }),
-    }
-}
-
-/// Centre of a hollow of the wall lattice nearest to `(x, z)`, in the wall plane.
-fn wall_hollow(wall: &BumpyWall, arrangement: WallArrangement, x: f64, z: f64) -> (f64, f64) {
-    let [sx, sz] = wall.spacing;
-    match arrangement {
-        WallArrangement::Square => ((x / sx).round() * sx, (z / sz).round() * sz),
-        // Hollow of the triangle (0.25, 0.5), (1.25, 0.5), (0.75, 1.5) in lattice units.
-        WallArrangement::Triangular => {
-            let cell_x = (x / sx).floor();
-            let cell_z = ((z / sz) / 2.0).floor() * 2.0;
-            ((cell_x + 0.75) * sx, (cell_z + 2.5 / 3.0) * sz)
-        }
     }
 }
 
@@ -131,10 +114,10 @@ pub fn build(s: &Scenario) -> Result<Setup, SetupError> {
     let mut solids_left = s.packing.solids_fraction * lx * h * bed_height;
     for intruder in &s.intruder {
         let radius = 0.5 * intruder.size_ratio * d;
-        let y_m = match s.walls.arrangement {
-            WallArrangement::Square => closest_approach_square(radius, r_w),
-            WallArrangement::Triangular => closest_approach_triangular(radius, r_w),
-        };
+        let y_m = walls
+            .first()
+            .map(|w| w.closest_approach(s.walls.arrangement, r_w, radius))
+            .unwrap_or(radius);
         let gap = 1e-3 * d;
         let position = match (intruder.position_d, intruder.start) {
             (Some(p), _) => Vec3::new(p[0], p[1], p[2]) * d,
@@ -144,7 +127,7 @@ pub fn build(s: &Scenario) -> Result<Setup, SetupError> {
                 } else {
                     (1, h - y_m - gap)
                 };
-                let (x, z) = wall_hollow(&walls[side], s.walls.arrangement, 0.5 * lx, 0.5 * lz);
+                let (x, z) = walls[side].hollow_near(s.walls.arrangement, 0.5 * lx, 0.5 * lz);
                 Vec3::new(x, y, z)
             }
             (None, IntruderStart::Floor) => Vec3::new(0.5 * lx, 0.5 * h, radius + gap),

@@ -94,6 +94,50 @@ impl BumpyWall {
         }
     }
 
+    /// In-plane distance from a hollow of the lattice to its nearest sphere
+    /// centres (square: centre of 4; triangular: circumcentre of 3) [m].
+    pub fn hollow_radius(&self, arrangement: WallArrangement) -> f64 {
+        let [sx, sz] = self.spacing;
+        match arrangement {
+            WallArrangement::Square => (0.25 * sx * sx + 0.25 * sz * sz).sqrt(),
+            WallArrangement::Triangular => {
+                // Isosceles triangle: base sx, apex one row (sz) away; circumcentre
+                // at height sz/2 - sx^2 / (8 sz) above the base.
+                let h = 0.5 * sz - sx * sx / (8.0 * sz);
+                (0.25 * sx * sx + h * h).sqrt()
+            }
+        }
+    }
+
+    /// Centre of the hollow nearest to `(x, z)` in the wall plane.
+    pub fn hollow_near(&self, arrangement: WallArrangement, x: f64, z: f64) -> (f64, f64) {
+        let [sx, sz] = self.spacing;
+        match arrangement {
+            WallArrangement::Square => ((x / sx).round() * sx, (z / sz).round() * sz),
+            // Triangle (0.25, 0.5), (1.25, 0.5), (0.75, 1.5) in lattice units.
+            WallArrangement::Triangular => {
+                let cell_x = (x / sx).floor();
+                let cell_z = ((z / sz) / 2.0).floor() * 2.0;
+                let h = 0.5 * sz - sx * sx / (8.0 * sz);
+                ((cell_x + 0.75) * sx, (cell_z + 0.5) * sz + h)
+            }
+        }
+    }
+
+    /// Closest approach `Y_m = sqrt((R + r)^2 - rho^2)` of a sphere of radius `big_r`
+    /// to the centre plane, resting in a hollow of in-plane radius rho.
+    pub fn closest_approach(
+        &self,
+        arrangement: WallArrangement,
+        sphere_radius: f64,
+        big_r: f64,
+    ) -> f64 {
+        let rho = self.hollow_radius(arrangement);
+        ((big_r + sphere_radius).powi(2) - rho * rho)
+            .max(0.0)
+            .sqrt()
+    }
+
     /// Number of spheres.
     pub fn len(&self) -> usize {
         self.spheres.len()
