@@ -229,7 +229,7 @@ impl Scenario {
                     ),
                     len,
                     &format!(
-                        "a periodic length must be >= 2 x the neighbour cutoff (largest diameter + skin = {cutoff_d} d), i.e. >= {} d",
+                        "a periodic length must be >= 2 x the neighbour cutoff (largest diameter + geometry.skin_d = {cutoff_d} d), i.e. >= {} d",
                         2.0 * cutoff_d
                     ),
                 ));
@@ -254,7 +254,10 @@ impl Scenario {
             return Err(ConfigError::invalid(
                 "run.frame_interval",
                 r.frame_interval,
-                &format!("must be >= the time step dt = {:.3e} s", derived.dt),
+                &format!(
+                    "must be >= the time step dt = {:.3e} s (dt follows from material.diameter, material.density, contact.k1 and contact.steps_per_collision)",
+                    derived.dt
+                ),
             ));
         }
         Ok(())

@@ -1,7 +1,7 @@
 //! Walton's incremental tangential model, approximating Mindlin–Deresiewicz (SPEC 3.2).
 //!
 //! Each step T is rotated into the tangent plane (magnitude kept), scaled with
-//! N/N_old, and incremented by `K_T ds` with, for gamma = 1/3,
+//! N/N_old when N falls, and incremented by `K_T ds` with, for gamma = 1/3,
 //! `K_T = K_T0 (1 - (T - T*)/(mu N - T*))^gamma` while |T| increases and
 //! `K_T = K_T0 (1 - (T* - T)/(mu N + T*))^gamma` while it decreases;
 //! `|T| <= mu N`. T and T* are signed along the current direction of T.
@@ -42,9 +42,12 @@ impl WaltonTangential {
             return h.tangential;
         }
         let mut t = h.tangential;
-        // Scale T and T* with the normal force (T = 0 for a fresh contact).
+        // Scale T and T* with N/N_old while N falls (T = 0 for a fresh contact).
+        // Scaling them up while N grows would create tangential force without
+        // displacement: collisions would gain energy (+24 % kinetic energy in an
+        // oblique impact at mu = 0.75, found by tests/properties.rs).
         if h.normal_force > 0.0 {
-            let scale = normal_force / h.normal_force;
+            let scale = (normal_force / h.normal_force).min(1.0);
             t *= scale;
             h.turning_point *= scale;
         } else {
