@@ -26,6 +26,7 @@ pub mod dwt;
 mod error;
 pub mod fit;
 pub mod msd;
+pub mod pipeline;
 pub mod spectrum;
 pub mod stats;
 pub mod synthetic;
