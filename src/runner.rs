@@ -1,12 +1,17 @@
 //! Library API for scripted runs: build a scenario, step it, record frames,
 //! read diagnostics. The `granular` CLI is a thin layer over this.
 
-use crate::config::{Derived, Scenario};
+use crate::config::derived::{closest_approach_square, closest_approach_triangular};
+use crate::config::{Derived, Scenario, WallArrangement};
 use crate::diagnostics::zone_profiles;
+use crate::engine::boundary::WallSide;
 use crate::engine::particles::species;
 use crate::engine::{Instability, SetupError, Simulation, build};
-use crate::record::{RecordError, Recorder};
+use crate::record::layout::{self, scalar};
+use crate::record::{CellBounds, RecordError, Recorder, RecorderOptions, UpAxis};
 use std::path::Path;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 /// Why a run stopped early.
@@ -18,6 +23,9 @@ pub enum RunError {
     Unstable(#[from] Instability),
     #[error(transparent)]
     Record(#[from] RecordError),
+    /// Stopped on request (SIGINT/SIGTERM) at the end of a step.
+    #[error("interrupted at step {} (t = {:.4} s)", .0.steps, .0.sim_time)]
+    Interrupted(Box<RunSummary>),
 }
 
 /// End-of-run figures.
@@ -62,21 +70,55 @@ impl std::fmt::Display for RunSummary {
     }
 }
 
+/// How a run records.
+#[derive(Clone, Debug, Default)]
+pub struct RunOptions {
+    /// Leave wall-clock figures (the performance series, the wall time of the
+    /// end summary) out of the recording, so identical runs give identical
+    /// data (byte-identical but for rerun's footer, see
+    /// [`crate::record::RecorderOptions::footer`]).
+    pub reproducible: bool,
+    /// Stop at the end of the step during which this becomes true.
+    pub stop: Option<Arc<AtomicBool>>,
+}
+
 /// A scenario being run, with its optional recording.
 pub struct Runner {
     pub scenario: Scenario,
     pub derived: Derived,
     pub sim: Simulation,
     recorder: Option<Recorder>,
+    options: RunOptions,
     steps_per_frame: u64,
     steps_per_points: u64,
     wall_time: f64,
     steps_run: u64,
+    /// (steps run, wall time) at the previous frame, for the performance series.
+    last_frame_clock: (u64, f64),
+}
+
+/// Recording id: name, seed and a hash of the resolved scenario, so the same
+/// inputs give the same id and different ones never merge in the viewer.
+pub fn recording_id(scenario: &Scenario) -> String {
+    let hash = crate::record::fnv1a(scenario.to_toml_string().as_bytes());
+    format!(
+        "{}-seed{}-{:08x}",
+        scenario.name, scenario.seed, hash as u32
+    )
 }
 
 impl Runner {
     /// Builds and packs the scenario; opens the recording at `out` if given.
     pub fn new(scenario: Scenario, out: Option<&Path>) -> Result<Self, RunError> {
+        Self::with_options(scenario, out, RunOptions::default())
+    }
+
+    /// [`Self::new`] with recording options.
+    pub fn with_options(
+        scenario: Scenario,
+        out: Option<&Path>,
+        options: RunOptions,
+    ) -> Result<Self, RunError> {
         let setup = build(&scenario)?;
         let derived = setup.derived;
         let steps_per_frame = ((scenario.run.frame_interval / derived.dt).round() as u64).max(1);
@@ -87,13 +129,40 @@ impl Runner {
         };
         let recorder = match out {
             Some(path) => {
-                let rec =
-                    Recorder::create(path, &format!("{}-seed{}", scenario.name, scenario.seed))?;
-                rec.log_scenario(&scenario.to_toml_string(), &derived.table())?;
                 let sim = &setup.simulation;
+                let mut opts = RecorderOptions::new(recording_id(&scenario));
+                opts.up = if sim.floor_z.is_some() {
+                    UpAxis::Z
+                } else {
+                    UpAxis::Y
+                };
+                let mut rec = Recorder::create_with(path, opts)?;
+                let mut table = derived.table();
+                table.push(("free_spheres", sim.n_dynamic() as f64));
+                table.push(("wall_spheres", (sim.bodies.len() - sim.n_dynamic()) as f64));
+                table.push(("steps_per_frame", steps_per_frame as f64));
+                table.push(("steps_per_points_frame", steps_per_points as f64));
+                rec.log_scenario(&scenario.to_toml_string(), &table)?;
                 let lo = sim.domain.lo;
                 let hi = sim.domain.lo + sim.domain.lengths;
-                rec.log_cell([lo.x, lo.y, lo.z], [hi.x, hi.y, hi.z])?;
+                rec.log_cell(
+                    CellBounds {
+                        lo: [lo.x, lo.y, lo.z],
+                        hi: [hi.x, hi.y, hi.z],
+                        periodic: sim.domain.periodic,
+                    },
+                    derived.diameter,
+                )?;
+                if let Some(z) = sim.floor_z {
+                    rec.log_floor(z)?;
+                }
+                let h = derived.lengths[1];
+                let zones = scenario.run.zones.max(1);
+                rec.set_zones(
+                    &(0..=zones)
+                        .map(|k| h * k as f64 / zones as f64)
+                        .collect::<Vec<_>>(),
+                );
                 rec.log_text(
                     "INFO",
                     &format!(
@@ -115,26 +184,31 @@ impl Runner {
             derived,
             sim: setup.simulation,
             recorder,
+            options,
             steps_per_frame,
             steps_per_points,
             wall_time: 0.0,
             steps_run: 0,
+            last_frame_clock: (0, 0.0),
         };
         runner.record_frame()?;
         Ok(runner)
     }
 
-    /// One time step; records a frame when one is due.
+    /// Steps between recorded frames, and between recorded particle points.
+    pub fn cadence(&self) -> (u64, u64) {
+        (self.steps_per_frame, self.steps_per_points)
+    }
+
+    /// One time step; records a frame when one is due. An instability is
+    /// logged to `/log` and flushed before it is returned.
     pub fn step(&mut self) -> Result<(), RunError> {
         let start = Instant::now();
         let result = self.sim.step();
         self.wall_time += start.elapsed().as_secs_f64();
         self.steps_run += 1;
         if let Err(e) = result {
-            if let Some(rec) = &self.recorder {
-                let _ = rec.log_text("ERROR", &e.to_string());
-                let _ = rec.flush();
-            }
+            self.log_stop("ERROR", &e.to_string());
             return Err(e.into());
         }
         if self.sim.step.is_multiple_of(self.steps_per_frame) {
@@ -143,7 +217,9 @@ impl Runner {
         Ok(())
     }
 
-    /// Runs `duration` simulated seconds; `on_frame(sim_time)` is called after each frame.
+    /// Runs `duration` simulated seconds; `on_frame(sim)` is called after each
+    /// frame. Stops early, with [`RunError::Interrupted`], when the stop flag
+    /// of [`RunOptions`] is raised.
     pub fn run_for(
         &mut self,
         duration: f64,
@@ -155,13 +231,63 @@ impl Runner {
             if self.sim.step.is_multiple_of(self.steps_per_frame) {
                 on_frame(&self.sim);
             }
+            if self
+                .options
+                .stop
+                .as_ref()
+                .is_some_and(|f| f.load(Ordering::Relaxed))
+            {
+                let summary = self.summary();
+                self.log_stop(
+                    "WARN",
+                    &format!(
+                        "interrupted at step {} (t = {:.4} s) of {} requested",
+                        summary.steps, summary.sim_time, steps
+                    ),
+                );
+                return Err(RunError::Interrupted(Box::new(summary)));
+            }
         }
         let summary = self.summary();
-        if let Some(rec) = &self.recorder {
-            rec.log_text("INFO", &format!("end:\n{summary}"))?;
+        let text = self.summary_text(&summary);
+        if let Some(rec) = &mut self.recorder {
+            rec.log_text("INFO", &format!("end:\n{text}"))?;
             rec.flush()?;
         }
         Ok(summary)
+    }
+
+    /// Closes the recording (buffered data, blueprint, footer); also done on drop.
+    pub fn finish(&mut self) -> Result<(), RunError> {
+        match self.recorder.take() {
+            Some(rec) => Ok(rec.finish()?),
+            None => Ok(()),
+        }
+    }
+
+    /// Logs why the run stops and the summary so far, then flushes; errors
+    /// are ignored since the run is failing anyway.
+    fn log_stop(&mut self, level: &str, why: &str) {
+        let summary = self.summary();
+        let text = self.summary_text(&summary);
+        if let Some(rec) = &mut self.recorder {
+            let _ = rec.set_time(self.sim.step, self.sim.time);
+            let _ = rec.log_text(level, why);
+            let _ = rec.log_text("INFO", &format!("stopped:\n{text}"));
+            let _ = rec.flush();
+        }
+    }
+
+    /// The summary as the recording shows it (without wall-clock figures when reproducible).
+    fn summary_text(&self, summary: &RunSummary) -> String {
+        if self.options.reproducible {
+            format!(
+                "steps {} ({:.4} s simulated), largest overlap / d {:.5}, neighbour rebuilds {}",
+                summary.steps, summary.sim_time, summary.peak_overlap_d, summary.neighbour_rebuilds
+            )
+        } else {
+            summary.to_string()
+        }
     }
 
     /// Figures so far.
@@ -185,32 +311,80 @@ impl Runner {
 
     /// Mean x-velocity / U of the lower and upper halves of the gap.
     pub fn half_gap_velocities(&self) -> (f64, f64) {
+        let p = self.velocity_profile(2);
+        (p[0], p[1])
+    }
+
+    /// Mass-weighted mean x-velocity / U in `zones` equal y-zones of the gap.
+    fn velocity_profile(&self, zones: usize) -> Vec<f64> {
         let h = self.derived.lengths[1];
-        let p = zone_profiles(&self.sim, 2, 0.0, h);
+        let p = zone_profiles(&self.sim, zones, 0.0, h);
         let u =
             0.5 * (self.scenario.walls.upper_velocity - self.scenario.walls.lower_velocity).abs();
         let u = if u > 0.0 { u } else { 1.0 };
-        (p.mean_velocity_x[0] / u, p.mean_velocity_x[1] / u)
+        p.mean_velocity_x.iter().map(|v| v / u).collect()
+    }
+
+    /// `Y* = (Y - Y_m) / (H - 2 Y_m)` of the first intruder, with `Y_m` its
+    /// closest approach to the wall planes (SPEC §1); `None` without two walls.
+    fn intruder_y_star(&self, i: usize) -> Option<f64> {
+        let lower = self.sim.walls.iter().find(|w| w.side == WallSide::Lower)?;
+        let upper = self.sim.walls.iter().find(|w| w.side == WallSide::Upper)?;
+        let big_r = self.sim.bodies.radius[i];
+        let r = self.derived.wall_radius;
+        let y_m = match self.scenario.walls.arrangement {
+            WallArrangement::Square => closest_approach_square(big_r, r),
+            WallArrangement::Triangular => closest_approach_triangular(big_r, r),
+        };
+        let span = upper.plane_y - lower.plane_y - 2.0 * y_m;
+        (span > 0.0).then(|| (self.sim.bodies.position[i].y - lower.plane_y - y_m) / span)
     }
 
     fn record_frame(&mut self) -> Result<(), RunError> {
-        let Some(rec) = &self.recorder else {
+        if self.recorder.is_none() {
+            return Ok(());
+        }
+        let points_frame = self.sim.step.is_multiple_of(self.steps_per_points);
+        let profile = self.velocity_profile(self.scenario.run.zones.max(1));
+        let (lower_half, upper_half) = self.half_gap_velocities();
+        let y_star = self
+            .sim
+            .intruders
+            .first()
+            .and_then(|&i| self.intruder_y_star(i));
+        let performance = (!self.options.reproducible && self.steps_run > self.last_frame_clock.0)
+            .then(|| {
+                let steps = (self.steps_run - self.last_frame_clock.0) as f64;
+                let wall = self.wall_time - self.last_frame_clock.1;
+                (wall > 0.0).then(|| self.sim.bodies.len() as f64 * steps / wall)
+            })
+            .flatten();
+        self.last_frame_clock = (self.steps_run, self.wall_time);
+
+        let Some(rec) = &mut self.recorder else {
             return Ok(());
         };
         let sim = &self.sim;
-        rec.set_time(sim.step, sim.time);
+        let b = &sim.bodies;
+        rec.set_time(sim.step, sim.time)?;
         let f = |v: &crate::engine::Vec3| [v.x as f32, v.y as f32, v.z as f32];
-        if sim.step.is_multiple_of(self.steps_per_points) {
+        let centres: Vec<[f64; 3]> = sim
+            .intruders
+            .iter()
+            .map(|&i| [b.position[i].x, b.position[i].y, b.position[i].z])
+            .collect();
+        if !centres.is_empty() {
+            rec.track_intruders(&centres)?;
+        }
+        if points_frame {
             let n = sim.n_dynamic();
-            let b = &sim.bodies;
             let pos: Vec<[f32; 3]> = b.position[..n].iter().map(f).collect();
             let radii: Vec<f32> = b.radius[..n].iter().map(|r| *r as f32).collect();
-            rec.log_spheres("/world/particles", &pos, &radii, &b.species[..n])?;
-            for (k, wall) in sim.walls.iter().enumerate() {
-                let name = if k == 0 {
-                    "/world/walls/lower"
-                } else {
-                    "/world/walls/upper"
+            rec.log_particles(&pos, &radii, &b.species[..n])?;
+            for wall in &sim.walls {
+                let name = match wall.side {
+                    WallSide::Lower => layout::WALL_LOWER,
+                    WallSide::Upper => layout::WALL_UPPER,
                 };
                 let r = wall.spheres.clone();
                 let pos: Vec<[f32; 3]> = b.position[r.clone()].iter().map(f).collect();
@@ -218,21 +392,35 @@ impl Runner {
                 let ids = vec![species::WALL; r.len()];
                 rec.log_spheres(name, &pos, &radii, &ids)?;
             }
+            if !centres.is_empty() {
+                rec.log_intruder_path()?;
+            }
         }
+
         let (trans, rot) = sim.kinetic_energy();
-        rec.log_scalar("/scalars/energy/kinetic", trans)?;
-        rec.log_scalar("/scalars/energy/rotational", rot)?;
+        rec.log_scalar(scalar::ENERGY_KINETIC.path, trans)?;
+        rec.log_scalar(scalar::ENERGY_ROTATIONAL.path, rot)?;
+        if let Some(&i) = sim.intruders.first() {
+            rec.log_scalar(scalar::INTRUDER_Y.path, b.position[i].y)?;
+            if let Some(y_star) = y_star {
+                rec.log_scalar(scalar::INTRUDER_Y_STAR.path, y_star)?;
+            }
+            rec.log_scalar(scalar::INTRUDER_V_Y.path, b.velocity[i].y)?;
+        }
         rec.log_scalar(
-            "/scalars/overlap/max_over_d",
+            scalar::OVERLAP_MAX_OVER_D.path,
             sim.last_max_overlap / sim.diameter,
         )?;
         rec.log_scalar(
-            "/scalars/neighbours/rebuilds",
+            scalar::NEIGHBOUR_REBUILDS.path,
             sim.neighbours.rebuilds as f64,
         )?;
-        let (lower, upper) = self.half_gap_velocities();
-        rec.log_scalar("/scalars/velocity/lower_half_u_over_U", lower)?;
-        rec.log_scalar("/scalars/velocity/upper_half_u_over_U", upper)?;
+        rec.log_scalar(scalar::VELOCITY_LOWER_HALF.path, lower_half)?;
+        rec.log_scalar(scalar::VELOCITY_UPPER_HALF.path, upper_half)?;
+        if let Some(rate) = performance {
+            rec.log_scalar(scalar::PARTICLE_STEPS_PER_SECOND.path, rate)?;
+        }
+        rec.log_profile(layout::profile::VELOCITY, &profile)?;
         Ok(())
     }
 }

@@ -1,15 +1,20 @@
 //! The `granular` command line: argument definitions and the commands.
 
 use crate::config::{ConfigError, Derived, Scenario};
-use crate::runner::{RunError, Runner};
+use crate::record::reader::{ReadError, Recording};
+use crate::runner::{RunError, RunOptions, Runner};
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
 
-/// Exit code for bad input (scenario, arguments).
+/// Exit code for bad input (scenario, arguments, unreadable recording).
 pub const EXIT_BAD_INPUT: i32 = 2;
 /// Exit code for a run that stopped (instability, I/O).
 pub const EXIT_RUN_FAILED: i32 = 1;
+/// Exit code for a run stopped by SIGINT/SIGTERM (128 + SIGINT).
+pub const EXIT_INTERRUPTED: i32 = 130;
 
 #[derive(Parser, Debug)]
 #[command(
@@ -52,6 +57,15 @@ pub enum Command {
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
+        /// Keep wall-clock figures (performance series, wall time) out of the
+        /// recording, so identical runs give identical data.
+        #[arg(long)]
+        reproducible: bool,
+    },
+    /// List the entities of a recording: archetypes, row counts, step and sim_time ranges.
+    Inspect {
+        /// Recording file (.rrd).
+        file: PathBuf,
     },
     /// Validate a scenario and print its derived quantities.
     Check {
@@ -69,13 +83,16 @@ pub enum CliError {
     BadArgument(String),
     #[error(transparent)]
     Run(#[from] RunError),
+    #[error(transparent)]
+    Read(#[from] ReadError),
 }
 
 impl CliError {
     pub fn exit_code(&self) -> i32 {
         match self {
-            Self::Config(_) | Self::BadArgument(_) => EXIT_BAD_INPUT,
+            Self::Config(_) | Self::BadArgument(_) | Self::Read(_) => EXIT_BAD_INPUT,
             Self::Run(RunError::Setup(_)) => EXIT_BAD_INPUT,
+            Self::Run(RunError::Interrupted(_)) => EXIT_INTERRUPTED,
             Self::Run(_) => EXIT_RUN_FAILED,
         }
     }
@@ -89,6 +106,7 @@ pub fn execute(cli: Cli) -> Result<(), CliError> {
             print_check(&s);
             Ok(())
         }
+        Command::Inspect { file } => inspect(&file),
         Command::Run {
             scenario,
             out,
@@ -96,6 +114,7 @@ pub fn execute(cli: Cli) -> Result<(), CliError> {
             threads,
             no_record,
             quiet,
+            reproducible,
         } => {
             let mut overrides = scenario.overrides.clone();
             if let Some(d) = duration {
@@ -112,15 +131,38 @@ pub fn execute(cli: Cli) -> Result<(), CliError> {
             } else {
                 Some(out.unwrap_or_else(|| Path::new("recordings").join(format!("{}.rrd", s.name))))
             };
-            pool.install(|| run(s, out.as_deref(), quiet))
+            let stop = stop_on_signals()?;
+            let options = RunOptions {
+                reproducible,
+                stop: Some(stop),
+            };
+            pool.install(|| run(s, out.as_deref(), quiet, options))
         }
     }
 }
 
-fn run(s: Scenario, out: Option<&Path>, quiet: bool) -> Result<(), CliError> {
+/// A flag raised by SIGINT or SIGTERM; the run stops at the end of the step.
+/// A second signal exits at once (status 130).
+fn stop_on_signals() -> Result<Arc<AtomicBool>, CliError> {
+    let flag = Arc::new(AtomicBool::new(false));
+    let failed =
+        |e: std::io::Error| CliError::BadArgument(format!("cannot install a signal handler: {e}"));
+    for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        signal_hook::flag::register_conditional_shutdown(
+            signal,
+            EXIT_INTERRUPTED,
+            Arc::clone(&flag),
+        )
+        .map_err(failed)?;
+        signal_hook::flag::register(signal, Arc::clone(&flag)).map_err(failed)?;
+    }
+    Ok(flag)
+}
+
+fn run(s: Scenario, out: Option<&Path>, quiet: bool, options: RunOptions) -> Result<(), CliError> {
     let duration = s.run.duration;
     eprintln!("granular: packing {} ...", s.name);
-    let mut runner = Runner::new(s, out)?;
+    let mut runner = Runner::with_options(s, out, options)?;
     let bar = if quiet {
         ProgressBar::hidden()
     } else {
@@ -140,11 +182,71 @@ fn run(s: Scenario, out: Option<&Path>, quiet: bool) -> Result<(), CliError> {
         bar.set_message(format!("{rate:.0} steps/s"));
     });
     bar.finish_and_clear();
+    if let Err(RunError::Interrupted(summary)) = &result {
+        runner.finish()?;
+        println!(
+            "{} interrupted after {} steps of {} ({:.4} s of {duration} s simulated, dt = {dt:.3e} s)",
+            runner.scenario.name,
+            summary.steps,
+            (duration / dt).round() as u64,
+            summary.sim_time
+        );
+        println!("{summary}");
+        if let Some(path) = out {
+            println!("recording            {} (closed)", path.display());
+        }
+    }
     let summary = result?;
+    runner.finish()?;
     println!("{} finished (dt = {dt:.3e} s)", runner.scenario.name);
     println!("{summary}");
     if let Some(path) = out {
         println!("recording            {}", path.display());
+    }
+    Ok(())
+}
+
+/// `granular inspect FILE`: the entities of a recording.
+fn inspect(file: &Path) -> Result<(), CliError> {
+    let rec = Recording::open(file)?;
+    let (app, id) = rec.store_id();
+    println!("{}: application {app}, recording {id}", file.display());
+    println!(
+        "{:44} {:28} {:>7} {:>8} {:>17} {:>21}",
+        "entity", "archetypes", "static", "rows", "step", "sim_time [s]"
+    );
+    for e in rec.entities() {
+        let steps = e
+            .step_range
+            .map(|(a, b)| format!("{a}..{b}"))
+            .unwrap_or_else(|| "-".into());
+        let times = e
+            .sim_time_range
+            .map(|(a, b)| format!("{a:.4}..{b:.4}"))
+            .unwrap_or_else(|| "-".into());
+        println!(
+            "{:44} {:28} {:>7} {:>8} {:>17} {:>21}",
+            e.path,
+            e.archetypes.join(","),
+            e.static_rows,
+            e.temporal_rows,
+            steps,
+            times
+        );
+    }
+    match rec.blueprint() {
+        Some(b) => {
+            println!(
+                "blueprint {}: {} chunks, {} views",
+                b.store,
+                b.chunks,
+                b.views.len()
+            );
+            for (class, name, origin) in b.views {
+                println!("  {class:14} {name:36} {origin}");
+            }
+        }
+        None => println!("no blueprint"),
     }
     Ok(())
 }

@@ -1,7 +1,38 @@
-//! The Rerun recording: owns the `RecordingStream` and the entity paths.
-//! The engine and diagnostics hand it plain data; nothing else touches rerun.
+//! The Rerun recording: owns the `RecordingStream` and the entity layout.
+//! The engine and diagnostics hand it plain data (slices of numbers,
+//! strings); nothing outside this module touches rerun types.
+//!
+//! - [`layout`]: entity paths, timelines, scales (docs/recording.md);
+//! - [`Recorder`]: writes a recording;
+//! - [`reader`]: reads one back with rerun's own decoder;
+//! - [`blueprint`]: the default viewer layout sent with it;
+//! - [`trail`]: intruder trajectories split at the periodic faces.
+//!
+//! Identical runs give identical data: wall-clock `log_time` is off, row and
+//! chunk ids are counted from a fixed origin ([`chunks`]), scalar chunks are
+//! cut every [`RecorderOptions::scalar_batch_frames`] frames rather than by a
+//! timer, the blueprint ids are fixed ([`blueprint`]) and so is the
+//! store-info id ([`sink`]). Every message is then byte-identical; only
+//! rerun's RRD footer is not (see [`RecorderOptions::footer`]), nor data the
+//! caller derives from the wall clock (the performance series, the wall time
+//! in the end summary).
 
-use std::path::Path;
+pub mod blueprint;
+mod chunks;
+pub mod layout;
+pub mod reader;
+mod sink;
+pub mod trail;
+
+pub use blueprint::UpAxis;
+pub use trail::CellBounds;
+
+use blueprint::{BlueprintInput, EntityKind};
+use chunks::{FrameTime, IdSource, ScalarColumn};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+use trail::Trail;
 
 /// Annotation class ids (match [`crate::engine::particles::species`]).
 pub const CLASSES: [(u16, &str, [u8; 3]); 5] = [
@@ -12,50 +43,210 @@ pub const CLASSES: [(u16, &str, [u8; 3]); 5] = [
     (4, "wall", [150, 150, 150]),
 ];
 
+/// Class id of the intruder (path strips and force arrows are drawn in its colour).
+const INTRUDER_CLASS: u16 = 1;
+
+/// How long a flush may wait for the file writer.
+const FLUSH_TIMEOUT: Duration = Duration::from_secs(60);
+
 /// Errors of the recording.
 #[derive(Debug, thiserror::Error)]
 pub enum RecordError {
+    /// The file could not be created.
+    #[error("recording {path}: {source}")]
+    Create {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    /// Rerun refused the data or could not write it.
     #[error("recording: {0}")]
     Rerun(String),
+    /// The recorder was called out of order (a bug in the caller).
+    #[error("recording: {0}")]
+    Usage(&'static str),
 }
 
-fn err(e: impl std::fmt::Display) -> RecordError {
-    RecordError::Rerun(e.to_string())
+impl RecordError {
+    fn rerun(e: impl std::fmt::Display) -> Self {
+        Self::Rerun(e.to_string())
+    }
+}
+
+/// How a recording is written.
+#[derive(Clone, Debug)]
+pub struct RecorderOptions {
+    /// Recording id (store id); identical ids let the viewer merge files.
+    pub recording_id: String,
+    /// Frames of scalar samples sent together as one chunk per series (1 = a
+    /// chunk per sample). Buffered samples are sent on [`Recorder::flush`],
+    /// [`Recorder::finish`] and drop.
+    pub scalar_batch_frames: usize,
+    /// Up axis of the default 3-D view.
+    pub up: UpAxis,
+    /// Write rerun's RRD footer (a chunk manifest for random access). Its
+    /// Arrow field metadata is serialised in `HashMap` order, so it is the one
+    /// part of the file whose bytes differ between identical runs; leave it
+    /// out for byte-identical files (`rerun rrd optimize` adds it back).
+    pub footer: bool,
+}
+
+impl RecorderOptions {
+    /// Default options for `recording_id`.
+    pub fn new(recording_id: impl Into<String>) -> Self {
+        Self {
+            recording_id: recording_id.into(),
+            scalar_batch_frames: 100,
+            up: UpAxis::Y,
+            footer: true,
+        }
+    }
+}
+
+/// Zone bins of the profiles: centres and widths [m].
+#[derive(Clone, Debug, PartialEq)]
+struct Bins {
+    centres: Vec<f64>,
+    widths: Vec<f64>,
+}
+
+impl Bins {
+    fn from_edges(edges: &[f64]) -> Self {
+        let pairs = edges.windows(2);
+        Self {
+            centres: pairs.clone().map(|w| 0.5 * (w[0] + w[1])).collect(),
+            widths: pairs.map(|w| w[1] - w[0]).collect(),
+        }
+    }
+
+    fn uniform(n: usize, lo: f64, hi: f64) -> Self {
+        let w = (hi - lo) / n.max(1) as f64;
+        Self::from_edges(&(0..=n).map(|k| lo + w * k as f64).collect::<Vec<_>>())
+    }
 }
 
 /// A recording written to an `.rrd` file.
 pub struct Recorder {
     rec: rerun::RecordingStream,
+    store_id: rerun::StoreId,
+    seed: u64,
+    ids: IdSource,
+    options: RecorderOptions,
+    time: Option<FrameTime>,
+    frames_buffered: usize,
+    scalars: BTreeMap<String, ScalarColumn>,
+    entities: BTreeMap<String, EntityKind>,
+    cell: Option<CellBounds>,
+    line_radius: f32,
+    zones: Option<Bins>,
+    trails: Vec<Trail>,
+    finished: bool,
 }
 
 impl Recorder {
-    /// Creates `path` with the given recording id; wall-clock time is disabled
-    /// so the same run gives the same contents.
+    /// Creates `path` (and its directory) with default options.
     pub fn create(path: &Path, recording_id: &str) -> Result<Self, RecordError> {
+        Self::create_with(path, RecorderOptions::new(recording_id))
+    }
+
+    /// Creates `path` (and its directory).
+    pub fn create_with(path: &Path, options: RecorderOptions) -> Result<Self, RecordError> {
+        let create_err = |source| RecordError::Create {
+            path: path.to_owned(),
+            source,
+        };
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).map_err(err)?;
+            std::fs::create_dir_all(dir).map_err(create_err)?;
         }
-        let rec = rerun::RecordingStreamBuilder::new("granular_sandbox")
-            .recording_id(recording_id)
-            .save(path)
-            .map_err(err)?;
+        let seed = fnv1a(options.recording_id.as_bytes());
+        let ids = IdSource::new(seed);
+        let file_options = rerun::sink::FileSinkOptions {
+            write_footer: options.footer,
+        };
+        let file =
+            rerun::sink::FileSink::with_options(path, file_options).map_err(|e| match e {
+                rerun::sink::FileSinkError::CreateFile { source, .. } => create_err(source),
+                other => RecordError::rerun(other),
+            })?;
+        let sink: Box<dyn rerun::sink::LogSink> =
+            Box::new(sink::ReproducibleFileSink::new(file, ids.store_info_tuid()));
+        let rec = rerun::RecordingStreamBuilder::new(layout::APPLICATION_ID)
+            .recording_id(options.recording_id.as_str())
+            .enabled(true)
+            .send_properties(false)
+            .set_sinks(vec![sink])
+            .map_err(RecordError::rerun)?;
         rec.set_log_time_enabled(false);
-        let recorder = Self { rec };
-        recorder.log_static_annotations()?;
+        let store_id = rec
+            .store_info()
+            .map(|info| info.store_id)
+            .ok_or(RecordError::Usage("recording stream has no store"))?;
+        let mut recorder = Self {
+            rec,
+            store_id,
+            seed,
+            ids,
+            options,
+            time: None,
+            frames_buffered: 0,
+            scalars: BTreeMap::new(),
+            entities: BTreeMap::new(),
+            cell: None,
+            line_radius: 0.001,
+            zones: None,
+            trails: Vec::new(),
+            finished: false,
+        };
+        recorder.log_static_header()?;
         Ok(recorder)
     }
 
-    fn log_static_annotations(&self) -> Result<(), RecordError> {
+    fn log_static_header(&mut self) -> Result<(), RecordError> {
+        let info = rerun::RecordingInfo::new().with_name(self.options.recording_id.as_str());
+        self.send(
+            &rerun::EntityPath::properties().to_string(),
+            None,
+            &info,
+            None,
+        )?;
         let ctx =
             rerun::AnnotationContext::new(CLASSES.iter().map(|(id, name, rgb)| {
                 (*id, *name, rerun::Rgba32::from_rgb(rgb[0], rgb[1], rgb[2]))
             }));
-        self.rec.log_static("/", &ctx).map_err(err)
+        self.send("/", None, &ctx, None)?;
+        let coordinates = match self.options.up {
+            UpAxis::Y => rerun::ViewCoordinates::RIGHT_HAND_Y_UP(),
+            UpAxis::Z => rerun::ViewCoordinates::RIGHT_HAND_Z_UP(),
+        };
+        self.send(layout::WORLD, None, &coordinates, None)
+    }
+
+    /// Builds and sends one chunk; remembers what the entity holds.
+    fn send(
+        &mut self,
+        entity: &str,
+        time: Option<FrameTime>,
+        archetype: &dyn rerun::AsComponents,
+        kind: Option<EntityKind>,
+    ) -> Result<(), RecordError> {
+        if self.finished {
+            return Err(RecordError::Usage("recording already finished"));
+        }
+        let chunk = self.ids.chunk_of(entity, time, archetype)?;
+        self.rec.send_chunk(chunk);
+        if let Some(kind) = kind {
+            self.entities.entry(entity.to_owned()).or_insert(kind);
+        }
+        Ok(())
+    }
+
+    /// The current frame time; data before the first [`Self::set_time`] goes to step 0.
+    fn now(&self) -> FrameTime {
+        self.time.unwrap_or(FrameTime::new(0, 0.0))
     }
 
     /// The resolved scenario (TOML) and the derived quantities, static.
     pub fn log_scenario(
-        &self,
+        &mut self,
         toml_text: &str,
         derived: &[(&str, f64)],
     ) -> Result<(), RecordError> {
@@ -63,88 +254,312 @@ impl Recorder {
         for (name, value) in derived {
             text.push_str(&format!("- {name} = {value:.6e}\n"));
         }
-        self.rec
-            .log_static(
-                "/scenario",
-                &rerun::TextDocument::new(format!("```toml\n{toml_text}```"))
-                    .with_media_type(rerun::MediaType::markdown()),
-            )
-            .map_err(err)?;
-        self.rec
-            .log_static(
-                "/scenario/derived",
-                &rerun::TextDocument::new(text).with_media_type(rerun::MediaType::markdown()),
-            )
-            .map_err(err)
+        let scenario = rerun::TextDocument::new(format!("```toml\n{toml_text}\n```"))
+            .with_media_type(rerun::MediaType::markdown());
+        self.send(
+            layout::SCENARIO,
+            None,
+            &scenario,
+            Some(EntityKind::TextDocument),
+        )?;
+        let derived = rerun::TextDocument::new(text).with_media_type(rerun::MediaType::markdown());
+        self.send(
+            layout::SCENARIO_DERIVED,
+            None,
+            &derived,
+            Some(EntityKind::TextDocument),
+        )
     }
 
-    /// The cell outline, static.
-    pub fn log_cell(&self, lo: [f64; 3], hi: [f64; 3]) -> Result<(), RecordError> {
+    /// The cell outline, static; also the geometry of the intruder paths and the
+    /// 3-D camera. `diameter` [m] sets the width of drawn lines.
+    pub fn log_cell(&mut self, cell: CellBounds, diameter: f64) -> Result<(), RecordError> {
+        let f = |v: [f64; 3]| v.map(|x| x as f32);
+        let centre = std::array::from_fn(|k| (cell.lo[k] + cell.hi[k]) * 0.5);
+        let half = std::array::from_fn(|k| (cell.hi[k] - cell.lo[k]) * 0.5);
+        self.line_radius = (0.05 * diameter) as f32;
+        let outline = rerun::Boxes3D::from_centers_and_half_sizes([f(centre)], [f(half)])
+            .with_radii([self.line_radius * 0.5])
+            .with_colors([rerun::Color::from_rgb(120, 120, 120)]);
+        self.send(layout::CELL, None, &outline, Some(EntityKind::Spatial))?;
+        self.cell = Some(cell);
+        self.trails.clear();
+        Ok(())
+    }
+
+    /// A flat floor at height `z` spanning the cell in x and y, static.
+    pub fn log_floor(&mut self, z: f64) -> Result<(), RecordError> {
+        let cell = self
+            .cell
+            .ok_or(RecordError::Usage("log_cell must precede log_floor"))?;
         let centre = [
-            (lo[0] + hi[0]) * 0.5,
-            (lo[1] + hi[1]) * 0.5,
-            (lo[2] + hi[2]) * 0.5,
+            ((cell.lo[0] + cell.hi[0]) * 0.5) as f32,
+            ((cell.lo[1] + cell.hi[1]) * 0.5) as f32,
+            z as f32,
         ];
         let half = [
-            (hi[0] - lo[0]) * 0.5,
-            (hi[1] - lo[1]) * 0.5,
-            (hi[2] - lo[2]) * 0.5,
+            ((cell.hi[0] - cell.lo[0]) * 0.5) as f32,
+            ((cell.hi[1] - cell.lo[1]) * 0.5) as f32,
+            0.0,
         ];
-        let f = |v: [f64; 3]| [v[0] as f32, v[1] as f32, v[2] as f32];
-        self.rec
-            .log_static(
-                "/world/cell",
-                &rerun::Boxes3D::from_centers_and_half_sizes([f(centre)], [f(half)]),
-            )
-            .map_err(err)
+        let floor = rerun::Boxes3D::from_centers_and_half_sizes([centre], [half])
+            .with_fill_mode(rerun::FillMode::Solid)
+            .with_colors([rerun::Color::from_unmultiplied_rgba(150, 150, 150, 120)]);
+        self.send(layout::FLOOR, None, &floor, Some(EntityKind::Spatial))
     }
 
-    /// Sets the `step` and `sim_time` timelines for what follows.
-    pub fn set_time(&self, step: u64, sim_time: f64) {
-        self.rec.set_time_sequence("step", step as i64);
-        self.rec.set_duration_secs("sim_time", sim_time);
+    /// Starts a frame: what follows is logged at this step and simulated time [s].
+    pub fn set_time(&mut self, step: u64, sim_time: f64) -> Result<(), RecordError> {
+        let time = FrameTime::new(step, sim_time);
+        if self.time != Some(time) {
+            self.frames_buffered += 1;
+            if self.frames_buffered > self.options.scalar_batch_frames.max(1) {
+                self.send_scalars()?;
+                self.frames_buffered = 1;
+            }
+        }
+        self.time = Some(time);
+        Ok(())
     }
 
-    /// Spheres as points with radii and class ids.
+    /// Spheres as points with radii [m] and class ids at the current time.
     pub fn log_spheres(
-        &self,
+        &mut self,
         entity: &str,
         positions: &[[f32; 3]],
         radii: &[f32],
         class_ids: &[u16],
     ) -> Result<(), RecordError> {
-        self.rec
-            .log(
-                entity,
-                &rerun::Points3D::new(positions.iter().copied())
-                    .with_radii(radii.iter().copied())
-                    .with_class_ids(class_ids.iter().copied()),
-            )
-            .map_err(err)
+        let points = rerun::Points3D::new(positions.iter().copied())
+            .with_radii(radii.iter().copied())
+            .with_class_ids(class_ids.iter().copied());
+        self.send(entity, Some(self.now()), &points, Some(EntityKind::Spatial))
     }
 
-    /// One scalar sample at the current time.
-    pub fn log_scalar(&self, entity: &str, value: f64) -> Result<(), RecordError> {
-        self.rec
-            .log(entity, &rerun::Scalars::single(value))
-            .map_err(err)
+    /// The free spheres ([`layout::PARTICLES`]).
+    pub fn log_particles(
+        &mut self,
+        positions: &[[f32; 3]],
+        radii: &[f32],
+        class_ids: &[u16],
+    ) -> Result<(), RecordError> {
+        self.log_spheres(layout::PARTICLES, positions, radii, class_ids)
     }
 
-    /// A text log line.
-    pub fn log_text(&self, level: &str, text: &str) -> Result<(), RecordError> {
-        self.rec
-            .log("/log", &rerun::TextLog::new(text).with_level(level))
-            .map_err(err)
+    /// Extends the intruder trajectories with this frame's wrapped centres
+    /// [m], one per intruder; logs nothing (see [`Self::log_intruder_path`]).
+    pub fn track_intruders(&mut self, wrapped_centres: &[[f64; 3]]) -> Result<(), RecordError> {
+        let cell = self
+            .cell
+            .ok_or(RecordError::Usage("log_cell must precede track_intruders"))?;
+        if self.trails.len() != wrapped_centres.len() {
+            self.trails = (0..wrapped_centres.len())
+                .map(|_| Trail::new(cell, layout::INTRUDER_PATH_MAX_POINTS))
+                .collect();
+        }
+        for (trail, p) in self.trails.iter_mut().zip(wrapped_centres) {
+            trail.push(*p);
+        }
+        Ok(())
     }
 
-    /// Flushes everything to disk.
-    pub fn flush(&self) -> Result<(), RecordError> {
-        self.rec.flush_blocking().map_err(err)
+    /// Logs the trajectories so far ([`layout::INTRUDER_PATH`]): all strips of
+    /// all intruders, in the intruder colour.
+    pub fn log_intruder_path(&mut self) -> Result<(), RecordError> {
+        let strips: Vec<Vec<[f32; 3]>> = self.trails.iter().flat_map(Trail::strips).collect();
+        if strips.is_empty() {
+            return Ok(());
+        }
+        let n = strips.len();
+        let path = rerun::LineStrips3D::new(strips)
+            .with_radii([self.line_radius])
+            .with_class_ids(std::iter::repeat_n(INTRUDER_CLASS, n));
+        self.send(
+            layout::INTRUDER_PATH,
+            Some(self.now()),
+            &path,
+            Some(EntityKind::Spatial),
+        )
+    }
+
+    /// Net contact force [N] on each intruder as arrows from its centre [m],
+    /// [`layout::INTRUDER_FORCE_SCALE`] metres per newton.
+    pub fn log_intruder_forces(
+        &mut self,
+        centres: &[[f64; 3]],
+        forces: &[[f64; 3]],
+    ) -> Result<(), RecordError> {
+        if centres.len() != forces.len() {
+            return Err(RecordError::Usage("one force per intruder centre"));
+        }
+        let s = layout::INTRUDER_FORCE_SCALE;
+        let arrows =
+            rerun::Arrows3D::from_vectors(forces.iter().map(|f| f.map(|x| (x * s) as f32)))
+                .with_origins(centres.iter().map(|c| c.map(|x| x as f32)))
+                .with_radii([self.line_radius])
+                .with_class_ids(std::iter::repeat_n(INTRUDER_CLASS, centres.len()));
+        self.send(
+            layout::INTRUDER_FORCE,
+            Some(self.now()),
+            &arrows,
+            Some(EntityKind::Spatial),
+        )
+    }
+
+    /// Sets the y-zone edges [m] (`M + 1` values) used as the abscissa of the profiles.
+    pub fn set_zones(&mut self, edges: &[f64]) {
+        self.zones = (edges.len() >= 2).then(|| Bins::from_edges(edges));
+    }
+
+    /// One profile over the y-zones at the current time: `quantity_path` is
+    /// relative to [`layout::PROFILES`] (e.g. `velocity`, `long_term/velocity`,
+    /// `large/temperature`; see [`layout::profile`]).
+    pub fn log_profile(&mut self, quantity_path: &str, values: &[f64]) -> Result<(), RecordError> {
+        let bins = self
+            .zones
+            .clone()
+            .filter(|b| b.centres.len() == values.len());
+        self.log_bars(&layout::profile_path(quantity_path), values, bins)
+    }
+
+    /// A histogram with `counts.len()` equal bins over `range` at the current
+    /// time (e.g. [`layout::HISTOGRAM_COLLISION_ANGLE`] over (0, 360) degrees).
+    pub fn log_histogram(
+        &mut self,
+        entity: &str,
+        counts: &[f64],
+        range: (f64, f64),
+    ) -> Result<(), RecordError> {
+        let bins = Bins::uniform(counts.len(), range.0, range.1);
+        self.log_bars(entity, counts, Some(bins))
+    }
+
+    fn log_bars(
+        &mut self,
+        entity: &str,
+        values: &[f64],
+        bins: Option<Bins>,
+    ) -> Result<(), RecordError> {
+        let mut chart = rerun::BarChart::new(values.to_vec());
+        if let Some(bins) = bins {
+            chart = chart
+                .with_abscissa(bins.centres)
+                .with_widths(bins.widths.into_iter().map(|w| w as f32));
+        }
+        self.send(entity, Some(self.now()), &chart, Some(EntityKind::BarChart))
+    }
+
+    /// One scalar sample at the current time (buffered; see
+    /// [`RecorderOptions::scalar_batch_frames`]). The first sample of an entity
+    /// also logs its static SeriesLines name ([`layout::scalar`]).
+    pub fn log_scalar(&mut self, entity: &str, value: f64) -> Result<(), RecordError> {
+        if self.finished {
+            return Err(RecordError::Usage("recording already finished"));
+        }
+        if !self.entities.contains_key(entity) {
+            let name = layout::scalar::find(entity).map_or_else(
+                || entity.trim_start_matches("/scalars/").to_owned(),
+                |s| s.name.to_owned(),
+            );
+            let lines = rerun::SeriesLines::new().with_names([name]);
+            self.send(entity, None, &lines, Some(EntityKind::Scalars))?;
+        }
+        let row_id = self.ids.row();
+        let time = self.now();
+        self.scalars
+            .entry(entity.to_owned())
+            .or_default()
+            .push(row_id, time, value);
+        Ok(())
+    }
+
+    /// A text log line ([`layout::LOG`]) at the current time; `level` is
+    /// `INFO`, `WARN`, `ERROR`, ...
+    pub fn log_text(&mut self, level: &str, text: &str) -> Result<(), RecordError> {
+        let line = rerun::TextLog::new(text).with_level(level);
+        self.send(
+            layout::LOG,
+            Some(self.now()),
+            &line,
+            Some(EntityKind::TextLog),
+        )
+    }
+
+    fn send_scalars(&mut self) -> Result<(), RecordError> {
+        let mut chunks = Vec::new();
+        for (entity, column) in &mut self.scalars {
+            if !column.is_empty() {
+                chunks.push(column.take_chunk(self.ids.chunk(), entity)?);
+            }
+        }
+        self.rec.send_chunks(chunks);
+        Ok(())
+    }
+
+    /// Sends the buffered scalars and waits until everything is on disk.
+    pub fn flush(&mut self) -> Result<(), RecordError> {
+        if self.finished {
+            return Ok(());
+        }
+        self.send_scalars()?;
+        self.frames_buffered = 0;
+        self.rec.flush_blocking().map_err(RecordError::rerun)
+    }
+
+    /// Sends the buffered scalars and the default blueprint, and closes the
+    /// file. Dropping a recorder does the same, ignoring errors.
+    pub fn finish(mut self) -> Result<(), RecordError> {
+        self.close()
+    }
+
+    fn close(&mut self) -> Result<(), RecordError> {
+        if self.finished {
+            return Ok(());
+        }
+        let scalars = self.send_scalars();
+        let blueprint = self.send_blueprint();
+        self.finished = true;
+        let flushed = self
+            .rec
+            .flush_with_timeout(FLUSH_TIMEOUT)
+            .map_err(RecordError::rerun);
+        // Dropping the stream (right after) drops the file sink, which writes the footer.
+        scalars.and(blueprint).and(flushed)
+    }
+
+    fn send_blueprint(&mut self) -> Result<(), RecordError> {
+        let source = self
+            .rec
+            .store_info()
+            .map(|info| info.store_source)
+            .ok_or(RecordError::Usage("recording stream has no store"))?;
+        let input = BlueprintInput {
+            entities: &self.entities,
+            cell: self.cell,
+            up: self.options.up,
+        };
+        let (msgs, activation) =
+            blueprint::blueprint_messages(&self.store_id, source, self.seed, &input)?;
+        self.rec.send_blueprint(msgs, activation);
+        Ok(())
+    }
+
+    /// Entity paths logged so far.
+    pub fn logged_entities(&self) -> impl Iterator<Item = &str> {
+        self.entities.keys().map(String::as_str)
     }
 }
 
 impl Drop for Recorder {
     fn drop(&mut self) {
-        let _ = self.rec.flush_blocking();
+        let _ = self.close();
     }
+}
+
+/// FNV-1a, a stable 64-bit hash (ids and recording ids must not change
+/// between Rust versions, as `DefaultHasher` may).
+pub fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, b| {
+        (h ^ u64::from(*b)).wrapping_mul(0x0000_0100_0000_01b3)
+    })
 }

@@ -1,0 +1,472 @@
+//! The default blueprint sent with every recording.
+//!
+//! rerun 0.36's Rust blueprint API (`rerun::blueprint::Blueprint`) exists,
+//! but it names every container and view with a random UUID, iterates view
+//! properties in `HashMap` order and stamps rows with wall-clock ids, so the
+//! same run would give different files. This module builds the same thing
+//! the official API builds — `ContainerBlueprint`, `ViewBlueprint`,
+//! `ViewContents`, `ViewportBlueprint` and view properties logged to a
+//! blueprint store on the `blueprint` timeline at 0 — with ids counted from
+//! fixed seeds, and sends it with `RecordingStream::send_blueprint` (made
+//! active and default).
+//!
+//! The blueprint is built when the recording is finished, from the entities
+//! actually logged, so no view is empty:
+//! - left: the 3-D view of `/world` (flow, walls, cell, intruder path and
+//!   force) above tabs with `/log`, `/scenario` and `/scenario/derived`;
+//! - right, top: one tab per scalar group (intruder, energy, walls, flow,
+//!   run), each a grid of time series; series sharing a plot title
+//!   ([`super::layout::ScalarSeries::plot`]) share a plot;
+//! - right, bottom: tabs of bar-chart grids for the profiles, the long-term
+//!   profiles, the per-species profiles and the histograms.
+
+use super::RecordError;
+use super::chunks::IdSource;
+use super::layout::{self, scalar};
+use super::trail::CellBounds;
+use rerun::external::re_sdk_types::blueprint::archetypes::{
+    ContainerBlueprint, EyeControls3D, PanelBlueprint, TimePanelBlueprint, ViewBlueprint,
+    ViewContents, ViewportBlueprint,
+};
+use rerun::external::re_sdk_types::blueprint::components::{
+    ActiveTab, AutoLayout, AutoViews, ColumnShare, ContainerKind, Eye3DKind, IncludedContent,
+    PanelState, QueryExpression, RootContainer, RowShare, TimelineName, ViewClass,
+};
+use rerun::external::uuid::Uuid;
+use rerun::log::LogMsg;
+use rerun::{AsComponents, EntityPath, StoreId, StoreKind, TimePoint, Timeline};
+use std::collections::BTreeMap;
+
+/// What was logged to an entity, as far as the blueprint cares.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum EntityKind {
+    /// Scalars time series.
+    Scalars,
+    /// BarChart.
+    BarChart,
+    /// TextDocument.
+    TextDocument,
+    /// TextLog.
+    TextLog,
+    /// Anything shown in the 3-D view.
+    Spatial,
+}
+
+/// Which axis points up in the 3-D view.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum UpAxis {
+    /// Couette cell: look along z at the shear (x-y) plane, y up.
+    Y,
+    /// Annulus slice with gravity: z up.
+    Z,
+}
+
+/// Everything the blueprint is built from.
+pub struct BlueprintInput<'a> {
+    /// Logged entities and what they hold.
+    pub entities: &'a BTreeMap<String, EntityKind>,
+    /// Cell, for the 3-D camera.
+    pub cell: Option<CellBounds>,
+    /// Up axis of the 3-D view.
+    pub up: UpAxis,
+}
+
+/// A container or a view of the layout tree.
+enum Node {
+    Container {
+        id: Uuid,
+        kind: ContainerKind,
+        name: Option<String>,
+        children: Vec<Node>,
+        shares: Vec<f32>,
+    },
+    View {
+        id: Uuid,
+        class: &'static str,
+        name: String,
+        origin: String,
+        contents: Vec<String>,
+        eye: Option<EyeControls3D>,
+    },
+}
+
+impl Node {
+    fn path(&self) -> String {
+        match self {
+            Self::Container { id, .. } => format!("container/{id}"),
+            Self::View { id, .. } => format!("view/{id}"),
+        }
+    }
+}
+
+/// Deterministic UUIDs for containers and views.
+struct Uuids(u128);
+
+impl Uuids {
+    fn next(&mut self) -> Uuid {
+        self.0 += 1;
+        Uuid::from_u128(self.0)
+    }
+}
+
+struct Tree {
+    uuids: Uuids,
+}
+
+impl Tree {
+    fn container(
+        &mut self,
+        kind: ContainerKind,
+        name: Option<&str>,
+        children: Vec<Node>,
+        shares: &[f32],
+    ) -> Node {
+        Node::Container {
+            id: self.uuids.next(),
+            kind,
+            name: name.map(str::to_owned),
+            children,
+            shares: shares.to_vec(),
+        }
+    }
+
+    fn view(
+        &mut self,
+        class: &'static str,
+        name: &str,
+        origin: &str,
+        contents: Vec<String>,
+    ) -> Node {
+        Node::View {
+            id: self.uuids.next(),
+            class,
+            name: name.to_owned(),
+            origin: origin.to_owned(),
+            contents,
+            eye: None,
+        }
+    }
+
+    /// A tabs container, or the only child itself; `None` when empty.
+    fn tabs(&mut self, children: Vec<Node>) -> Option<Node> {
+        match children.len() {
+            0 => None,
+            1 => children.into_iter().next(),
+            _ => Some(self.container(ContainerKind::Tabs, None, children, &[])),
+        }
+    }
+}
+
+/// The layout tree for `input`.
+fn layout_tree(input: &BlueprintInput<'_>, tree: &mut Tree) -> Node {
+    let of_kind = |kind: EntityKind, prefix: &str| -> Vec<String> {
+        input
+            .entities
+            .iter()
+            .filter(|(path, k)| **k == kind && path.starts_with(prefix))
+            .map(|(path, _)| path.clone())
+            .collect()
+    };
+
+    // Left: the 3-D view above the texts.
+    let mut world = tree.view("3D", "Flow", layout::WORLD, vec!["$origin/**".into()]);
+    if let (Node::View { eye, .. }, Some(cell)) = (&mut world, input.cell) {
+        *eye = Some(eye_for(cell, input.up));
+    }
+    let mut texts = Vec::new();
+    if input.entities.get(layout::LOG) == Some(&EntityKind::TextLog) {
+        texts.push(tree.view("TextLog", "Log", layout::LOG, vec!["$origin".into()]));
+    }
+    for (path, name) in [
+        (layout::SCENARIO, "Scenario"),
+        (layout::SCENARIO_DERIVED, "Derived quantities"),
+    ] {
+        if input.entities.get(path) == Some(&EntityKind::TextDocument) {
+            texts.push(tree.view("TextDocument", name, path, vec!["$origin".into()]));
+        }
+    }
+    let left = match tree.tabs(texts) {
+        Some(texts) => tree.container(
+            ContainerKind::Vertical,
+            None,
+            vec![world, texts],
+            &[3.0, 1.0],
+        ),
+        None => world,
+    };
+
+    // Right, top: time series, one tab per group.
+    let mut groups: BTreeMap<usize, (String, Vec<(String, Vec<String>)>)> = BTreeMap::new();
+    for path in of_kind(EntityKind::Scalars, layout::SCALARS) {
+        let group = scalar::group_of(&path);
+        let order = scalar::GROUPS
+            .iter()
+            .position(|g| *g == group)
+            .unwrap_or(scalar::GROUPS.len());
+        let plot = scalar::find(&path).map_or_else(
+            || path.trim_start_matches("/scalars/").to_owned(),
+            |s| s.plot.to_owned(),
+        );
+        let plots = &mut groups
+            .entry(order)
+            .or_insert_with(|| (group.to_owned(), Vec::new()))
+            .1;
+        match plots.iter_mut().find(|(title, _)| *title == plot) {
+            Some((_, members)) => members.push(path),
+            None => plots.push((plot, vec![path])),
+        }
+    }
+    let mut series_tabs = Vec::new();
+    for (_, (group, plots)) in groups {
+        let views: Vec<Node> = plots
+            .into_iter()
+            .map(|(title, members)| tree.view("TimeSeries", &title, layout::SCALARS, members))
+            .collect();
+        series_tabs.push(tree.container(ContainerKind::Grid, Some(&group), views, &[]));
+    }
+
+    // Right, bottom: bar charts.
+    let bars = of_kind(EntityKind::BarChart, "/");
+    let mut bar_tabs = Vec::new();
+    let profile_prefix = format!("{}/", layout::PROFILES);
+    let long_term_prefix = format!("{}/{}/", layout::PROFILES, layout::PROFILES_LONG_TERM);
+    let rank = |path: &str| {
+        let q = path.rsplit('/').next().unwrap_or_default();
+        layout::profile::ALL
+            .iter()
+            .position(|a| *a == q)
+            .unwrap_or(layout::profile::ALL.len())
+    };
+    let mut bar_group = |tree: &mut Tree, name: &str, mut members: Vec<String>| {
+        if members.is_empty() {
+            return;
+        }
+        members.sort_by_key(|p| (rank(p), p.clone()));
+        let views: Vec<Node> = members
+            .iter()
+            .map(|p| {
+                let q = p.rsplit('/').next().unwrap_or(p);
+                let title =
+                    layout::profile::title(q).map_or_else(|| q.replace('_', " "), str::to_owned);
+                tree.view("BarChart", &title, p, vec!["$origin".into()])
+            })
+            .collect();
+        bar_tabs.push(tree.container(ContainerKind::Grid, Some(name), views, &[]));
+    };
+    let short: Vec<String> = bars
+        .iter()
+        .filter(|p| p.starts_with(&profile_prefix) && p.matches('/').count() == 2)
+        .cloned()
+        .collect();
+    bar_group(tree, "Profiles", short);
+    let long: Vec<String> = bars
+        .iter()
+        .filter(|p| p.starts_with(&long_term_prefix))
+        .cloned()
+        .collect();
+    bar_group(tree, "Long-term profiles", long);
+    let mut species: BTreeMap<String, Vec<String>> = BTreeMap::new();
+    for p in bars
+        .iter()
+        .filter(|p| p.starts_with(&profile_prefix) && !p.starts_with(&long_term_prefix))
+        .filter(|p| p.matches('/').count() == 3)
+    {
+        let name = p.split('/').nth(2).unwrap_or_default().to_owned();
+        species.entry(name).or_default().push(p.clone());
+    }
+    for (name, members) in species {
+        bar_group(tree, &format!("{name} profiles"), members);
+    }
+    let other: Vec<String> = bars
+        .iter()
+        .filter(|p| !p.starts_with(&profile_prefix))
+        .cloned()
+        .collect();
+    bar_group(tree, "Histograms", other);
+
+    let right_parts: Vec<Node> = [tree.tabs(series_tabs), tree.tabs(bar_tabs)]
+        .into_iter()
+        .flatten()
+        .collect();
+    let right = match right_parts.len() {
+        0 => None,
+        1 => right_parts.into_iter().next(),
+        _ => Some(tree.container(ContainerKind::Vertical, None, right_parts, &[1.0, 1.0])),
+    };
+    match right {
+        Some(right) => tree.container(
+            ContainerKind::Horizontal,
+            None,
+            vec![left, right],
+            &[1.0, 1.2],
+        ),
+        None => tree.container(ContainerKind::Horizontal, None, vec![left], &[]),
+    }
+}
+
+/// A camera looking at the whole cell: along -z at the shear plane (y up),
+/// or from the front and above with z up.
+fn eye_for(cell: CellBounds, up: UpAxis) -> EyeControls3D {
+    let c: [f32; 3] = std::array::from_fn(|k| ((cell.lo[k] + cell.hi[k]) * 0.5) as f32);
+    let l: [f32; 3] = std::array::from_fn(|k| (cell.hi[k] - cell.lo[k]) as f32);
+    let reach = l[0].max(l[1]).max(l[2]);
+    let (position, eye_up) = match up {
+        UpAxis::Y => (
+            [c[0] + 0.3 * reach, c[1] + 0.35 * reach, c[2] + 1.25 * reach],
+            [0.0, 1.0, 0.0],
+        ),
+        UpAxis::Z => (
+            [c[0] + 0.4 * reach, c[1] - 1.6 * reach, c[2] + 0.6 * reach],
+            [0.0, 0.0, 1.0],
+        ),
+    };
+    EyeControls3D::new()
+        .with_kind(Eye3DKind::Orbital)
+        .with_position(position)
+        .with_look_target(c)
+        .with_eye_up(eye_up)
+}
+
+/// The blueprint store's messages (store info first) and its activation command.
+pub fn blueprint_messages(
+    recording_store: &StoreId,
+    store_source: rerun::external::re_log_types::StoreSource,
+    seed: u64,
+    input: &BlueprintInput<'_>,
+) -> Result<
+    (
+        Vec<LogMsg>,
+        rerun::external::re_log_types::BlueprintActivationCommand,
+    ),
+    RecordError,
+> {
+    use rerun::external::re_log_types::{BlueprintActivationCommand, SetStoreInfo, StoreInfo};
+
+    let store_id = StoreId::new(
+        StoreKind::Blueprint,
+        recording_store.application_id().clone(),
+        format!("{}-blueprint", recording_store.recording_id()),
+    );
+    let mut ids = IdSource::new(seed);
+    let mut msgs = vec![LogMsg::SetStoreInfo(SetStoreInfo {
+        row_id: ids.store_info_tuid(),
+        info: StoreInfo::new(store_id.clone(), store_source),
+    })];
+    let mut tree = Tree {
+        uuids: Uuids(u128::from(seed) << 64),
+    };
+    let root = layout_tree(input, &mut tree);
+
+    let mut rows: Vec<(String, Box<dyn AsComponents>)> = Vec::new();
+    emit_node(&root, &mut rows);
+    let root_id = match &root {
+        Node::Container { id, .. } | Node::View { id, .. } => *id,
+    };
+    rows.push((
+        "viewport".into(),
+        Box::new(
+            ViewportBlueprint::new()
+                .with_root_container(RootContainer(root_id.into()))
+                .with_auto_layout(AutoLayout(false.into()))
+                .with_auto_views(AutoViews(false.into())),
+        ),
+    ));
+    rows.push((
+        "time_panel".into(),
+        Box::new(
+            TimePanelBlueprint::new()
+                .with_timeline(TimelineName(layout::TIMELINE_SIM_TIME.into()))
+                .with_state(PanelState::Collapsed),
+        ),
+    ));
+    // The side panels start collapsed so the views get the whole window.
+    for panel in ["blueprint_panel", "selection_panel"] {
+        rows.push((
+            panel.into(),
+            Box::new(PanelBlueprint::new().with_state(PanelState::Collapsed)),
+        ));
+    }
+
+    let timepoint = TimePoint::default().with(Timeline::new_sequence("blueprint"), 0);
+    for (path, archetype) in rows {
+        let chunk = rerun::log::Chunk::builder_with_id(ids.chunk(), EntityPath::from(path))
+            .with_archetype(ids.row(), timepoint.clone(), archetype.as_ref())
+            .build()
+            .map_err(RecordError::rerun)?;
+        let arrow = chunk.to_arrow_msg().map_err(RecordError::rerun)?;
+        msgs.push(LogMsg::ArrowMsg(store_id.clone(), arrow));
+    }
+    let activation = BlueprintActivationCommand {
+        blueprint_id: store_id,
+        make_active: true,
+        make_default: true,
+    };
+    Ok((msgs, activation))
+}
+
+/// Rows for `node` and its children (children first, as the official API does).
+fn emit_node(node: &Node, rows: &mut Vec<(String, Box<dyn AsComponents>)>) {
+    match node {
+        Node::Container {
+            kind,
+            name,
+            children,
+            shares,
+            ..
+        } => {
+            for child in children {
+                emit_node(child, rows);
+            }
+            let mut arch = ContainerBlueprint::new(*kind).with_contents(
+                children
+                    .iter()
+                    .map(|c| IncludedContent(c.path().as_str().into())),
+            );
+            if let Some(name) = name {
+                arch = arch.with_display_name(name.as_str());
+            }
+            match kind {
+                ContainerKind::Horizontal if !shares.is_empty() => {
+                    arch = arch.with_col_shares(shares.iter().map(|s| ColumnShare((*s).into())));
+                }
+                ContainerKind::Vertical if !shares.is_empty() => {
+                    arch = arch.with_row_shares(shares.iter().map(|s| RowShare((*s).into())));
+                }
+                ContainerKind::Tabs => {
+                    if let Some(first) = children.first() {
+                        arch = arch.with_active_tab(ActiveTab(first.path().as_str().into()));
+                    }
+                }
+                _ => {}
+            }
+            rows.push((node.path(), Box::new(arch)));
+        }
+        Node::View {
+            class,
+            name,
+            origin,
+            contents,
+            eye,
+            ..
+        } => {
+            let path = node.path();
+            rows.push((
+                format!("{path}/ViewContents"),
+                Box::new(ViewContents::new(
+                    contents.iter().map(|q| QueryExpression(q.as_str().into())),
+                )),
+            ));
+            rows.push((
+                path.clone(),
+                Box::new(
+                    ViewBlueprint::new(ViewClass((*class).into()))
+                        .with_display_name(name.as_str())
+                        .with_space_origin(origin.as_str()),
+                ),
+            ));
+            if let Some(eye) = eye {
+                rows.push((format!("{path}/EyeControls3D"), Box::new(eye.clone())));
+            }
+        }
+    }
+}
