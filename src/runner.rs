@@ -122,11 +122,13 @@ impl Runner {
         let setup = build(&scenario)?;
         let derived = setup.derived;
         let steps_per_frame = ((scenario.run.frame_interval / derived.dt).round() as u64).max(1);
-        let steps_per_points = if scenario.run.points_interval > 0.0 {
-            ((scenario.run.points_interval / derived.dt).round() as u64).max(1)
+        // Points frames are every k-th frame, k = points_interval / frame_interval.
+        let frames_per_points = if scenario.run.points_interval > 0.0 {
+            ((scenario.run.points_interval / scenario.run.frame_interval).round() as u64).max(1)
         } else {
-            steps_per_frame
+            1
         };
+        let steps_per_points = steps_per_frame * frames_per_points;
         let recorder = match out {
             Some(path) => {
                 let sim = &setup.simulation;

@@ -208,10 +208,13 @@ fn run(s: Scenario, out: Option<&Path>, quiet: bool, options: RunOptions) -> Res
 
 /// `granular inspect FILE`: the entities of a recording.
 fn inspect(file: &Path) -> Result<(), CliError> {
+    use std::fmt::Write as _;
     let rec = Recording::open(file)?;
     let (app, id) = rec.store_id();
-    println!("{}: application {app}, recording {id}", file.display());
-    println!(
+    let mut out = String::new();
+    let _ = writeln!(out, "{}: application {app}, recording {id}", file.display());
+    let _ = writeln!(
+        out,
         "{:44} {:28} {:>7} {:>8} {:>17} {:>21}",
         "entity", "archetypes", "static", "rows", "step", "sim_time [s]"
     );
@@ -224,7 +227,8 @@ fn inspect(file: &Path) -> Result<(), CliError> {
             .sim_time_range
             .map(|(a, b)| format!("{a:.4}..{b:.4}"))
             .unwrap_or_else(|| "-".into());
-        println!(
+        let _ = writeln!(
+            out,
             "{:44} {:28} {:>7} {:>8} {:>17} {:>21}",
             e.path,
             e.archetypes.join(","),
@@ -236,19 +240,33 @@ fn inspect(file: &Path) -> Result<(), CliError> {
     }
     match rec.blueprint() {
         Some(b) => {
-            println!(
+            let _ = writeln!(
+                out,
                 "blueprint {}: {} chunks, {} views",
                 b.store,
                 b.chunks,
                 b.views.len()
             );
             for (class, name, origin) in b.views {
-                println!("  {class:14} {name:36} {origin}");
+                let _ = writeln!(out, "  {class:14} {name:44} {origin}");
             }
         }
-        None => println!("no blueprint"),
+        None => {
+            let _ = writeln!(out, "no blueprint");
+        }
     }
-    Ok(())
+    write_stdout(&out)
+}
+
+/// Writes to stdout; a closed pipe (`| head`) is not an error.
+fn write_stdout(text: &str) -> Result<(), CliError> {
+    use std::io::Write as _;
+    match std::io::stdout().lock().write_all(text.as_bytes()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(CliError::BadArgument(
+            format!("cannot write to stdout: {e}"),
+        )),
+        _ => Ok(()),
+    }
 }
 
 fn print_check(s: &Scenario) {

@@ -86,7 +86,7 @@ enum Node {
         name: String,
         origin: String,
         contents: Vec<String>,
-        eye: Option<EyeControls3D>,
+        eye: Option<Box<EyeControls3D>>,
     },
 }
 
@@ -157,6 +157,9 @@ impl Tree {
     }
 }
 
+/// Plots of a tab: (title, entities).
+type Plots = Vec<(String, Vec<String>)>;
+
 /// The layout tree for `input`.
 fn layout_tree(input: &BlueprintInput<'_>, tree: &mut Tree) -> Node {
     let of_kind = |kind: EntityKind, prefix: &str| -> Vec<String> {
@@ -171,7 +174,7 @@ fn layout_tree(input: &BlueprintInput<'_>, tree: &mut Tree) -> Node {
     // Left: the 3-D view above the texts.
     let mut world = tree.view("3D", "Flow", layout::WORLD, vec!["$origin/**".into()]);
     if let (Node::View { eye, .. }, Some(cell)) = (&mut world, input.cell) {
-        *eye = Some(eye_for(cell, input.up));
+        *eye = Some(Box::new(eye_for(cell, input.up)));
     }
     let mut texts = Vec::new();
     if input.entities.get(layout::LOG) == Some(&EntityKind::TextLog) {
@@ -196,7 +199,7 @@ fn layout_tree(input: &BlueprintInput<'_>, tree: &mut Tree) -> Node {
     };
 
     // Right, top: time series, one tab per group.
-    let mut groups: BTreeMap<usize, (String, Vec<(String, Vec<String>)>)> = BTreeMap::new();
+    let mut groups: BTreeMap<usize, (String, Plots)> = BTreeMap::new();
     for path in of_kind(EntityKind::Scalars, layout::SCALARS) {
         let group = scalar::group_of(&path);
         let order = scalar::GROUPS
@@ -465,7 +468,7 @@ fn emit_node(node: &Node, rows: &mut Vec<(String, Box<dyn AsComponents>)>) {
                 ),
             ));
             if let Some(eye) = eye {
-                rows.push((format!("{path}/EyeControls3D"), Box::new(eye.clone())));
+                rows.push((format!("{path}/EyeControls3D"), eye.clone()));
             }
         }
     }

@@ -517,6 +517,12 @@ impl Recorder {
             return Ok(());
         }
         let scalars = self.send_scalars();
+        // Chunks reach the file through the batcher thread, the blueprint
+        // messages directly: drain the chunks first so the order is fixed.
+        let drained = self
+            .rec
+            .flush_with_timeout(FLUSH_TIMEOUT)
+            .map_err(RecordError::rerun);
         let blueprint = self.send_blueprint();
         self.finished = true;
         let flushed = self
@@ -524,7 +530,7 @@ impl Recorder {
             .flush_with_timeout(FLUSH_TIMEOUT)
             .map_err(RecordError::rerun);
         // Dropping the stream (right after) drops the file sink, which writes the footer.
-        scalars.and(blueprint).and(flushed)
+        scalars.and(drained).and(blueprint).and(flushed)
     }
 
     fn send_blueprint(&mut self) -> Result<(), RecordError> {

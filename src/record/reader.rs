@@ -26,7 +26,7 @@ pub enum ReadError {
     #[error("{path} is not a readable Rerun recording: {message}")]
     Decode { path: PathBuf, message: String },
     /// The file holds no recording store.
-    #[error("{path} holds no recording (only {stores} other store(s))")]
+    #[error("{path} holds no recording{}", if *.stores == 0 { " (no Rerun data at all)" } else { "" })]
     NoRecording { path: PathBuf, stores: usize },
     /// Nothing was logged to the entity.
     #[error("no entity {entity} in the recording")]
@@ -77,6 +77,15 @@ pub struct Points {
     pub class_ids: Vec<u16>,
 }
 
+/// Arrows of one row.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Arrows {
+    /// Tails [m] (empty if not logged).
+    pub origins: Vec<[f32; 3]>,
+    /// Vectors [m].
+    pub vectors: Vec<[f32; 3]>,
+}
+
 /// One TextLog line.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct LogLine {
@@ -122,7 +131,7 @@ impl Recording {
             ChunkStore::from_rrd_reader(&ChunkStoreConfig::COMPACTION_DISABLED, &mut file)
         }))
         .map_err(|_| decode("the decoder panicked".into()))?
-        .map_err(|e| decode(format!("{e:#}")))?;
+        .map_err(|e| decode(e.root_cause().to_string()))?;
         let n_stores = stores.len();
         let mut recording = None;
         let mut blueprint = None;
@@ -354,12 +363,8 @@ impl Recording {
             .collect())
     }
 
-    /// Arrows3D at `step`: (origins, vectors).
-    pub fn arrows_at(
-        &self,
-        entity: &str,
-        step: i64,
-    ) -> Result<(Vec<[f32; 3]>, Vec<[f32; 3]>), ReadError> {
+    /// Arrows3D at `step`.
+    pub fn arrows_at(&self, entity: &str, step: i64) -> Result<Arrows, ReadError> {
         let vectors: Vec<rerun::components::Vector3D> = self.latest_at(
             entity,
             rerun::Arrows3D::descriptor_vectors().component,
@@ -372,10 +377,10 @@ impl Recording {
                 step,
             )
             .unwrap_or_default();
-        Ok((
-            origins.iter().map(|p| p.0.0).collect(),
-            vectors.iter().map(|v| v.0.0).collect(),
-        ))
+        Ok(Arrows {
+            origins: origins.iter().map(|p| p.0.0).collect(),
+            vectors: vectors.iter().map(|v| v.0.0).collect(),
+        })
     }
 
     /// The text of a (static) TextDocument.
