@@ -260,7 +260,7 @@ fn blueprint_is_present() {
 /// Writes known data with the recorder directly.
 fn write_synthetic(path: &Path, footer: bool) {
     let mut options = RecorderOptions::new("synthetic");
-    options.scalar_batch_frames = 3;
+    options.batch_frames = 3;
     options.footer = footer;
     let mut rec = Recorder::create_with(path, options).unwrap();
     rec.log_cell(

@@ -87,7 +87,8 @@ impl FrameTime {
         }
     }
 
-    fn timepoint(self) -> TimePoint {
+    /// The time point on both timelines.
+    pub fn timepoint(self) -> TimePoint {
         TimePoint::default()
             .with(Timeline::new_sequence(TIMELINE_STEP), self.step)
             .with(Timeline::new_duration(TIMELINE_SIM_TIME), self.sim_time_ns)

@@ -10,7 +10,7 @@
 //!
 //! Identical runs give identical data: wall-clock `log_time` is off, row and
 //! chunk ids are counted from a fixed origin ([`chunks`]), scalar chunks are
-//! cut every [`RecorderOptions::scalar_batch_frames`] frames rather than by a
+//! cut every [`RecorderOptions::batch_frames`] frames rather than by a
 //! timer, the blueprint ids are fixed ([`blueprint`]) and so is the
 //! store-info id ([`sink`]). Every message is then byte-identical; only
 //! rerun's RRD footer is not (see [`RecorderOptions::footer`]), nor data the
@@ -29,6 +29,7 @@ pub use trail::CellBounds;
 
 use blueprint::{BlueprintInput, EntityKind};
 use chunks::{FrameTime, IdSource, ScalarColumn};
+use rerun::external::re_chunk_store::external::re_chunk::ChunkBuilder;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -77,10 +78,10 @@ impl RecordError {
 pub struct RecorderOptions {
     /// Recording id (store id); identical ids let the viewer merge files.
     pub recording_id: String,
-    /// Frames of scalar samples sent together as one chunk per series (1 = a
-    /// chunk per sample). Buffered samples are sent on [`Recorder::flush`],
-    /// [`Recorder::finish`] and drop.
-    pub scalar_batch_frames: usize,
+    /// Frames of temporal data sent together as one chunk per entity (1 = a
+    /// chunk per frame); text-log lines go out at once. Buffered rows are sent
+    /// on [`Recorder::flush`], [`Recorder::finish`] and drop.
+    pub batch_frames: usize,
     /// Up axis of the default 3-D view.
     pub up: UpAxis,
     /// Write rerun's RRD footer (a chunk manifest for random access). Its
@@ -95,7 +96,7 @@ impl RecorderOptions {
     pub fn new(recording_id: impl Into<String>) -> Self {
         Self {
             recording_id: recording_id.into(),
-            scalar_batch_frames: 100,
+            batch_frames: 10,
             up: UpAxis::Y,
             footer: true,
         }
@@ -134,6 +135,10 @@ pub struct Recorder {
     time: Option<FrameTime>,
     frames_buffered: usize,
     scalars: BTreeMap<String, ScalarColumn>,
+    /// Rows of other temporal entities waiting to be sent, one chunk each.
+    pending: BTreeMap<String, ChunkBuilder>,
+    /// Radii and class ids last logged per sphere entity (logged again only on change).
+    sphere_attributes: BTreeMap<String, (Vec<f32>, Vec<u16>)>,
     entities: BTreeMap<String, EntityKind>,
     cell: Option<CellBounds>,
     line_radius: f32,
@@ -189,6 +194,8 @@ impl Recorder {
             time: None,
             frames_buffered: 0,
             scalars: BTreeMap::new(),
+            pending: BTreeMap::new(),
+            sphere_attributes: BTreeMap::new(),
             entities: BTreeMap::new(),
             cell: None,
             line_radius: 0.001,
@@ -220,7 +227,7 @@ impl Recorder {
         self.send(layout::WORLD, None, &coordinates, None)
     }
 
-    /// Builds and sends one chunk; remembers what the entity holds.
+    /// Builds and sends one chunk at once; remembers what the entity holds.
     fn send(
         &mut self,
         entity: &str,
@@ -236,6 +243,30 @@ impl Recorder {
         if let Some(kind) = kind {
             self.entities.entry(entity.to_owned()).or_insert(kind);
         }
+        Ok(())
+    }
+
+    /// Adds a row at the current time to the entity's pending chunk.
+    fn push_row(
+        &mut self,
+        entity: &str,
+        archetype: &dyn rerun::AsComponents,
+        kind: EntityKind,
+    ) -> Result<(), RecordError> {
+        if self.finished {
+            return Err(RecordError::Usage("recording already finished"));
+        }
+        let row_id = self.ids.row();
+        let timepoint = self.now().timepoint();
+        let builder = match self.pending.remove(entity) {
+            Some(b) => b,
+            None => ChunkBuilder::new(self.ids.chunk(), entity.into()),
+        };
+        self.pending.insert(
+            entity.to_owned(),
+            builder.with_archetype(row_id, timepoint, archetype),
+        );
+        self.entities.entry(entity.to_owned()).or_insert(kind);
         Ok(())
     }
 
@@ -313,8 +344,8 @@ impl Recorder {
         let time = FrameTime::new(step, sim_time);
         if self.time != Some(time) {
             self.frames_buffered += 1;
-            if self.frames_buffered > self.options.scalar_batch_frames.max(1) {
-                self.send_scalars()?;
+            if self.frames_buffered > self.options.batch_frames.max(1) {
+                self.send_pending()?;
                 self.frames_buffered = 1;
             }
         }
@@ -323,6 +354,8 @@ impl Recorder {
     }
 
     /// Spheres as points with radii [m] and class ids at the current time.
+    /// Radii and class ids are logged only when they differ from the last
+    /// ones of this entity (latest-at fills them in).
     pub fn log_spheres(
         &mut self,
         entity: &str,
@@ -330,10 +363,19 @@ impl Recorder {
         radii: &[f32],
         class_ids: &[u16],
     ) -> Result<(), RecordError> {
-        let points = rerun::Points3D::new(positions.iter().copied())
-            .with_radii(radii.iter().copied())
-            .with_class_ids(class_ids.iter().copied());
-        self.send(entity, Some(self.now()), &points, Some(EntityKind::Spatial))
+        let mut points = rerun::Points3D::update_fields().with_positions(positions.iter().copied());
+        let unchanged = self
+            .sphere_attributes
+            .get(entity)
+            .is_some_and(|(r, c)| r.as_slice() == radii && c.as_slice() == class_ids);
+        if !unchanged {
+            points = points
+                .with_radii(radii.iter().copied())
+                .with_class_ids(class_ids.iter().copied());
+            self.sphere_attributes
+                .insert(entity.to_owned(), (radii.to_vec(), class_ids.to_vec()));
+        }
+        self.push_row(entity, &points, EntityKind::Spatial)
     }
 
     /// The free spheres ([`layout::PARTICLES`]).
@@ -374,12 +416,7 @@ impl Recorder {
         let path = rerun::LineStrips3D::new(strips)
             .with_radii([self.line_radius])
             .with_class_ids(std::iter::repeat_n(INTRUDER_CLASS, n));
-        self.send(
-            layout::INTRUDER_PATH,
-            Some(self.now()),
-            &path,
-            Some(EntityKind::Spatial),
-        )
+        self.push_row(layout::INTRUDER_PATH, &path, EntityKind::Spatial)
     }
 
     /// Net contact force [N] on each intruder as arrows from its centre [m],
@@ -398,12 +435,7 @@ impl Recorder {
                 .with_origins(centres.iter().map(|c| c.map(|x| x as f32)))
                 .with_radii([self.line_radius])
                 .with_class_ids(std::iter::repeat_n(INTRUDER_CLASS, centres.len()));
-        self.send(
-            layout::INTRUDER_FORCE,
-            Some(self.now()),
-            &arrows,
-            Some(EntityKind::Spatial),
-        )
+        self.push_row(layout::INTRUDER_FORCE, &arrows, EntityKind::Spatial)
     }
 
     /// Sets the y-zone edges [m] (`M + 1` values) used as the abscissa of the profiles.
@@ -450,7 +482,7 @@ impl Recorder {
     }
 
     /// One scalar sample at the current time (buffered; see
-    /// [`RecorderOptions::scalar_batch_frames`]). The first sample of an entity
+    /// [`RecorderOptions::batch_frames`]). The first sample of an entity
     /// also logs its static SeriesLines name ([`layout::scalar`]).
     pub fn log_scalar(&mut self, entity: &str, value: f64) -> Result<(), RecordError> {
         if self.finished {
@@ -485,28 +517,32 @@ impl Recorder {
         )
     }
 
-    fn send_scalars(&mut self) -> Result<(), RecordError> {
+    /// Sends every buffered row, one chunk per entity.
+    fn send_pending(&mut self) -> Result<(), RecordError> {
         let mut chunks = Vec::new();
         for (entity, column) in &mut self.scalars {
             if !column.is_empty() {
                 chunks.push(column.take_chunk(self.ids.chunk(), entity)?);
             }
         }
+        for (_, builder) in std::mem::take(&mut self.pending) {
+            chunks.push(builder.build().map_err(RecordError::rerun)?);
+        }
         self.rec.send_chunks(chunks);
         Ok(())
     }
 
-    /// Sends the buffered scalars and waits until everything is on disk.
+    /// Sends the buffered rows and waits until everything is on disk.
     pub fn flush(&mut self) -> Result<(), RecordError> {
         if self.finished {
             return Ok(());
         }
-        self.send_scalars()?;
+        self.send_pending()?;
         self.frames_buffered = 0;
         self.rec.flush_blocking().map_err(RecordError::rerun)
     }
 
-    /// Sends the buffered scalars and the default blueprint, and closes the
+    /// Sends the buffered rows and the default blueprint, and closes the
     /// file. Dropping a recorder does the same, ignoring errors.
     pub fn finish(mut self) -> Result<(), RecordError> {
         self.close()
@@ -516,7 +552,7 @@ impl Recorder {
         if self.finished {
             return Ok(());
         }
-        let scalars = self.send_scalars();
+        let scalars = self.send_pending();
         // Chunks reach the file through the batcher thread, the blueprint
         // messages directly: drain the chunks first so the order is fixed.
         let drained = self
