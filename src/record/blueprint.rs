@@ -30,7 +30,7 @@ use rerun::external::re_sdk_types::blueprint::archetypes::{
 };
 use rerun::external::re_sdk_types::blueprint::components::{
     ActiveTab, AutoLayout, AutoViews, ColumnShare, ContainerKind, Eye3DKind, IncludedContent,
-    PanelState, QueryExpression, RootContainer, RowShare, TimelineName, ViewClass,
+    PanelState, PlayState, QueryExpression, RootContainer, RowShare, TimelineName, ViewClass,
 };
 use rerun::external::uuid::Uuid;
 use rerun::log::LogMsg;
@@ -188,14 +188,33 @@ fn layout_tree(input: &BlueprintInput<'_>, tree: &mut Tree) -> Node {
             texts.push(tree.view("TextDocument", name, path, vec!["$origin".into()]));
         }
     }
-    let left = match tree.tabs(texts) {
-        Some(texts) => tree.container(
-            ContainerKind::Vertical,
-            None,
-            vec![world, texts],
-            &[3.0, 1.0],
-        ),
-        None => world,
+    // With intruders, a second 3-D view of the cell with only the walls and
+    // the intruder path and force, which the flow spheres would hide.
+    let mut scenes = vec![world];
+    let mut shares = vec![3.0];
+    if input.entities.contains_key(layout::INTRUDER_PATH) {
+        let contents = [
+            layout::CELL.to_owned(),
+            layout::FLOOR.to_owned(),
+            format!("{}/**", layout::WORLD_WALLS),
+            format!("{}/**", layout::WORLD_INTRUDER),
+        ]
+        .into();
+        let mut path_view = tree.view("3D", "Intruder path", layout::WORLD, contents);
+        if let (Node::View { eye, .. }, Some(cell)) = (&mut path_view, input.cell) {
+            *eye = Some(Box::new(eye_for(cell, input.up)));
+        }
+        scenes.push(path_view);
+        shares = vec![2.0, 2.0];
+    }
+    if let Some(texts) = tree.tabs(texts) {
+        scenes.push(texts);
+        shares.push(1.0);
+    }
+    let left = if scenes.len() == 1 {
+        scenes.remove(0)
+    } else {
+        tree.container(ContainerKind::Vertical, None, scenes, &shares)
     };
 
     // Right, top: time series, one tab per group.
@@ -220,7 +239,14 @@ fn layout_tree(input: &BlueprintInput<'_>, tree: &mut Tree) -> Node {
         }
     }
     let mut series_tabs = Vec::new();
-    for (_, (group, plots)) in groups {
+    for (_, (group, mut plots)) in groups {
+        // Documented series in the order of the layout table, then the others.
+        plots.sort_by_key(|(_, members)| {
+            scalar::ALL
+                .iter()
+                .position(|s| members.iter().any(|m| m == s.path))
+                .unwrap_or(scalar::ALL.len())
+        });
         let views: Vec<Node> = plots
             .into_iter()
             .map(|(title, members)| tree.view("TimeSeries", &title, layout::SCALARS, members))
@@ -379,7 +405,8 @@ pub fn blueprint_messages(
         Box::new(
             TimePanelBlueprint::new()
                 .with_timeline(TimelineName(layout::TIMELINE_SIM_TIME.into()))
-                .with_state(PanelState::Collapsed),
+                .with_state(PanelState::Collapsed)
+                .with_play_state(PlayState::Following),
         ),
     ));
     // The side panels start collapsed so the views get the whole window.

@@ -24,6 +24,10 @@ pub const WORLD: &str = "/world";
 pub const CELL: &str = "/world/cell";
 /// Free spheres, Points3D (positions, radii, class ids) every points frame.
 pub const PARTICLES: &str = "/world/particles";
+/// Parent of the wall entities.
+pub const WORLD_WALLS: &str = "/world/walls";
+/// Parent of the intruder entities.
+pub const WORLD_INTRUDER: &str = "/world/intruder";
 /// Lower bumpy wall spheres, Points3D every points frame.
 pub const WALL_LOWER: &str = "/world/walls/lower";
 /// Upper bumpy wall spheres, Points3D every points frame.

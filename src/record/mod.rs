@@ -414,7 +414,7 @@ impl Recorder {
         }
         let n = strips.len();
         let path = rerun::LineStrips3D::new(strips)
-            .with_radii([self.line_radius])
+            .with_radii([2.0 * self.line_radius])
             .with_class_ids(std::iter::repeat_n(INTRUDER_CLASS, n));
         self.push_row(layout::INTRUDER_PATH, &path, EntityKind::Spatial)
     }
