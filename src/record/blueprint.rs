@@ -334,7 +334,7 @@ fn layout_tree(input: &BlueprintInput<'_>, tree: &mut Tree) -> Node {
 }
 
 /// A camera looking at the whole cell: along -z at the shear plane (y up),
-/// or from the front and above with z up.
+/// or along -x at the y-z plane with z up.
 fn eye_for(cell: CellBounds, up: UpAxis) -> EyeControls3D {
     let c: [f32; 3] = std::array::from_fn(|k| ((cell.lo[k] + cell.hi[k]) * 0.5) as f32);
     let l: [f32; 3] = std::array::from_fn(|k| (cell.hi[k] - cell.lo[k]) as f32);
@@ -344,8 +344,9 @@ fn eye_for(cell: CellBounds, up: UpAxis) -> EyeControls3D {
             [c[0] + 0.3 * reach, c[1] + 0.35 * reach, c[2] + 1.25 * reach],
             [0.0, 1.0, 0.0],
         ),
+        // Along -x, at the y-z plane of the secondary flow, from a little above.
         UpAxis::Z => (
-            [c[0] + 0.4 * reach, c[1] - 1.6 * reach, c[2] + 0.6 * reach],
+            [c[0] + 1.5 * reach, c[1] + 0.25 * reach, c[2] + 0.5 * reach],
             [0.0, 0.0, 1.0],
         ),
     };
