@@ -392,10 +392,6 @@ fn identical_recordings_are_byte_identical() {
     let (a, b) = (dir.path().join("a.rrd"), dir.path().join("b.rrd"));
     write_synthetic(&a, false);
     write_synthetic(&b, false);
-    if let Some(keep) = std::env::var_os("KEEP_DIR") {
-        std::fs::copy(&a, Path::new(&keep).join("a.rrd")).unwrap();
-        std::fs::copy(&b, Path::new(&keep).join("b.rrd")).unwrap();
-    }
     assert!(
         std::fs::read(&a).unwrap() == std::fs::read(&b).unwrap(),
         "bytes differ"

@@ -9,8 +9,8 @@
 //! - [`trail`]: intruder trajectories split at the periodic faces.
 //!
 //! Identical runs give identical data: wall-clock `log_time` is off, row and
-//! chunk ids are counted from a fixed origin ([`chunks`]), scalar chunks are
-//! cut every [`RecorderOptions::batch_frames`] frames rather than by a
+//! chunk ids are counted from a fixed origin ([`chunks`]), chunks are cut
+//! every [`RecorderOptions::batch_frames`] frames rather than by a
 //! timer, the blueprint ids are fixed ([`blueprint`]) and so is the
 //! store-info id ([`sink`]). Every message is then byte-identical; only
 //! rerun's RRD footer is not (see [`RecorderOptions::footer`]), nor data the
@@ -478,7 +478,7 @@ impl Recorder {
                 .with_abscissa(bins.centres)
                 .with_widths(bins.widths.into_iter().map(|w| w as f32));
         }
-        self.send(entity, Some(self.now()), &chart, Some(EntityKind::BarChart))
+        self.push_row(entity, &chart, EntityKind::BarChart)
     }
 
     /// One scalar sample at the current time (buffered; see
