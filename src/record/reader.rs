@@ -267,36 +267,45 @@ impl Recording {
         Ok(rows.into_iter().map(|(s, _, v)| (s, v)).collect())
     }
 
-    /// The batch of `component` at `step` (latest-at).
+    /// The batch of `component` at `step` (latest-at; static data shadows
+    /// temporal data, as in the viewer). Only the winning row is deserialised.
     fn latest_at<C: Loggable>(
         &self,
         entity: &str,
         component: ComponentIdentifier,
         step: i64,
     ) -> Result<Vec<C>, ReadError> {
-        let mut best: Option<((i64, rerun::log::RowId), Vec<C>)> = None;
+        // (static?, step, row id) orders candidates; the largest wins.
+        let mut best: Option<((bool, i64, rerun::log::RowId), &Chunk, usize)> = None;
         for chunk in self.chunks_or_err(entity)? {
-            let steps: Vec<i64> = match step_column(chunk) {
+            let Some(list) = chunk.components().get_array(component) else {
+                continue;
+            };
+            let steps = match step_column(chunk) {
                 Some(s) => s,
                 None if chunk.is_static() => vec![i64::MIN; chunk.num_rows()],
                 None => continue,
             };
-            if !chunk.components().contains_component(component) {
-                continue;
-            }
-            let batches = read_column::<C>(chunk, component, entity)?;
-            for ((row_id, s), batch) in chunk.row_ids().zip(steps).zip(batches) {
-                let key = (s, row_id);
-                if s <= step
-                    && let Some(batch) = batch
-                    && best.as_ref().is_none_or(|(k, _)| key > *k)
+            for (row, (row_id, s)) in chunk.row_ids().zip(steps).enumerate() {
+                let key = (chunk.is_static(), s, row_id);
+                if (key.0 || s <= step)
+                    && !list.is_null(row)
+                    && best.as_ref().is_none_or(|(k, _, _)| key > *k)
                 {
-                    best = Some((key, batch));
+                    best = Some((key, chunk, row));
                 }
             }
         }
-        best.map(|(_, b)| b)
-            .ok_or_else(|| no_data(entity, component, Some(step)))
+        let (_, chunk, row) = best.ok_or_else(|| no_data(entity, component, Some(step)))?;
+        let list = chunk
+            .components()
+            .get_array(component)
+            .ok_or_else(|| no_data(entity, component, Some(step)))?;
+        C::from_arrow(list.value(row).as_ref()).map_err(|e| ReadError::BadData {
+            entity: entity.to_owned(),
+            component: component.to_string(),
+            message: e.to_string(),
+        })
     }
 
     /// Points3D at `step`: positions, and radii and class ids where logged.
