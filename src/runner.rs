@@ -253,6 +253,7 @@ impl Runner {
         let summary = self.summary();
         let text = self.summary_text(&summary);
         if let Some(rec) = &mut self.recorder {
+            rec.set_time(self.sim.step, self.sim.time)?;
             rec.log_text("INFO", &format!("end:\n{text}"))?;
             rec.flush()?;
         }

@@ -213,12 +213,14 @@ fn inspect(file: &Path) -> Result<(), CliError> {
     let (app, id) = rec.store_id();
     let mut out = String::new();
     let _ = writeln!(out, "{}: application {app}, recording {id}", file.display());
+    let entities = rec.entities();
+    let w = entities.iter().map(|e| e.path.len()).max().unwrap_or(0).max(6);
     let _ = writeln!(
         out,
-        "{:44} {:28} {:>7} {:>8} {:>17} {:>21}",
+        "{:w$} {:28} {:>7} {:>8} {:>17} {:>21}",
         "entity", "archetypes", "static", "rows", "step", "sim_time [s]"
     );
-    for e in rec.entities() {
+    for e in entities {
         let steps = e
             .step_range
             .map(|(a, b)| format!("{a}..{b}"))
@@ -229,7 +231,7 @@ fn inspect(file: &Path) -> Result<(), CliError> {
             .unwrap_or_else(|| "-".into());
         let _ = writeln!(
             out,
-            "{:44} {:28} {:>7} {:>8} {:>17} {:>21}",
+            "{:w$} {:28} {:>7} {:>8} {:>17} {:>21}",
             e.path,
             e.archetypes.join(","),
             e.static_rows,
