@@ -214,7 +214,12 @@ fn inspect(file: &Path) -> Result<(), CliError> {
     let mut out = String::new();
     let _ = writeln!(out, "{}: application {app}, recording {id}", file.display());
     let entities = rec.entities();
-    let w = entities.iter().map(|e| e.path.len()).max().unwrap_or(0).max(6);
+    let w = entities
+        .iter()
+        .map(|e| e.path.len())
+        .max()
+        .unwrap_or(0)
+        .max(6);
     let _ = writeln!(
         out,
         "{:w$} {:28} {:>7} {:>8} {:>17} {:>21}",
