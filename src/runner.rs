@@ -119,7 +119,29 @@ impl Runner {
         out: Option<&Path>,
         options: RunOptions,
     ) -> Result<Self, RunError> {
-        let setup = build(&scenario)?;
+        // The file first: a bad --out fails before the packing, not after.
+        let mut recorder = match out {
+            Some(path) => {
+                let mut opts = RecorderOptions::new(recording_id(&scenario));
+                opts.up = if scenario.walls.floor {
+                    UpAxis::Z
+                } else {
+                    UpAxis::Y
+                };
+                Some(Recorder::create_with(path, opts)?)
+            }
+            None => None,
+        };
+        let setup = match build(&scenario) {
+            Ok(setup) => setup,
+            Err(e) => {
+                if let (Some(rec), Some(path)) = (recorder.take(), out) {
+                    drop(rec);
+                    let _ = std::fs::remove_file(path);
+                }
+                return Err(e.into());
+            }
+        };
         let derived = setup.derived;
         let steps_per_frame = ((scenario.run.frame_interval / derived.dt).round() as u64).max(1);
         // Points frames are every k-th frame, k = points_interval / frame_interval.
@@ -129,58 +151,47 @@ impl Runner {
             1
         };
         let steps_per_points = steps_per_frame * frames_per_points;
-        let recorder = match out {
-            Some(path) => {
-                let sim = &setup.simulation;
-                let mut opts = RecorderOptions::new(recording_id(&scenario));
-                opts.up = if sim.floor_z.is_some() {
-                    UpAxis::Z
-                } else {
-                    UpAxis::Y
-                };
-                let mut rec = Recorder::create_with(path, opts)?;
-                let mut table = derived.table();
-                table.push(("free_spheres", sim.n_dynamic() as f64));
-                table.push(("wall_spheres", (sim.bodies.len() - sim.n_dynamic()) as f64));
-                table.push(("steps_per_frame", steps_per_frame as f64));
-                table.push(("steps_per_points_frame", steps_per_points as f64));
-                rec.log_scenario(&scenario.to_toml_string(), &table)?;
-                let lo = sim.domain.lo;
-                let hi = sim.domain.lo + sim.domain.lengths;
-                rec.log_cell(
-                    CellBounds {
-                        lo: [lo.x, lo.y, lo.z],
-                        hi: [hi.x, hi.y, hi.z],
-                        periodic: sim.domain.periodic,
-                    },
-                    derived.diameter,
-                )?;
-                if let Some(z) = sim.floor_z {
-                    rec.log_floor(z)?;
-                }
-                let h = derived.lengths[1];
-                let zones = scenario.run.zones.max(1);
-                rec.set_zones(
-                    &(0..=zones)
-                        .map(|k| h * k as f64 / zones as f64)
-                        .collect::<Vec<_>>(),
-                );
-                rec.log_text(
-                    "INFO",
-                    &format!(
-                        "start: {} free spheres, {} wall spheres, dt = {:.3e} s, shear rate = {:.3} 1/s, packing {} steps (residual overlap {:.2e} d)",
-                        sim.n_dynamic(),
-                        sim.bodies.len() - sim.n_dynamic(),
-                        derived.dt,
-                        derived.shear_rate,
-                        setup.packing.steps,
-                        setup.packing.residual_overlap_d
-                    ),
-                )?;
-                Some(rec)
+        if let Some(rec) = &mut recorder {
+            let sim = &setup.simulation;
+            let mut table = derived.table();
+            table.push(("free_spheres", sim.n_dynamic() as f64));
+            table.push(("wall_spheres", (sim.bodies.len() - sim.n_dynamic()) as f64));
+            table.push(("steps_per_frame", steps_per_frame as f64));
+            table.push(("steps_per_points_frame", steps_per_points as f64));
+            rec.log_scenario(&scenario.to_toml_string(), &table)?;
+            let lo = sim.domain.lo;
+            let hi = sim.domain.lo + sim.domain.lengths;
+            rec.log_cell(
+                CellBounds {
+                    lo: [lo.x, lo.y, lo.z],
+                    hi: [hi.x, hi.y, hi.z],
+                    periodic: sim.domain.periodic,
+                },
+                derived.diameter,
+            )?;
+            if let Some(z) = sim.floor_z {
+                rec.log_floor(z)?;
             }
-            None => None,
-        };
+            let h = derived.lengths[1];
+            let zones = scenario.run.zones.max(1);
+            rec.set_zones(
+                &(0..=zones)
+                    .map(|k| h * k as f64 / zones as f64)
+                    .collect::<Vec<_>>(),
+            );
+            rec.log_text(
+                "INFO",
+                &format!(
+                    "start: {} free spheres, {} wall spheres, dt = {:.3e} s, shear rate = {:.3} 1/s, packing {} steps (residual overlap {:.2e} d)",
+                    sim.n_dynamic(),
+                    sim.bodies.len() - sim.n_dynamic(),
+                    derived.dt,
+                    derived.shear_rate,
+                    setup.packing.steps,
+                    setup.packing.residual_overlap_d
+                ),
+            )?;
+        }
         let mut runner = Self {
             scenario,
             derived,

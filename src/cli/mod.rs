@@ -1,6 +1,7 @@
 //! The `granular` command line: argument definitions and the commands.
 
 use crate::config::{ConfigError, Derived, Scenario};
+use crate::record::RecordError;
 use crate::record::reader::{ReadError, Recording};
 use crate::runner::{RunError, RunOptions, Runner};
 use clap::{Parser, Subcommand};
@@ -92,6 +93,7 @@ impl CliError {
         match self {
             Self::Config(_) | Self::BadArgument(_) | Self::Read(_) => EXIT_BAD_INPUT,
             Self::Run(RunError::Setup(_)) => EXIT_BAD_INPUT,
+            Self::Run(RunError::Record(RecordError::Create { .. })) => EXIT_BAD_INPUT,
             Self::Run(RunError::Interrupted(_)) => EXIT_INTERRUPTED,
             Self::Run(_) => EXIT_RUN_FAILED,
         }
