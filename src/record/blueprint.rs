@@ -501,3 +501,80 @@ fn emit_node(node: &Node, rows: &mut Vec<(String, Box<dyn AsComponents>)>) {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn views(node: &Node, out: &mut Vec<(String, String, Vec<String>)>) {
+        match node {
+            Node::Container { children, .. } => {
+                assert!(!children.is_empty(), "empty container");
+                children.iter().for_each(|c| views(c, out));
+            }
+            Node::View {
+                class,
+                origin,
+                contents,
+                ..
+            } => out.push((class.to_string(), origin.clone(), contents.clone())),
+        }
+    }
+
+    #[test]
+    fn every_logged_entity_has_a_view() {
+        let mut entities = BTreeMap::new();
+        for s in scalar::ALL {
+            entities.insert(s.path.to_owned(), EntityKind::Scalars);
+        }
+        entities.insert("/scalars/extra/thing".into(), EntityKind::Scalars);
+        for q in layout::profile::ALL {
+            for rel in [
+                q.to_owned(),
+                layout::long_term(q),
+                layout::species_profile("large", q),
+            ] {
+                entities.insert(layout::profile_path(&rel), EntityKind::BarChart);
+            }
+        }
+        for h in [
+            layout::HISTOGRAM_COLLISION_ANGLE,
+            layout::HISTOGRAM_CONTACTS_UPPER,
+            layout::HISTOGRAM_CONTACTS_LOWER,
+        ] {
+            entities.insert(h.into(), EntityKind::BarChart);
+        }
+        entities.insert(layout::LOG.into(), EntityKind::TextLog);
+        entities.insert(layout::SCENARIO.into(), EntityKind::TextDocument);
+        entities.insert(layout::SCENARIO_DERIVED.into(), EntityKind::TextDocument);
+        entities.insert(layout::INTRUDER_PATH.into(), EntityKind::Spatial);
+        let input = BlueprintInput {
+            entities: &entities,
+            cell: None,
+            up: UpAxis::Y,
+        };
+        let mut tree = Tree { uuids: Uuids(0) };
+        let root = layout_tree(&input, &mut tree);
+        let mut found = Vec::new();
+        views(&root, &mut found);
+        for (path, kind) in &entities {
+            let shown = found.iter().any(|(_, origin, contents)| {
+                contents.iter().any(|c| c == path)
+                    || (origin == path && contents.iter().any(|c| c == "$origin"))
+                    || (*kind == EntityKind::Spatial && origin == layout::WORLD)
+            });
+            assert!(shown, "{path} has no view");
+        }
+        let intruder_plots = found
+            .iter()
+            .filter(|(c, _, m)| c == "TimeSeries" && m.iter().any(|p| p.contains("intruder")))
+            .count();
+        assert_eq!(intruder_plots, 5);
+        let wall_plots = found
+            .iter()
+            .filter(|(c, _, m)| c == "TimeSeries" && m.iter().any(|p| p.contains("/walls/")))
+            .collect::<Vec<_>>();
+        assert_eq!(wall_plots.len(), 3, "lower and upper share a plot");
+        assert!(wall_plots.iter().all(|(_, _, m)| m.len() == 2));
+    }
+}
