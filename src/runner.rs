@@ -2,11 +2,17 @@
 //! read diagnostics. The `granular` CLI is a thin layer over this.
 
 use crate::config::{Derived, Scenario};
-use crate::diagnostics::{Diagnostics, DiagnosticsContext, FrameReport, RunReport, zone_profiles};
+use crate::diagnostics::{
+    Diagnostics, DiagnosticsContext, FrameReport, NormalisedProfiles, RunReport, zone_profiles,
+};
+use crate::engine::boundary::WallSide;
 use crate::engine::particles::species;
 use crate::engine::{Instability, SetupError, Simulation, build};
-use crate::record::{RecordError, Recorder};
+use crate::record::layout::{self, scalar};
+use crate::record::{CellBounds, RecordError, Recorder, RecorderOptions, UpAxis};
 use std::path::Path;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 /// Why a run stopped early.
@@ -18,6 +24,9 @@ pub enum RunError {
     Unstable(#[from] Instability),
     #[error(transparent)]
     Record(#[from] RecordError),
+    /// Stopped on request (SIGINT/SIGTERM) at the end of a step.
+    #[error("interrupted at step {} (t = {:.4} s)", .0.steps, .0.sim_time)]
+    Interrupted(Box<RunSummary>),
 }
 
 /// End-of-run figures.
@@ -62,57 +71,132 @@ impl std::fmt::Display for RunSummary {
     }
 }
 
+/// How a run records.
+#[derive(Clone, Debug, Default)]
+pub struct RunOptions {
+    /// Leave wall-clock figures (the performance series, the wall time of the
+    /// end summary) out of the recording, so identical runs give identical
+    /// data (byte-identical but for rerun's footer, see
+    /// [`crate::record::RecorderOptions::footer`]).
+    pub reproducible: bool,
+    /// Stop at the end of the step during which this becomes true.
+    pub stop: Option<Arc<AtomicBool>>,
+}
+
 /// A scenario being run, with its optional recording.
 pub struct Runner {
     pub scenario: Scenario,
     pub derived: Derived,
     pub sim: Simulation,
     recorder: Option<Recorder>,
+    /// Diagnostics of the run (SPEC §5), observed at every frame.
     pub diagnostics: Diagnostics,
     /// Diagnostics of the latest frame.
     pub last_frame: Option<FrameReport>,
+    options: RunOptions,
     steps_per_frame: u64,
     steps_per_points: u64,
     wall_time: f64,
     steps_run: u64,
+    /// (steps run, wall time) at the previous frame, for the performance series.
+    last_frame_clock: (u64, f64),
+}
+
+/// Recording id: name, seed and a hash of the resolved scenario, so the same
+/// inputs give the same id and different ones never merge in the viewer.
+pub fn recording_id(scenario: &Scenario) -> String {
+    let hash = crate::record::fnv1a(scenario.to_toml_string().as_bytes());
+    format!(
+        "{}-seed{}-{:08x}",
+        scenario.name, scenario.seed, hash as u32
+    )
 }
 
 impl Runner {
     /// Builds and packs the scenario; opens the recording at `out` if given.
     pub fn new(scenario: Scenario, out: Option<&Path>) -> Result<Self, RunError> {
-        let setup = build(&scenario)?;
-        let derived = setup.derived;
-        let steps_per_frame = ((scenario.run.frame_interval / derived.dt).round() as u64).max(1);
-        let steps_per_points = if scenario.run.points_interval > 0.0 {
-            ((scenario.run.points_interval / derived.dt).round() as u64).max(1)
-        } else {
-            steps_per_frame
-        };
-        let recorder = match out {
+        Self::with_options(scenario, out, RunOptions::default())
+    }
+
+    /// [`Self::new`] with recording options.
+    pub fn with_options(
+        scenario: Scenario,
+        out: Option<&Path>,
+        options: RunOptions,
+    ) -> Result<Self, RunError> {
+        // The file first: a bad --out fails before the packing, not after.
+        let mut recorder = match out {
             Some(path) => {
-                let rec =
-                    Recorder::create(path, &format!("{}-seed{}", scenario.name, scenario.seed))?;
-                rec.log_scenario(&scenario.to_toml_string(), &derived.table())?;
-                let sim = &setup.simulation;
-                let lo = sim.domain.lo;
-                let hi = sim.domain.lo + sim.domain.lengths;
-                rec.log_cell([lo.x, lo.y, lo.z], [hi.x, hi.y, hi.z])?;
-                rec.log_text(
-                    "INFO",
-                    &format!(
-                        "start: {} free spheres, {} wall spheres, dt = {:.3e} s, shear rate = {:.3} 1/s, packing {} steps (residual overlap {:.2e} d)",
-                        sim.n_dynamic(),
-                        sim.bodies.len() - sim.n_dynamic(),
-                        derived.dt,
-                        derived.shear_rate,
-                        setup.packing.steps,
-                        setup.packing.residual_overlap_d
-                    ),
-                )?;
-                Some(rec)
+                let mut opts = RecorderOptions::new(recording_id(&scenario));
+                opts.up = if scenario.walls.floor {
+                    UpAxis::Z
+                } else {
+                    UpAxis::Y
+                };
+                Some(Recorder::create_with(path, opts)?)
             }
             None => None,
         };
+        let setup = match build(&scenario) {
+            Ok(setup) => setup,
+            Err(e) => {
+                if let (Some(rec), Some(path)) = (recorder.take(), out) {
+                    drop(rec);
+                    let _ = std::fs::remove_file(path);
+                }
+                return Err(e.into());
+            }
+        };
+        let derived = setup.derived;
+        let steps_per_frame = ((scenario.run.frame_interval / derived.dt).round() as u64).max(1);
+        // Points frames are every k-th frame, k = points_interval / frame_interval.
+        let frames_per_points = if scenario.run.points_interval > 0.0 {
+            ((scenario.run.points_interval / scenario.run.frame_interval).round() as u64).max(1)
+        } else {
+            1
+        };
+        let steps_per_points = steps_per_frame * frames_per_points;
+        if let Some(rec) = &mut recorder {
+            let sim = &setup.simulation;
+            let mut table = derived.table();
+            table.push(("free_spheres", sim.n_dynamic() as f64));
+            table.push(("wall_spheres", (sim.bodies.len() - sim.n_dynamic()) as f64));
+            table.push(("steps_per_frame", steps_per_frame as f64));
+            table.push(("steps_per_points_frame", steps_per_points as f64));
+            rec.log_scenario(&scenario.to_toml_string(), &table)?;
+            let lo = sim.domain.lo;
+            let hi = sim.domain.lo + sim.domain.lengths;
+            rec.log_cell(
+                CellBounds {
+                    lo: [lo.x, lo.y, lo.z],
+                    hi: [hi.x, hi.y, hi.z],
+                    periodic: sim.domain.periodic,
+                },
+                derived.diameter,
+            )?;
+            if let Some(z) = sim.floor_z {
+                rec.log_floor(z)?;
+            }
+            let h = derived.lengths[1];
+            let zones = scenario.run.zones.max(1);
+            rec.set_zones(
+                &(0..=zones)
+                    .map(|k| h * k as f64 / zones as f64)
+                    .collect::<Vec<_>>(),
+            );
+            rec.log_text(
+                "INFO",
+                &format!(
+                    "start: {} free spheres, {} wall spheres, dt = {:.3e} s, shear rate = {:.3} 1/s, packing {} steps (residual overlap {:.2e} d)",
+                    sim.n_dynamic(),
+                    sim.bodies.len() - sim.n_dynamic(),
+                    derived.dt,
+                    derived.shear_rate,
+                    setup.packing.steps,
+                    setup.packing.residual_overlap_d
+                ),
+            )?;
+        }
         let diagnostics = Diagnostics::new(
             DiagnosticsContext::new(&scenario, &derived, &setup.simulation),
             &setup.simulation,
@@ -124,26 +208,31 @@ impl Runner {
             recorder,
             diagnostics,
             last_frame: None,
+            options,
             steps_per_frame,
             steps_per_points,
             wall_time: 0.0,
             steps_run: 0,
+            last_frame_clock: (0, 0.0),
         };
         runner.record_frame()?;
         Ok(runner)
     }
 
-    /// One time step; records a frame when one is due.
+    /// Steps between recorded frames, and between recorded particle points.
+    pub fn cadence(&self) -> (u64, u64) {
+        (self.steps_per_frame, self.steps_per_points)
+    }
+
+    /// One time step; records a frame when one is due. An instability is
+    /// logged to `/log` and flushed before it is returned.
     pub fn step(&mut self) -> Result<(), RunError> {
         let start = Instant::now();
         let result = self.sim.step();
         self.wall_time += start.elapsed().as_secs_f64();
         self.steps_run += 1;
         if let Err(e) = result {
-            if let Some(rec) = &self.recorder {
-                let _ = rec.log_text("ERROR", &e.to_string());
-                let _ = rec.flush();
-            }
+            self.log_stop("ERROR", &e.to_string());
             return Err(e.into());
         }
         if self.sim.step.is_multiple_of(self.steps_per_frame) {
@@ -152,7 +241,9 @@ impl Runner {
         Ok(())
     }
 
-    /// Runs `duration` simulated seconds; `on_frame(sim_time)` is called after each frame.
+    /// Runs `duration` simulated seconds; `on_frame(sim)` is called after each
+    /// frame. Stops early, with [`RunError::Interrupted`], when the stop flag
+    /// of [`RunOptions`] is raised.
     pub fn run_for(
         &mut self,
         duration: f64,
@@ -164,13 +255,64 @@ impl Runner {
             if self.sim.step.is_multiple_of(self.steps_per_frame) {
                 on_frame(&self.sim);
             }
+            if self
+                .options
+                .stop
+                .as_ref()
+                .is_some_and(|f| f.load(Ordering::Relaxed))
+            {
+                let summary = self.summary();
+                self.log_stop(
+                    "WARN",
+                    &format!(
+                        "interrupted at step {} (t = {:.4} s) of {} requested",
+                        summary.steps, summary.sim_time, steps
+                    ),
+                );
+                return Err(RunError::Interrupted(Box::new(summary)));
+            }
         }
         let summary = self.summary();
-        if let Some(rec) = &self.recorder {
-            rec.log_text("INFO", &format!("end:\n{summary}"))?;
+        let text = self.summary_text(&summary);
+        if let Some(rec) = &mut self.recorder {
+            rec.set_time(self.sim.step, self.sim.time)?;
+            rec.log_text("INFO", &format!("end:\n{text}"))?;
             rec.flush()?;
         }
         Ok(summary)
+    }
+
+    /// Closes the recording (buffered data, blueprint, footer); also done on drop.
+    pub fn finish(&mut self) -> Result<(), RunError> {
+        match self.recorder.take() {
+            Some(rec) => Ok(rec.finish()?),
+            None => Ok(()),
+        }
+    }
+
+    /// Logs why the run stops and the summary so far, then flushes; errors
+    /// are ignored since the run is failing anyway.
+    fn log_stop(&mut self, level: &str, why: &str) {
+        let summary = self.summary();
+        let text = self.summary_text(&summary);
+        if let Some(rec) = &mut self.recorder {
+            let _ = rec.set_time(self.sim.step, self.sim.time);
+            let _ = rec.log_text(level, why);
+            let _ = rec.log_text("INFO", &format!("stopped:\n{text}"));
+            let _ = rec.flush();
+        }
+    }
+
+    /// The summary as the recording shows it (without wall-clock figures when reproducible).
+    fn summary_text(&self, summary: &RunSummary) -> String {
+        if self.options.reproducible {
+            format!(
+                "steps {} ({:.4} s simulated), largest overlap / d {:.5}, neighbour rebuilds {}",
+                summary.steps, summary.sim_time, summary.peak_overlap_d, summary.neighbour_rebuilds
+            )
+        } else {
+            summary.to_string()
+        }
     }
 
     /// Figures so far.
@@ -194,12 +336,18 @@ impl Runner {
 
     /// Mean x-velocity / U of the lower and upper halves of the gap.
     pub fn half_gap_velocities(&self) -> (f64, f64) {
+        let p = self.velocity_profile(2);
+        (p[0], p[1])
+    }
+
+    /// Mass-weighted mean x-velocity / U in `zones` equal y-zones of the gap.
+    fn velocity_profile(&self, zones: usize) -> Vec<f64> {
         let h = self.derived.lengths[1];
-        let p = zone_profiles(&self.sim, 2, 0.0, h);
+        let p = zone_profiles(&self.sim, zones, 0.0, h);
         let u =
             0.5 * (self.scenario.walls.upper_velocity - self.scenario.walls.lower_velocity).abs();
         let u = if u > 0.0 { u } else { 1.0 };
-        (p.mean_velocity_x[0] / u, p.mean_velocity_x[1] / u)
+        p.mean_velocity_x.iter().map(|v| v / u).collect()
     }
 
     /// End-of-run report (long-term profiles, headline numbers).
@@ -208,24 +356,60 @@ impl Runner {
     }
 
     fn record_frame(&mut self) -> Result<(), RunError> {
-        self.last_frame = Some(self.diagnostics.observe(&self.sim));
-        let Some(rec) = &self.recorder else {
+        let frame = self.diagnostics.observe(&self.sim);
+        if self.recorder.is_none() {
+            self.last_frame = Some(frame);
+            return Ok(());
+        }
+        let points_frame = self.sim.step.is_multiple_of(self.steps_per_points);
+        let (lower_half, upper_half) = self.half_gap_velocities();
+        let performance = (!self.options.reproducible && self.steps_run > self.last_frame_clock.0)
+            .then(|| {
+                let steps = (self.steps_run - self.last_frame_clock.0) as f64;
+                let wall = self.wall_time - self.last_frame_clock.1;
+                (wall > 0.0).then(|| self.sim.bodies.len() as f64 * steps / wall)
+            })
+            .flatten();
+        self.last_frame_clock = (self.steps_run, self.wall_time);
+        let long_term = self.diagnostics.long_term_profiles();
+        let long_term_species = self.diagnostics.long_term_species();
+
+        let Some(rec) = &mut self.recorder else {
             return Ok(());
         };
         let sim = &self.sim;
-        rec.set_time(sim.step, sim.time);
+        let b = &sim.bodies;
+        rec.set_time(sim.step, sim.time)?;
         let f = |v: &crate::engine::Vec3| [v.x as f32, v.y as f32, v.z as f32];
-        if sim.step.is_multiple_of(self.steps_per_points) {
+        let centres: Vec<[f64; 3]> = sim
+            .intruders
+            .iter()
+            .map(|&i| [b.position[i].x, b.position[i].y, b.position[i].z])
+            .collect();
+        if !centres.is_empty() {
+            rec.track_intruders(&centres)?;
+            let forces: Vec<[f64; 3]> = frame
+                .intruders
+                .iter()
+                .map(|i| {
+                    [
+                        i.sample.net_force.x,
+                        i.sample.net_force.y,
+                        i.sample.net_force.z,
+                    ]
+                })
+                .collect();
+            rec.log_intruder_forces(&centres, &forces)?;
+        }
+        if points_frame {
             let n = sim.n_dynamic();
-            let b = &sim.bodies;
             let pos: Vec<[f32; 3]> = b.position[..n].iter().map(f).collect();
             let radii: Vec<f32> = b.radius[..n].iter().map(|r| *r as f32).collect();
-            rec.log_spheres("/world/particles", &pos, &radii, &b.species[..n])?;
-            for (k, wall) in sim.walls.iter().enumerate() {
-                let name = if k == 0 {
-                    "/world/walls/lower"
-                } else {
-                    "/world/walls/upper"
+            rec.log_particles(&pos, &radii, &b.species[..n])?;
+            for wall in &sim.walls {
+                let name = match wall.side {
+                    WallSide::Lower => layout::WALL_LOWER,
+                    WallSide::Upper => layout::WALL_UPPER,
                 };
                 let r = wall.spheres.clone();
                 let pos: Vec<[f32; 3]> = b.position[r.clone()].iter().map(f).collect();
@@ -233,21 +417,97 @@ impl Runner {
                 let ids = vec![species::WALL; r.len()];
                 rec.log_spheres(name, &pos, &radii, &ids)?;
             }
+            if !centres.is_empty() {
+                rec.log_intruder_path()?;
+            }
         }
-        let (trans, rot) = sim.kinetic_energy();
-        rec.log_scalar("/scalars/energy/kinetic", trans)?;
-        rec.log_scalar("/scalars/energy/rotational", rot)?;
+
+        rec.log_scalar(scalar::ENERGY_KINETIC.path, frame.energies.kinetic)?;
+        rec.log_scalar(scalar::ENERGY_ROTATIONAL.path, frame.energies.rotational)?;
+        rec.log_scalar(scalar::TEMPERATURE_MEAN.path, frame.mean_temperature)?;
+        if let Some(i) = frame.intruders.first() {
+            rec.log_scalar(scalar::INTRUDER_Y.path, i.sample.position.y)?;
+            if !sim.walls.is_empty() {
+                rec.log_scalar(scalar::INTRUDER_Y_STAR.path, i.y_star)?;
+            }
+            rec.log_scalar(scalar::INTRUDER_V_Y.path, i.sample.velocity.y)?;
+            rec.log_scalar(scalar::INTRUDER_F_Y.path, i.sample.net_force.y)?;
+            rec.log_scalar(scalar::INTRUDER_CONTACTS.path, i.sample.contacts as f64)?;
+        }
+        for (wall, (normal, shear)) in sim.walls.iter().zip(&frame.walls_normalised) {
+            let (n_path, s_path) = match wall.side {
+                WallSide::Lower => (
+                    scalar::WALL_NORMAL_STRESS_LOWER.path,
+                    scalar::WALL_SHEAR_STRESS_LOWER.path,
+                ),
+                WallSide::Upper => (
+                    scalar::WALL_NORMAL_STRESS_UPPER.path,
+                    scalar::WALL_SHEAR_STRESS_UPPER.path,
+                ),
+            };
+            rec.log_scalar(n_path, *normal)?;
+            rec.log_scalar(s_path, *shear)?;
+        }
+        if sim.walls.len() == 2 {
+            rec.log_scalar(scalar::WALL_SLIP_LOWER.path, frame.slip_lower)?;
+            rec.log_scalar(scalar::WALL_SLIP_UPPER.path, frame.slip_upper)?;
+        }
         rec.log_scalar(
-            "/scalars/overlap/max_over_d",
+            scalar::OVERLAP_MAX_OVER_D.path,
             sim.last_max_overlap / sim.diameter,
         )?;
         rec.log_scalar(
-            "/scalars/neighbours/rebuilds",
+            scalar::NEIGHBOUR_REBUILDS.path,
             sim.neighbours.rebuilds as f64,
         )?;
-        let (lower, upper) = self.half_gap_velocities();
-        rec.log_scalar("/scalars/velocity/lower_half_u_over_U", lower)?;
-        rec.log_scalar("/scalars/velocity/upper_half_u_over_U", upper)?;
+        rec.log_scalar(scalar::VELOCITY_LOWER_HALF.path, lower_half)?;
+        rec.log_scalar(scalar::VELOCITY_UPPER_HALF.path, upper_half)?;
+        if let Some(rate) = performance {
+            rec.log_scalar(scalar::PARTICLE_STEPS_PER_SECOND.path, rate)?;
+        }
+        log_profiles(rec, "", &frame.normalised)?;
+        if let Some(lt) = &long_term {
+            log_profiles(rec, layout::PROFILES_LONG_TERM, lt)?;
+        }
+        for (name, p) in &frame.species {
+            log_profiles(rec, name, p)?;
+        }
+        if long_term.is_some() {
+            for (name, p) in &long_term_species {
+                log_profiles(rec, &format!("{}/{name}", layout::PROFILES_LONG_TERM), p)?;
+            }
+        }
+        if let Some(stats) = self.diagnostics.intruder_stats.first() {
+            rec.log_histogram(
+                layout::HISTOGRAM_COLLISION_ANGLE,
+                &stats.angle_histogram,
+                (0.0, 360.0),
+            )?;
+            let (up, low) = stats.contacts_per_frame();
+            rec.log_histogram(layout::HISTOGRAM_CONTACTS_UPPER, &up, (0.0, 1.0))?;
+            rec.log_histogram(layout::HISTOGRAM_CONTACTS_LOWER, &low, (0.0, 1.0))?;
+        }
+        self.last_frame = Some(frame);
         Ok(())
     }
+}
+
+/// The five SPEC §5 profiles under `/profiles/<prefix>/<quantity>`.
+fn log_profiles(
+    rec: &mut Recorder,
+    prefix: &str,
+    p: &NormalisedProfiles,
+) -> Result<(), RecordError> {
+    let path = |q: &str| {
+        if prefix.is_empty() {
+            q.to_string()
+        } else {
+            format!("{prefix}/{q}")
+        }
+    };
+    rec.log_profile(&path(layout::profile::VELOCITY), &p.velocity)?;
+    rec.log_profile(&path(layout::profile::TEMPERATURE), &p.temperature)?;
+    rec.log_profile(&path(layout::profile::SOLIDS_FRACTION), &p.solids_fraction)?;
+    rec.log_profile(&path(layout::profile::PYY_KINETIC), &p.pyy_kinetic)?;
+    rec.log_profile(&path(layout::profile::PYY_COLLISIONAL), &p.pyy_collisional)
 }

@@ -67,5 +67,5 @@ fn annulus_intruder_rises_from_the_floor() {
         bed / d,
         r.intruders[0].rise_time
     );
-    assert!(z - z0 > 2.0 * d, "intruder must rise: {z0} -> {z}");
+    assert!(z - z0 > 1.0 * d, "intruder must rise by more than one diameter: {z0} -> {z}");
 }

@@ -1,15 +1,21 @@
 //! The `granular` command line: argument definitions and the commands.
 
 use crate::config::{ConfigError, Derived, Scenario};
-use crate::runner::{RunError, Runner};
+use crate::record::RecordError;
+use crate::record::reader::{ReadError, Recording};
+use crate::runner::{RunError, RunOptions, Runner};
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
 
-/// Exit code for bad input (scenario, arguments).
+/// Exit code for bad input (scenario, arguments, unreadable recording).
 pub const EXIT_BAD_INPUT: i32 = 2;
 /// Exit code for a run that stopped (instability, I/O).
 pub const EXIT_RUN_FAILED: i32 = 1;
+/// Exit code for a run stopped by SIGINT/SIGTERM (128 + SIGINT).
+pub const EXIT_INTERRUPTED: i32 = 130;
 
 #[derive(Parser, Debug)]
 #[command(
@@ -52,9 +58,18 @@ pub enum Command {
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
+        /// Keep wall-clock figures (performance series, wall time) out of the
+        /// recording, so identical runs give identical data.
+        #[arg(long)]
+        reproducible: bool,
         /// Run report (TOML); default next to the recording, `<name>.summary.toml`.
         #[arg(long)]
         summary: Option<PathBuf>,
+    },
+    /// List the entities of a recording: archetypes, row counts, step and sim_time ranges.
+    Inspect {
+        /// Recording file (.rrd).
+        file: PathBuf,
     },
     /// Validate a scenario and print its derived quantities.
     Check {
@@ -72,13 +87,17 @@ pub enum CliError {
     BadArgument(String),
     #[error(transparent)]
     Run(#[from] RunError),
+    #[error(transparent)]
+    Read(#[from] ReadError),
 }
 
 impl CliError {
     pub fn exit_code(&self) -> i32 {
         match self {
-            Self::Config(_) | Self::BadArgument(_) => EXIT_BAD_INPUT,
+            Self::Config(_) | Self::BadArgument(_) | Self::Read(_) => EXIT_BAD_INPUT,
             Self::Run(RunError::Setup(_)) => EXIT_BAD_INPUT,
+            Self::Run(RunError::Record(RecordError::Create { .. })) => EXIT_BAD_INPUT,
+            Self::Run(RunError::Interrupted(_)) => EXIT_INTERRUPTED,
             Self::Run(_) => EXIT_RUN_FAILED,
         }
     }
@@ -92,6 +111,7 @@ pub fn execute(cli: Cli) -> Result<(), CliError> {
             print_check(&s);
             Ok(())
         }
+        Command::Inspect { file } => inspect(&file),
         Command::Run {
             scenario,
             out,
@@ -99,6 +119,7 @@ pub fn execute(cli: Cli) -> Result<(), CliError> {
             threads,
             no_record,
             quiet,
+            reproducible,
             summary,
         } => {
             let mut overrides = scenario.overrides.clone();
@@ -116,11 +137,34 @@ pub fn execute(cli: Cli) -> Result<(), CliError> {
             } else {
                 Some(out.unwrap_or_else(|| Path::new("recordings").join(format!("{}.rrd", s.name))))
             };
+            let stop = stop_on_signals()?;
+            let options = RunOptions {
+                reproducible,
+                stop: Some(stop),
+            };
             let summary =
                 summary.or_else(|| out.as_ref().map(|o| o.with_extension("summary.toml")));
-            pool.install(|| run(s, out.as_deref(), summary.as_deref(), quiet))
+            pool.install(|| run(s, out.as_deref(), summary.as_deref(), quiet, options))
         }
     }
+}
+
+/// A flag raised by SIGINT or SIGTERM; the run stops at the end of the step.
+/// A second signal exits at once (status 130).
+fn stop_on_signals() -> Result<Arc<AtomicBool>, CliError> {
+    let flag = Arc::new(AtomicBool::new(false));
+    let failed =
+        |e: std::io::Error| CliError::BadArgument(format!("cannot install a signal handler: {e}"));
+    for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        signal_hook::flag::register_conditional_shutdown(
+            signal,
+            EXIT_INTERRUPTED,
+            Arc::clone(&flag),
+        )
+        .map_err(failed)?;
+        signal_hook::flag::register(signal, Arc::clone(&flag)).map_err(failed)?;
+    }
+    Ok(flag)
 }
 
 fn run(
@@ -128,10 +172,11 @@ fn run(
     out: Option<&Path>,
     summary_path: Option<&Path>,
     quiet: bool,
+    options: RunOptions,
 ) -> Result<(), CliError> {
     let duration = s.run.duration;
     eprintln!("granular: packing {} ...", s.name);
-    let mut runner = Runner::new(s, out)?;
+    let mut runner = Runner::with_options(s, out, options)?;
     let bar = if quiet {
         ProgressBar::hidden()
     } else {
@@ -151,7 +196,22 @@ fn run(
         bar.set_message(format!("{rate:.0} steps/s"));
     });
     bar.finish_and_clear();
+    if let Err(RunError::Interrupted(summary)) = &result {
+        runner.finish()?;
+        println!(
+            "{} interrupted after {} steps of {} ({:.4} s of {duration} s simulated, dt = {dt:.3e} s)",
+            runner.scenario.name,
+            summary.steps,
+            (duration / dt).round() as u64,
+            summary.sim_time
+        );
+        println!("{summary}");
+        if let Some(path) = out {
+            println!("recording            {} (closed)", path.display());
+        }
+    }
     let summary = result?;
+    runner.finish()?;
     println!("{} finished (dt = {dt:.3e} s)", runner.scenario.name);
     println!("{summary}");
     if let Some(path) = out {
@@ -213,6 +273,76 @@ fn print_report(r: &crate::diagnostics::RunReport) {
             "diffusion {:10} D = {:.3e} m^2/s, D_y = {:.3e} m^2/s",
             d.species, d.d_3d, d.d_y
         );
+    }
+}
+
+/// `granular inspect FILE`: the entities of a recording.
+fn inspect(file: &Path) -> Result<(), CliError> {
+    use std::fmt::Write as _;
+    let rec = Recording::open(file)?;
+    let (app, id) = rec.store_id();
+    let mut out = String::new();
+    let _ = writeln!(out, "{}: application {app}, recording {id}", file.display());
+    let entities = rec.entities();
+    let w = entities
+        .iter()
+        .map(|e| e.path.len())
+        .max()
+        .unwrap_or(0)
+        .max(6);
+    let _ = writeln!(
+        out,
+        "{:w$} {:28} {:>7} {:>8} {:>17} {:>21}",
+        "entity", "archetypes", "static", "rows", "step", "sim_time [s]"
+    );
+    for e in entities {
+        let steps = e
+            .step_range
+            .map(|(a, b)| format!("{a}..{b}"))
+            .unwrap_or_else(|| "-".into());
+        let times = e
+            .sim_time_range
+            .map(|(a, b)| format!("{a:.4}..{b:.4}"))
+            .unwrap_or_else(|| "-".into());
+        let _ = writeln!(
+            out,
+            "{:w$} {:28} {:>7} {:>8} {:>17} {:>21}",
+            e.path,
+            e.archetypes.join(","),
+            e.static_rows,
+            e.temporal_rows,
+            steps,
+            times
+        );
+    }
+    match rec.blueprint() {
+        Some(b) => {
+            let _ = writeln!(
+                out,
+                "blueprint {}: {} chunks, {} views",
+                b.store,
+                b.chunks,
+                b.views.len()
+            );
+            for (class, name, origin) in b.views {
+                let _ = writeln!(out, "  {class:14} {name:44} {origin}");
+            }
+        }
+        None => {
+            let _ = writeln!(out, "no blueprint");
+        }
+    }
+    write_stdout(&out)
+}
+
+/// Writes to stdout; a closed pipe (`| head`) is not an error.
+fn write_stdout(text: &str) -> Result<(), CliError> {
+    use std::io::Write as _;
+    match std::io::stdout().lock().write_all(text.as_bytes()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(CliError::BadArgument(
+            format!("cannot write to stdout: {e}"),
+        )),
+        _ => Ok(()),
     }
 }
 
