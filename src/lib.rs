@@ -6,6 +6,7 @@
 //! [`runner`].
 
 pub mod analysis;
+pub mod bench;
 pub mod cli;
 pub mod config;
 pub mod diagnostics;

@@ -53,11 +53,50 @@ pub enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Benchmark: pack, warm up, time steps without recording (see `bench/run.sh`).
+    Bench(BenchArgs),
     /// Validate a scenario and print its derived quantities.
     Check {
         #[command(flatten)]
         scenario: ScenarioArgs,
     },
+}
+
+/// Arguments of `granular bench`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct BenchArgs {
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Simulated seconds of untimed warm-up after packing.
+    #[arg(long, default_value_t = 0.2)]
+    pub warmup: f64,
+    /// Copies of the warmed cell along x and z, e.g. 3,3.
+    #[arg(long, value_name = "NX,NZ", default_value = "1,1")]
+    pub replicate: String,
+    /// Untimed steps after replication.
+    #[arg(long, default_value_t = 200)]
+    pub settle_steps: u64,
+    /// Timed steps.
+    #[arg(long, default_value_t = 2000)]
+    pub steps: u64,
+    /// Write the warmed state as a LAMMPS data file.
+    #[arg(long, value_name = "FILE")]
+    pub lammps_data: Option<PathBuf>,
+    /// Write y-zone velocity profiles (LAMMPS fix ave/chunk format).
+    #[arg(long, value_name = "FILE")]
+    pub profiles: Option<PathBuf>,
+    /// Steps between profile samples.
+    #[arg(long, default_value_t = 240)]
+    pub sample_every: u64,
+    /// Profile samples per block.
+    #[arg(long, default_value_t = 100)]
+    pub samples_per_block: u64,
+    /// Timed steps before the first profile sample.
+    #[arg(long, default_value_t = 0)]
+    pub profile_skip_steps: u64,
 }
 
 /// A failure with its exit code.
@@ -69,6 +108,8 @@ pub enum CliError {
     BadArgument(String),
     #[error(transparent)]
     Run(#[from] RunError),
+    #[error(transparent)]
+    Bench(#[from] crate::bench::BenchError),
 }
 
 impl CliError {
@@ -77,6 +118,8 @@ impl CliError {
             Self::Config(_) | Self::BadArgument(_) => EXIT_BAD_INPUT,
             Self::Run(RunError::Setup(_)) => EXIT_BAD_INPUT,
             Self::Run(_) => EXIT_RUN_FAILED,
+            Self::Bench(crate::bench::BenchError::Setup(_)) => EXIT_BAD_INPUT,
+            Self::Bench(_) => EXIT_RUN_FAILED,
         }
     }
 }
@@ -89,6 +132,7 @@ pub fn execute(cli: Cli) -> Result<(), CliError> {
             print_check(&s);
             Ok(())
         }
+        Command::Bench(args) => bench(args),
         Command::Run {
             scenario,
             out,
@@ -146,6 +190,44 @@ fn run(s: Scenario, out: Option<&Path>, quiet: bool) -> Result<(), CliError> {
     if let Some(path) = out {
         println!("recording            {}", path.display());
     }
+    Ok(())
+}
+
+fn bench(a: BenchArgs) -> Result<(), CliError> {
+    let s = Scenario::load(&a.scenario.scenario, &a.scenario.overrides)?;
+    let bad = || CliError::BadArgument(format!("--replicate {:?}: expected NX,NZ", a.replicate));
+    let reps: Vec<usize> = a
+        .replicate
+        .split(',')
+        .map(|x| x.trim().parse().map_err(|_| bad()))
+        .collect::<Result<_, _>>()?;
+    if reps.len() != 2 || reps.contains(&0) {
+        return Err(bad());
+    }
+    let threads = a.threads.unwrap_or(0);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| CliError::BadArgument(format!("--threads {threads}: {e}")))?;
+    let opt = crate::bench::BenchOptions {
+        warmup: a.warmup,
+        replicate: [reps[0], reps[1]],
+        settle_steps: a.settle_steps,
+        steps: a.steps,
+        lammps_data: a.lammps_data,
+        profiles: a.profiles,
+        sample_every: a.sample_every,
+        samples_per_block: a.samples_per_block,
+        profile_skip_steps: a.profile_skip_steps,
+    };
+    let report = pool.install(|| crate::bench::run(&s, &opt))?;
+    println!(
+        "bench {} model {:?} threads {}",
+        s.name,
+        s.contact.model,
+        pool.current_num_threads()
+    );
+    println!("{report}");
     Ok(())
 }
 

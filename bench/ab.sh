@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Side-by-side A/B timing: runs `granular bench ARGS...` with two binaries,
+# alternating A, B, A, B ... REPS times each, and prints each run and the
+# medians of particle_steps_per_s (the machine is shared: alternate, repeat).
+# Usage: bench/ab.sh BIN_A BIN_B REPS ARGS...
+set -euo pipefail
+a=$1; b=$2; reps=$3; shift 3
+ra=(); rb=()
+for ((k = 0; k < reps; k++)); do
+  for which in a b; do
+    bin=$a; [[ $which == b ]] && bin=$b
+    out=$("$bin" bench "$@")
+    r=$(awk '/^particle_steps_per_s/ {print $2}' <<<"$out")
+    h=$(awk '/^state_hash/ {print $2}' <<<"$out")
+    echo "$which $r $h"
+    if [[ $which == a ]]; then ra+=("$r"); else rb+=("$r"); fi
+  done
+done
+median() { printf '%s\n' "$@" | sort -g | awk '{v[NR]=$1} END {print (NR%2 ? v[(NR+1)/2] : (v[NR/2]+v[NR/2+1])/2)}'; }
+ma=$(median "${ra[@]}"); mb=$(median "${rb[@]}")
+echo "median A $ma  median B $mb  B/A $(awk -v a="$ma" -v b="$mb" 'BEGIN {printf "%.3f", b/a}')"

@@ -1,0 +1,411 @@
+//! Benchmark harness behind `granular bench`: pack, warm up (untimed), time a
+//! number of steps without recording, report particle-steps per second, peak
+//! memory and a hash of the final state (for the 1- vs 2-thread bit-identity
+//! check). Optionally replicates the warmed cell along x and z, writes it as
+//! a LAMMPS data file, and samples y-zone velocity profiles in the format of
+//! LAMMPS `fix ave/chunk` so both codes are compared with one script.
+
+use crate::config::{Derived, Scenario};
+use crate::engine::boundary::{BumpyWall, Domain};
+use crate::engine::particles::{Bodies, Vec3, species};
+use crate::engine::{Instability, SetupError, Simulation, build};
+use std::io::Write;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// What to run.
+#[derive(Clone, Debug)]
+pub struct BenchOptions {
+    /// Simulated seconds of warm-up after packing (untimed).
+    pub warmup: f64,
+    /// Copies of the warmed cell along x and z.
+    pub replicate: [usize; 2],
+    /// Untimed steps after replication (lets the copies' histories refill).
+    pub settle_steps: u64,
+    /// Timed steps.
+    pub steps: u64,
+    /// Write the state after warm-up (and replication) as a LAMMPS data file.
+    pub lammps_data: Option<PathBuf>,
+    /// Write y-zone profiles sampled during the timed steps.
+    pub profiles: Option<PathBuf>,
+    /// Steps between profile samples.
+    pub sample_every: u64,
+    /// Samples per output block.
+    pub samples_per_block: u64,
+    /// Timed steps before the first profile sample.
+    pub profile_skip_steps: u64,
+}
+
+/// Why a benchmark stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum BenchError {
+    #[error(transparent)]
+    Setup(#[from] SetupError),
+    #[error(transparent)]
+    Unstable(#[from] Instability),
+    #[error("{0}")]
+    Io(#[from] std::io::Error),
+}
+
+/// Results of one benchmark.
+#[derive(Clone, Debug)]
+pub struct BenchReport {
+    pub free: usize,
+    pub wall: usize,
+    pub steps: u64,
+    /// Wall-clock time of the timed steps [s].
+    pub seconds: f64,
+    /// (free + wall spheres) x steps / seconds.
+    pub particle_steps_per_second: f64,
+    /// Peak resident memory of the process [KiB] (VmHWM).
+    pub peak_rss_kib: u64,
+    /// FNV-1a hash of positions, velocities, spins and contact histories.
+    pub state_hash: u64,
+    pub rebuilds_timed: u64,
+    pub pairs: usize,
+    pub contacts: usize,
+}
+
+impl std::fmt::Display for BenchReport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(f, "atoms                {}", self.free + self.wall)?;
+        writeln!(f, "free_spheres         {}", self.free)?;
+        writeln!(f, "wall_spheres         {}", self.wall)?;
+        writeln!(f, "timed_steps          {}", self.steps)?;
+        writeln!(f, "seconds              {:.4}", self.seconds)?;
+        writeln!(
+            f,
+            "particle_steps_per_s {:.4e}",
+            self.particle_steps_per_second
+        )?;
+        writeln!(f, "peak_rss_kib         {}", self.peak_rss_kib)?;
+        writeln!(f, "rebuilds_timed       {}", self.rebuilds_timed)?;
+        writeln!(f, "pairs_listed         {}", self.pairs)?;
+        writeln!(f, "contacts             {}", self.contacts)?;
+        write!(f, "state_hash           {:016x}", self.state_hash)
+    }
+}
+
+/// Runs the benchmark of scenario `s` (inside the caller's rayon pool).
+pub fn run(s: &Scenario, opt: &BenchOptions) -> Result<BenchReport, BenchError> {
+    let derived = Derived::new(s);
+    let mut sim = build(s)?.simulation;
+    sim.run_for(opt.warmup)?;
+    if opt.replicate != [1, 1] {
+        sim = replicate(&sim, opt.replicate);
+        for _ in 0..opt.settle_steps {
+            sim.step()?;
+        }
+    }
+    if let Some(path) = &opt.lammps_data {
+        write_lammps_data(&sim, s.material.density, path)?;
+    }
+    let mut sampler = opt.profiles.as_ref().map(|_| {
+        ZoneSampler::new(
+            s.run.zones,
+            0.0,
+            derived.lengths[1],
+            opt.samples_per_block.max(1),
+        )
+    });
+    let mut blocks = String::new();
+    let rebuilds0 = sim.neighbours.rebuilds;
+    let mut seconds = 0.0;
+    for k in 1..=opt.steps {
+        let t0 = Instant::now();
+        sim.step()?;
+        seconds += t0.elapsed().as_secs_f64();
+        if let Some(z) = &mut sampler
+            && k > opt.profile_skip_steps
+            && (k - opt.profile_skip_steps).is_multiple_of(opt.sample_every.max(1))
+            && z.sample(&sim)
+        {
+            z.write_block(sim.step, &mut blocks);
+        }
+    }
+    if let Some(path) = &opt.profiles {
+        let mut f = std::fs::File::create(path)?;
+        writeln!(
+            f,
+            "# Chunk-averaged data for granular bench (format of LAMMPS fix ave/chunk)"
+        )?;
+        writeln!(f, "# Timestep Number-of-chunks Total-count")?;
+        writeln!(f, "# Chunk Coord1 Ncount vx vy vz v_vx2 v_vy2 v_vz2")?;
+        f.write_all(blocks.as_bytes())?;
+    }
+    let all = sim.bodies.len();
+    Ok(BenchReport {
+        free: sim.n_dynamic(),
+        wall: all - sim.n_dynamic(),
+        steps: opt.steps,
+        seconds,
+        particle_steps_per_second: if seconds > 0.0 {
+            all as f64 * opt.steps as f64 / seconds
+        } else {
+            0.0
+        },
+        peak_rss_kib: peak_rss_kib(),
+        state_hash: state_hash(&sim),
+        rebuilds_timed: sim.neighbours.rebuilds - rebuilds0,
+        pairs: sim.neighbours.len(),
+        contacts: sim
+            .neighbours
+            .output
+            .iter()
+            .filter(|o| o.overlap > 0.0)
+            .count(),
+    })
+}
+
+/// Peak resident set size of this process [KiB], from `/proc/self/status` (0 if unknown).
+pub fn peak_rss_kib() -> u64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmHWM:"))
+                .and_then(|l| l.split_whitespace().nth(1))
+                .and_then(|v| v.parse().ok())
+        })
+        .unwrap_or(0)
+}
+
+/// FNV-1a over the bits of every sphere's position, velocity and spin (in
+/// sphere order) and every listed pair with its history (in list order).
+pub fn state_hash(sim: &Simulation) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |x: u64| {
+        for b in x.to_le_bytes() {
+            h ^= b as u64;
+            h = h.wrapping_mul(0x0100_0000_01b3);
+        }
+    };
+    let b = &sim.bodies;
+    for v in b
+        .position
+        .iter()
+        .chain(&b.velocity)
+        .chain(&b.angular_velocity)
+    {
+        v.iter().for_each(|x| eat(x.to_bits()));
+    }
+    let nl = &sim.neighbours;
+    for (p, hist) in nl.pairs.iter().zip(&nl.history) {
+        eat(((p[0] as u64) << 32) | p[1] as u64);
+        eat(hist.alpha_max.to_bits());
+        eat(hist.normal_force.to_bits());
+        hist.tangential.iter().for_each(|x| eat(x.to_bits()));
+        eat(hist.turning_point.to_bits());
+    }
+    h
+}
+
+/// The cell repeated `n[0]` times along x and `n[1]` times along z (both
+/// periodic): free spheres copy by copy, then each wall's spheres copy by
+/// copy. Contact histories start empty; the neighbour list is rebuilt.
+pub fn replicate(sim: &Simulation, n: [usize; 2]) -> Simulation {
+    let src = &sim.bodies;
+    let l = sim.domain.lengths;
+    let shifts: Vec<Vec3> = (0..n[1])
+        .flat_map(|kz| (0..n[0]).map(move |kx| Vec3::new(kx as f64 * l.x, 0.0, kz as f64 * l.z)))
+        .collect();
+    let mut b = Bodies::default();
+    let copy = |b: &mut Bodies, k: usize, shift: Vec3| {
+        b.position.push(src.position[k] + shift);
+        b.velocity.push(src.velocity[k]);
+        b.angular_velocity.push(src.angular_velocity[k]);
+        b.radius.push(src.radius[k]);
+        b.mass.push(src.mass[k]);
+        b.inv_mass.push(src.inv_mass[k]);
+        b.inv_inertia.push(src.inv_inertia[k]);
+        b.species.push(src.species[k]);
+        b.image.push(src.image[k]);
+    };
+    let mut intruders = Vec::new();
+    for &s in &shifts {
+        for k in 0..src.n_dynamic {
+            if sim.intruders.contains(&k) {
+                intruders.push(b.len());
+            }
+            copy(&mut b, k, s);
+        }
+    }
+    b.n_dynamic = b.len();
+    let mut walls = Vec::new();
+    for w in &sim.walls {
+        let start = b.len();
+        for &s in &shifts {
+            for k in w.spheres.clone() {
+                copy(&mut b, k, s);
+            }
+        }
+        walls.push(BumpyWall {
+            spheres: start..b.len(),
+            ..w.clone()
+        });
+    }
+    debug_assert!(b.species[b.n_dynamic..].iter().all(|&s| s == species::WALL));
+    let domain = Domain {
+        lengths: Vec3::new(l.x * n[0] as f64, l.y, l.z * n[1] as f64),
+        ..sim.domain
+    };
+    let mut out = Simulation::new(
+        b,
+        domain,
+        walls,
+        sim.floor_z,
+        sim.gravity,
+        sim.model,
+        sim.dt,
+        sim.neighbours.skin,
+        sim.diameter,
+    );
+    out.overlap_limit_d = sim.overlap_limit_d;
+    out.intruders = intruders;
+    out.time = sim.time;
+    out.step = sim.step;
+    out
+}
+
+/// Writes the state as a LAMMPS data file (`atom_style sphere`, SI units):
+/// type 1 free spheres, type 2 lower wall, type 3 upper wall; velocities and
+/// spins in the `Velocities` section.
+pub fn write_lammps_data(
+    sim: &Simulation,
+    density: f64,
+    path: &std::path::Path,
+) -> std::io::Result<()> {
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir)?;
+    }
+    let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
+    let b = &sim.bodies;
+    let lo = sim.domain.lo;
+    let hi = sim.domain.lo + sim.domain.lengths;
+    let mut kind = vec![1u8; b.len()];
+    for (w, t) in sim.walls.iter().zip([2u8, 3]) {
+        kind[w.spheres.clone()].iter_mut().for_each(|k| *k = t);
+    }
+    writeln!(
+        f,
+        "LAMMPS data file written by granular bench (step {}, t = {:.6} s)\n",
+        sim.step, sim.time
+    )?;
+    writeln!(f, "{} atoms", b.len())?;
+    writeln!(f, "3 atom types\n")?;
+    writeln!(f, "{:.17e} {:.17e} xlo xhi", lo.x, hi.x)?;
+    writeln!(f, "{:.17e} {:.17e} ylo yhi", lo.y, hi.y)?;
+    writeln!(f, "{:.17e} {:.17e} zlo zhi\n", lo.z, hi.z)?;
+    writeln!(f, "Atoms # sphere\n")?;
+    for i in 0..b.len() {
+        let p = b.position[i];
+        // Per-sphere density so that LAMMPS' 4/3 pi r^3 rho equals our mass.
+        let rho = if b.inv_mass[i] > 0.0 {
+            b.mass[i] / (4.0 / 3.0 * std::f64::consts::PI * b.radius[i].powi(3))
+        } else {
+            density
+        };
+        writeln!(
+            f,
+            "{} {} {:.17e} {:.17e} {:.17e} {:.17e} {:.17e} 0 0 0",
+            i + 1,
+            kind[i],
+            2.0 * b.radius[i],
+            rho,
+            p.x,
+            p.y,
+            p.z
+        )?;
+    }
+    writeln!(f, "\nVelocities\n")?;
+    for i in 0..b.len() {
+        let (v, w) = (b.velocity[i], b.angular_velocity[i]);
+        writeln!(
+            f,
+            "{} {:.17e} {:.17e} {:.17e} {:.17e} {:.17e} {:.17e}",
+            i + 1,
+            v.x,
+            v.y,
+            v.z,
+            w.x,
+            w.y,
+            w.z
+        )?;
+    }
+    f.flush()
+}
+
+/// Accumulates per-zone counts and velocity moments of the free spheres
+/// (zones by centre y in `[y0, y1]`), written per block of samples like
+/// LAMMPS `fix ave/chunk ... norm all`.
+struct ZoneSampler {
+    zones: usize,
+    y0: f64,
+    width: f64,
+    per_block: u64,
+    samples: u64,
+    count: Vec<f64>,
+    /// Sums of vx, vy, vz, vx^2, vy^2, vz^2 per zone.
+    sums: Vec<[f64; 6]>,
+}
+
+impl ZoneSampler {
+    fn new(zones: usize, y0: f64, y1: f64, per_block: u64) -> Self {
+        Self {
+            zones,
+            y0,
+            width: (y1 - y0) / zones as f64,
+            per_block,
+            samples: 0,
+            count: vec![0.0; zones],
+            sums: vec![[0.0; 6]; zones],
+        }
+    }
+
+    /// Adds one sample; true when a block is complete.
+    fn sample(&mut self, sim: &Simulation) -> bool {
+        let b = &sim.bodies;
+        for i in 0..b.n_dynamic {
+            let k = ((b.position[i].y - self.y0) / self.width).floor();
+            if k < 0.0 || k >= self.zones as f64 {
+                continue;
+            }
+            let v = b.velocity[i];
+            let s = &mut self.sums[k as usize];
+            self.count[k as usize] += 1.0;
+            for a in 0..3 {
+                s[a] += v[a];
+                s[3 + a] += v[a] * v[a];
+            }
+        }
+        self.samples += 1;
+        self.samples.is_multiple_of(self.per_block)
+    }
+
+    /// Appends the finished block and resets the sums.
+    fn write_block(&mut self, step: u64, out: &mut String) {
+        use std::fmt::Write as _;
+        let total: f64 = self.count.iter().sum::<f64>() / self.per_block as f64;
+        let _ = writeln!(out, "{step} {} {}", self.zones, total.round());
+        for k in 0..self.zones {
+            let c = self.count[k];
+            let m = |x: f64| if c > 0.0 { x / c } else { 0.0 };
+            let s = self.sums[k];
+            let _ = writeln!(
+                out,
+                "  {} {:.6e} {:.6e} {:.9e} {:.9e} {:.9e} {:.9e} {:.9e} {:.9e}",
+                k + 1,
+                self.y0 + (k as f64 + 0.5) * self.width,
+                c / self.per_block as f64,
+                m(s[0]),
+                m(s[1]),
+                m(s[2]),
+                m(s[3]),
+                m(s[4]),
+                m(s[5])
+            );
+        }
+        self.count.iter_mut().for_each(|c| *c = 0.0);
+        self.sums.iter_mut().for_each(|s| *s = [0.0; 6]);
+    }
+}
