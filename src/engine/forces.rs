@@ -85,7 +85,7 @@ pub fn compute_pair_forces<L: ContactLaw>(
         .with_min_len(PAIR_CHUNK)
         .map(|((pair, h), out)| {
             let (i, j) = (pair[0] as usize, pair[1] as usize);
-            let d = domain.min_image(pos[j] - pos[i]);
+            let d = domain.min_image_wrapped(pos[j] - pos[i]);
             let reduced_mass = 1.0 / (inv_mass[i] + inv_mass[j]);
             match sphere_kinematics(
                 d,

@@ -132,18 +132,29 @@ pub fn gather_and_integrate<L: ContactLaw>(
             *disp += step;
             ctx.domain.wrap(p, im);
             report.max_displacement = disp.norm();
-            let finite = p
-                .iter()
-                .chain(v.iter())
-                .chain(w.iter())
-                .all(|x| x.is_finite());
-            let inside = (0..3).all(|a| {
-                ctx.domain.periodic[a] || (p[a] >= ctx.bounds.0[a] && p[a] <= ctx.bounds.1[a])
-            });
-            if !(finite && inside) {
+            if !(all_finite(p, v, w) && inside(p, ctx)) {
                 report.first_bad = Some(i);
             }
             report
         })
         .reduce(IntegrationReport::default, IntegrationReport::merge)
+}
+
+/// True when all nine components are finite: `x - x` is 0 exactly for a
+/// finite x and NaN otherwise (branch-free, no iterator chains).
+#[inline(always)]
+fn all_finite(p: &Vec3, v: &Vec3, w: &Vec3) -> bool {
+    let z = |a: &Vec3| (a.x - a.x) + (a.y - a.y) + (a.z - a.z);
+    z(p) + z(v) + z(w) == 0.0
+}
+
+/// True when `p` lies inside the allowed region on every non-periodic axis.
+#[inline(always)]
+fn inside(p: &Vec3, ctx: &StepContext) -> bool {
+    let (lo, hi) = ctx.bounds;
+    let mut ok = true;
+    for a in 0..3 {
+        ok &= ctx.domain.periodic[a] | ((p[a] >= lo[a]) & (p[a] <= hi[a]));
+    }
+    ok
 }

@@ -195,7 +195,7 @@ impl NeighbourList {
                             if (j as usize) <= i {
                                 continue;
                             }
-                            let d = domain.min_image(bodies.position[j as usize] - pi);
+                            let d = domain.min_image_wrapped(bodies.position[j as usize] - pi);
                             let reach = ri + bodies.radius[j as usize] + self.skin;
                             if d.norm_squared() < reach * reach {
                                 row.push(j);

@@ -14,6 +14,31 @@ pub struct Domain {
 }
 
 impl Domain {
+    /// Minimum image, fast for the separation of two positions wrapped into
+    /// the cell (`|d| < L` on periodic axes): a compare-and-shift per axis
+    /// instead of `round()`, a library call on baseline x86-64 (any other
+    /// `d` falls back to it). Equals [`Self::min_image`] except at the tie
+    /// `|d| = L/2`, where both are minimal.
+    #[inline(always)]
+    pub fn min_image_wrapped(&self, mut d: Vec3) -> Vec3 {
+        for a in 0..3 {
+            if self.periodic[a] {
+                let l = self.lengths[a];
+                let h = 0.5 * l;
+                if d[a] > h {
+                    d[a] -= l;
+                } else if d[a] < -h {
+                    d[a] += l;
+                }
+                if d[a].abs() > h {
+                    // Not wrapped (|d| > 1.5 L): the general reduction.
+                    d[a] -= l * (d[a] / l).round();
+                }
+            }
+        }
+        d
+    }
+
     /// Minimum-image separation vector (`r_j - r_i` reduced on periodic axes).
     #[inline]
     pub fn min_image(&self, mut d: Vec3) -> Vec3 {
