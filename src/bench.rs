@@ -64,6 +64,8 @@ pub struct BenchReport {
     pub rebuilds_timed: u64,
     pub pairs: usize,
     pub contacts: usize,
+    /// Seconds of the timed steps per phase.
+    pub phases: crate::engine::simulation::PhaseTimes,
 }
 
 impl std::fmt::Display for BenchReport {
@@ -82,6 +84,18 @@ impl std::fmt::Display for BenchReport {
         writeln!(f, "rebuilds_timed       {}", self.rebuilds_timed)?;
         writeln!(f, "pairs_listed         {}", self.pairs)?;
         writeln!(f, "contacts             {}", self.contacts)?;
+        let p = &self.phases;
+        let pc = |x: f64| 100.0 * x / self.seconds.max(1e-300);
+        writeln!(
+            f,
+            "phases_s             neigh {:.4} ({:.1} %)  pair {:.4} ({:.1} %)  integrate {:.4} ({:.1} %)",
+            p.neighbours,
+            pc(p.neighbours),
+            p.pairs,
+            pc(p.pairs),
+            p.integrate,
+            pc(p.integrate)
+        )?;
         write!(f, "state_hash           {:016x}", self.state_hash)
     }
 }
@@ -110,6 +124,7 @@ pub fn run(s: &Scenario, opt: &BenchOptions) -> Result<BenchReport, BenchError> 
     });
     let mut blocks = String::new();
     let rebuilds0 = sim.neighbours.rebuilds;
+    let phases0 = sim.phase_times;
     let mut seconds = 0.0;
     for k in 1..=opt.steps {
         let t0 = Instant::now();
@@ -147,6 +162,11 @@ pub fn run(s: &Scenario, opt: &BenchOptions) -> Result<BenchReport, BenchError> 
         peak_rss_kib: peak_rss_kib(),
         state_hash: state_hash(&sim),
         rebuilds_timed: sim.neighbours.rebuilds - rebuilds0,
+        phases: crate::engine::simulation::PhaseTimes {
+            neighbours: sim.phase_times.neighbours - phases0.neighbours,
+            pairs: sim.phase_times.pairs - phases0.pairs,
+            integrate: sim.phase_times.integrate - phases0.integrate,
+        },
         pairs: sim.neighbours.len(),
         contacts: sim
             .neighbours

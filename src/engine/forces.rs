@@ -10,8 +10,8 @@ use super::neighbours::{NeighbourList, PairForce};
 use super::particles::{Bodies, Vec3};
 use rayon::prelude::*;
 
-/// Minimum number of pairs a rayon task handles.
-const PAIR_CHUNK: usize = 512;
+/// Pairs per rayon task (fixed chunks: the split does not depend on the thread count).
+const PAIR_CHUNK: usize = 1024;
 
 /// Kinematics of two touching spheres; `None` when they do not touch.
 /// `d` is the minimum-image vector from i to j. Returns the kinematics and
@@ -78,37 +78,48 @@ pub fn compute_pair_forces<L: ContactLaw>(
     let omega = &bodies.angular_velocity;
     let radius = &bodies.radius;
     let inv_mass = &bodies.inv_mass;
+    let c = PAIR_CHUNK;
     list.pairs
-        .par_iter()
-        .zip(list.history.par_iter_mut())
-        .zip(list.output.par_iter_mut())
-        .with_min_len(PAIR_CHUNK)
-        .map(|((pair, h), out)| {
-            let (i, j) = (pair[0] as usize, pair[1] as usize);
-            let d = domain.min_image_wrapped(pos[j] - pos[i]);
-            let reduced_mass = 1.0 / (inv_mass[i] + inv_mass[j]);
-            match sphere_kinematics(
-                d,
-                radius[i],
-                radius[j],
-                vel[i],
-                vel[j],
-                omega[i],
-                omega[j],
-                reduced_mass,
-                dt,
-            ) {
-                Some((k, _, _)) => {
-                    let f = law.contact_force(&k, h);
-                    *out = pair_output(&k, &f);
-                    k.overlap
+        .par_chunks(c)
+        .zip(list.history.par_chunks_mut(c))
+        .zip(list.output.par_chunks_mut(c))
+        .zip(list.touching.par_chunks_mut(c))
+        .map(|(((pairs, hs), outs), ts)| {
+            let mut max_overlap: f64 = 0.0;
+            for (k, pair) in pairs.iter().enumerate() {
+                let (i, j) = (pair[0] as usize, pair[1] as usize);
+                let d = domain.min_image_wrapped(pos[j] - pos[i]);
+                let (ri, rj) = (radius[i], radius[j]);
+                let rsum = ri + rj;
+                let dist2 = d.norm_squared();
+                if dist2 >= rsum * rsum || dist2 == 0.0 {
+                    // Not touching: reset the slot once, when the contact ends.
+                    if ts[k] {
+                        hs[k] = ContactHistory::default();
+                        outs[k] = PairForce::default();
+                        ts[k] = false;
+                    }
+                    continue;
                 }
-                None => {
-                    *h = ContactHistory::default();
-                    *out = PairForce::default();
-                    0.0
+                let reduced_mass = 1.0 / (inv_mass[i] + inv_mass[j]);
+                if let Some((kin, _, _)) = sphere_kinematics(
+                    d,
+                    ri,
+                    rj,
+                    vel[i],
+                    vel[j],
+                    omega[i],
+                    omega[j],
+                    reduced_mass,
+                    dt,
+                ) {
+                    let f = law.contact_force(&kin, &mut hs[k]);
+                    outs[k] = pair_output(&kin, &f);
+                    ts[k] = true;
+                    max_overlap = max_overlap.max(kin.overlap);
                 }
             }
+            max_overlap
         })
         .reduce(|| 0.0, f64::max)
 }

@@ -11,6 +11,7 @@ use super::neighbours::NeighbourList;
 use super::particles::{Bodies, Vec3};
 use rayon::prelude::*;
 
+/// Spheres per rayon task.
 const SPHERE_CHUNK: usize = 256;
 
 /// What one integration step observed.
@@ -73,71 +74,85 @@ pub fn gather_and_integrate<L: ContactLaw>(
     } = bodies;
     let (radius, inv_mass, inv_inertia) = (&*radius, &*inv_mass, &*inv_inertia);
     let out = &list.output;
-    (
-        &mut position[..n],
-        &mut velocity[..n],
-        &mut angular_velocity[..n],
-        &mut image[..n],
-        &mut displacement[..n],
-        &mut floor_history[..n],
-    )
-        .into_par_iter()
-        .with_min_len(SPHERE_CHUNK)
+    let touching = &list.touching;
+    let c = SPHERE_CHUNK;
+    let mut report = position[..n]
+        .par_chunks_mut(c)
+        .zip(velocity[..n].par_chunks_mut(c))
+        .zip(angular_velocity[..n].par_chunks_mut(c))
+        .zip(image[..n].par_chunks_mut(c))
+        .zip(displacement[..n].par_chunks_mut(c))
+        .zip(floor_history[..n].par_chunks_mut(c))
         .enumerate()
-        .map(|(i, (p, v, w, im, disp, fh))| {
-            let ri = radius[i];
-            let mut force = Vec3::zeros();
-            let mut torque = Vec3::zeros();
-            for o in &out[list.row(i)] {
-                force += o.force;
-                torque += o.moment * (ri - 0.5 * o.overlap);
-            }
-            for &k in list.incoming_of(i) {
-                let o = &out[k as usize];
-                force -= o.force;
-                torque += o.moment * (ri - 0.5 * o.overlap);
-            }
+        .map(|(chunk, (((((ps, vs), ws), ims), disps), fhs))| {
             let mut report = IntegrationReport::default();
-            if let Some(z0) = ctx.floor_z {
-                let alpha = ri - (p.z - z0);
-                if alpha > 0.0 {
-                    let nrm = Vec3::new(0.0, 0.0, -1.0);
-                    let lever = ri - 0.5 * alpha;
-                    let v_rel = *v + w.cross(&(nrm * lever));
-                    let vn = v_rel.dot(&nrm);
-                    let k = ContactKinematics {
-                        normal: nrm,
-                        overlap: alpha,
-                        overlap_rate: vn,
-                        tangential_velocity: v_rel - nrm * vn,
-                        reduced_mass: 1.0 / inv_mass[i],
-                        dt: ctx.dt,
-                    };
-                    let f = law.contact_force(&k, fh);
-                    let o = pair_output(&k, &f);
-                    force += o.force;
-                    torque += o.moment * lever;
-                    report.max_floor_overlap = alpha;
-                } else {
-                    *fh = ContactHistory::default();
+            for k in 0..ps.len() {
+                let i = chunk * c + k;
+                let (p, v, w) = (&mut ps[k], &mut vs[k], &mut ws[k]);
+                let ri = radius[i];
+                let mut force = Vec3::zeros();
+                let mut torque = Vec3::zeros();
+                let row = list.row(i);
+                for (o, &t) in out[row.clone()].iter().zip(&touching[row]) {
+                    if t {
+                        force += o.force;
+                        torque += o.moment * (ri - 0.5 * o.overlap);
+                    }
                 }
-            }
-            let im_i = inv_mass[i];
-            if im_i > 0.0 {
-                *v += (force * im_i + ctx.gravity) * ctx.dt;
-                *w += torque * (inv_inertia[i] * ctx.dt);
-            }
-            let step = *v * ctx.dt;
-            *p += step;
-            *disp += step;
-            ctx.domain.wrap(p, im);
-            report.max_displacement = disp.norm();
-            if !(all_finite(p, v, w) && inside(p, ctx)) {
-                report.first_bad = Some(i);
+                for &k in list.incoming_of(i) {
+                    if touching[k as usize] {
+                        let o = &out[k as usize];
+                        force -= o.force;
+                        torque += o.moment * (ri - 0.5 * o.overlap);
+                    }
+                }
+                if let Some(z0) = ctx.floor_z {
+                    let fh = &mut fhs[k];
+                    let alpha = ri - (p.z - z0);
+                    if alpha > 0.0 {
+                        let nrm = Vec3::new(0.0, 0.0, -1.0);
+                        let lever = ri - 0.5 * alpha;
+                        let v_rel = *v + w.cross(&(nrm * lever));
+                        let vn = v_rel.dot(&nrm);
+                        let kin = ContactKinematics {
+                            normal: nrm,
+                            overlap: alpha,
+                            overlap_rate: vn,
+                            tangential_velocity: v_rel - nrm * vn,
+                            reduced_mass: 1.0 / inv_mass[i],
+                            dt: ctx.dt,
+                        };
+                        let f = law.contact_force(&kin, fh);
+                        let o = pair_output(&kin, &f);
+                        force += o.force;
+                        torque += o.moment * lever;
+                        report.max_floor_overlap = report.max_floor_overlap.max(alpha);
+                    } else {
+                        *fh = ContactHistory::default();
+                    }
+                }
+                let im_i = inv_mass[i];
+                if im_i > 0.0 {
+                    *v += (force * im_i + ctx.gravity) * ctx.dt;
+                    *w += torque * (inv_inertia[i] * ctx.dt);
+                }
+                let step = *v * ctx.dt;
+                *p += step;
+                // Kept in registers: reloading the just-stored vector stalls store forwarding.
+                let d = disps[k] + step;
+                disps[k] = d;
+                ctx.domain.wrap(p, &mut ims[k]);
+                // Squared here, one sqrt per step at the end (max commutes with sqrt).
+                report.max_displacement = report.max_displacement.max(d.norm_squared());
+                if !(all_finite(p, v, w) && inside(p, ctx)) && report.first_bad.is_none() {
+                    report.first_bad = Some(i);
+                }
             }
             report
         })
-        .reduce(IntegrationReport::default, IntegrationReport::merge)
+        .reduce(IntegrationReport::default, IntegrationReport::merge);
+    report.max_displacement = report.max_displacement.sqrt();
+    report
 }
 
 /// True when all nine components are finite: `x - x` is 0 exactly for a

@@ -9,6 +9,7 @@
 use super::boundary::Domain;
 use super::contact::ContactHistory;
 use super::particles::{Bodies, Vec3};
+use rayon::prelude::*;
 
 /// Per-pair force output of the last force evaluation.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -31,8 +32,12 @@ pub struct NeighbourList {
     pub pairs: Vec<[u32; 2]>,
     /// Contact history of each pair.
     pub history: Vec<ContactHistory>,
-    /// Force output of each pair.
+    /// Force output of each pair (zero while not touching).
     pub output: Vec<PairForce>,
+    /// Per pair: its history or output may be non-default (after a force
+    /// evaluation: the pair touches). Lets the force pass skip idle slots and
+    /// the gather read only touching ones.
+    pub touching: Vec<bool>,
     /// Row starts: pairs of free sphere `i` are `row_start[i]..row_start[i+1]`.
     pub row_start: Vec<u32>,
     /// Pairs in which free sphere `j` is the second member, grouped by `j`.
@@ -47,7 +52,21 @@ pub struct NeighbourList {
     cell_bodies: Vec<u32>,
     old_pairs: Vec<[u32; 2]>,
     old_history: Vec<ContactHistory>,
+    old_row_start: Vec<u32>,
+    chunks: Vec<RowChunk>,
 }
+
+/// Rows of one fixed block of free spheres, built by one rayon task.
+#[derive(Clone, Debug, Default)]
+struct RowChunk {
+    pairs: Vec<[u32; 2]>,
+    history: Vec<ContactHistory>,
+    row_len: Vec<u32>,
+    scratch: Vec<u32>,
+}
+
+/// Free spheres per rebuild task (fixed: the output does not depend on the thread count).
+const REBUILD_CHUNK: usize = 512;
 
 /// Cell grid geometry.
 #[derive(Clone, Copy, Debug)]
@@ -77,7 +96,9 @@ impl Grid {
     fn coord(&self, p: &Vec3) -> [usize; 3] {
         let mut c = [0usize; 3];
         for a in 0..3 {
-            let k = ((p[a] - self.lo[a]) / self.width[a]).floor();
+            // Truncation equals floor here (negative k maps to 0); floor() is a
+            // library call on baseline x86-64.
+            let k = (p[a] - self.lo[a]) / self.width[a];
             c[a] = if k <= 0.0 {
                 0
             } else {
@@ -117,6 +138,89 @@ impl Grid {
             }
         }
         (out, len)
+    }
+}
+
+/// Spheres sorted by cell (read-only view for the rebuild tasks).
+struct CellIndex<'a> {
+    grid: Grid,
+    start: &'a [u32],
+    bodies: &'a [u32],
+}
+
+/// The previous list (read-only view for the rebuild tasks).
+struct OldList<'a> {
+    pairs: &'a [[u32; 2]],
+    history: &'a [ContactHistory],
+    row_start: &'a [u32],
+    /// The old rows index the same free spheres (else no history is carried).
+    same_spheres: bool,
+}
+
+impl RowChunk {
+    /// Builds the sorted rows of free spheres `range` with their carried histories.
+    fn build(
+        &mut self,
+        range: std::ops::Range<usize>,
+        bodies: &Bodies,
+        domain: &Domain,
+        cells: &CellIndex,
+        old: &OldList,
+        skin: f64,
+    ) {
+        self.pairs.clear();
+        self.history.clear();
+        self.row_len.clear();
+        let grid = &cells.grid;
+        for i in range {
+            let row = &mut self.scratch;
+            row.clear();
+            let pi = bodies.position[i];
+            let ri = bodies.radius[i];
+            let c = grid.coord(&pi);
+            let (xs, nx) = grid.axis_neighbours(c[0], 0, domain.periodic[0]);
+            let (ys, ny) = grid.axis_neighbours(c[1], 1, domain.periodic[1]);
+            let (zs, nz) = grid.axis_neighbours(c[2], 2, domain.periodic[2]);
+            for &cz in &zs[..nz] {
+                for &cy in &ys[..ny] {
+                    for &cx in &xs[..nx] {
+                        let cell = grid.index([cx, cy, cz]);
+                        let range = cells.start[cell] as usize..cells.start[cell + 1] as usize;
+                        for &j in &cells.bodies[range] {
+                            if (j as usize) <= i {
+                                continue;
+                            }
+                            let d = domain.min_image_wrapped(bodies.position[j as usize] - pi);
+                            let reach = ri + bodies.radius[j as usize] + skin;
+                            if d.norm_squared() < reach * reach {
+                                row.push(j);
+                            }
+                        }
+                    }
+                }
+            }
+            row.sort_unstable();
+            // Merge with the old row of i (both sorted by j).
+            let (o_lo, o_hi) = if old.same_spheres {
+                (old.row_start[i] as usize, old.row_start[i + 1] as usize)
+            } else {
+                (0, 0)
+            };
+            let mut k_old = o_lo;
+            for &j in row.iter() {
+                while k_old < o_hi && old.pairs[k_old][1] < j {
+                    k_old += 1;
+                }
+                let h = if k_old < o_hi && old.pairs[k_old][1] == j {
+                    old.history[k_old]
+                } else {
+                    ContactHistory::default()
+                };
+                self.pairs.push([i as u32, j]);
+                self.history.push(h);
+            }
+            self.row_len.push(row.len() as u32);
+        }
     }
 }
 
@@ -172,58 +276,56 @@ impl NeighbourList {
 
         std::mem::swap(&mut self.pairs, &mut self.old_pairs);
         std::mem::swap(&mut self.history, &mut self.old_history);
+        std::mem::swap(&mut self.row_start, &mut self.old_row_start);
+        let n_chunks = n_dyn.div_ceil(REBUILD_CHUNK);
+        if self.chunks.len() < n_chunks {
+            self.chunks.resize_with(n_chunks, RowChunk::default);
+        }
+        // Rows in parallel, one task per fixed block of spheres; each row's
+        // histories are carried over from the old row of the same sphere.
+        {
+            let cells = CellIndex {
+                grid,
+                start: &self.cell_start,
+                bodies: &self.cell_bodies,
+            };
+            let old = OldList {
+                pairs: &self.old_pairs,
+                history: &self.old_history,
+                row_start: &self.old_row_start,
+                same_spheres: self.old_row_start.len() == n_dyn + 1,
+            };
+            let skin = self.skin;
+            self.chunks[..n_chunks]
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(c, chunk)| {
+                    let lo = c * REBUILD_CHUNK;
+                    let hi = (lo + REBUILD_CHUNK).min(n_dyn);
+                    chunk.build(lo..hi, bodies, domain, &cells, &old, skin);
+                });
+        }
+        // Concatenate in block order.
         self.pairs.clear();
+        self.history.clear();
         self.row_start.clear();
         self.row_start.reserve(n_dyn + 1);
-        let mut row: Vec<u32> = Vec::with_capacity(64);
-        for i in 0..n_dyn {
-            self.row_start.push(self.pairs.len() as u32);
-            row.clear();
-            let pi = bodies.position[i];
-            let ri = bodies.radius[i];
-            let c = grid.coord(&pi);
-            let (xs, nx) = grid.axis_neighbours(c[0], 0, domain.periodic[0]);
-            let (ys, ny) = grid.axis_neighbours(c[1], 1, domain.periodic[1]);
-            let (zs, nz) = grid.axis_neighbours(c[2], 2, domain.periodic[2]);
-            for &cz in &zs[..nz] {
-                for &cy in &ys[..ny] {
-                    for &cx in &xs[..nx] {
-                        let cell = grid.index([cx, cy, cz]);
-                        let range =
-                            self.cell_start[cell] as usize..self.cell_start[cell + 1] as usize;
-                        for &j in &self.cell_bodies[range] {
-                            if (j as usize) <= i {
-                                continue;
-                            }
-                            let d = domain.min_image_wrapped(bodies.position[j as usize] - pi);
-                            let reach = ri + bodies.radius[j as usize] + self.skin;
-                            if d.norm_squared() < reach * reach {
-                                row.push(j);
-                            }
-                        }
-                    }
-                }
+        for chunk in &self.chunks[..n_chunks] {
+            let mut at = self.pairs.len() as u32;
+            for &len in &chunk.row_len {
+                self.row_start.push(at);
+                at += len;
             }
-            row.sort_unstable();
-            self.pairs.extend(row.iter().map(|&j| [i as u32, j]));
+            self.pairs.extend_from_slice(&chunk.pairs);
+            self.history.extend_from_slice(&chunk.history);
         }
         self.row_start.push(self.pairs.len() as u32);
 
-        // Carry histories over by merging the sorted old and new lists.
-        self.history.clear();
-        self.history
-            .resize(self.pairs.len(), ContactHistory::default());
-        let mut k_old = 0;
-        for (k_new, pair) in self.pairs.iter().enumerate() {
-            while k_old < self.old_pairs.len() && self.old_pairs[k_old] < *pair {
-                k_old += 1;
-            }
-            if k_old < self.old_pairs.len() && self.old_pairs[k_old] == *pair {
-                self.history[k_new] = self.old_history[k_old];
-            }
-        }
         self.output.clear();
         self.output.resize(self.pairs.len(), PairForce::default());
+        self.touching.clear();
+        self.touching
+            .extend(self.history.iter().map(ContactHistory::is_active));
 
         // Transposed index: pairs where free sphere j is the second member.
         self.incoming_start.clear();

@@ -8,6 +8,19 @@ use super::integrator::{IntegrationReport, StepContext, gather_and_integrate};
 use super::neighbours::NeighbourList;
 use super::particles::{Bodies, Vec3};
 use super::stability::{Instability, arr};
+use std::time::Instant;
+
+/// Wall-clock seconds spent in each phase of [`Simulation::step`] (the
+/// breakdown LAMMPS prints as Pair / Neigh / Modify).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PhaseTimes {
+    /// Neighbour-list rebuilds.
+    pub neighbours: f64,
+    /// Pair force pass.
+    pub pairs: f64,
+    /// Gather + leapfrog integration + wall motion + checks.
+    pub integrate: f64,
+}
 
 /// Everything that evolves, plus the fixed parameters of the run.
 #[derive(Clone, Debug)]
@@ -43,7 +56,10 @@ pub struct Simulation {
     pub peak_overlap: f64,
     /// Extra reach from radius growth since the last build (packing) [m].
     pub growth_since_build: f64,
+    /// Time spent per phase since the start.
+    pub phase_times: PhaseTimes,
     displacement: Vec<Vec3>,
+    last_pair_seconds: f64,
     wall_shift_since_build: f64,
     needs_rebuild: bool,
 }
@@ -89,7 +105,9 @@ impl Simulation {
             last_max_overlap: 0.0,
             peak_overlap: 0.0,
             growth_since_build: 0.0,
+            phase_times: PhaseTimes::default(),
             displacement: vec![Vec3::zeros(); n],
+            last_pair_seconds: 0.0,
             wall_shift_since_build: 0.0,
             needs_rebuild: true,
         };
@@ -126,14 +144,19 @@ impl Simulation {
 
     /// Advances one time step.
     pub fn step(&mut self) -> Result<(), Instability> {
+        let t0 = Instant::now();
         if self.needs_rebuild {
             self.rebuild_neighbours();
         }
+        let t1 = Instant::now();
         let (pair_overlap, report) = match self.model {
-            ContactModel::Walton(law) => self.forces_and_motion(&law),
-            ContactModel::Linear(law) => self.forces_and_motion(&law),
+            ContactModel::Walton(law) => self.forces_and_motion(&law, t1),
+            ContactModel::Linear(law) => self.forces_and_motion(&law, t1),
         };
         self.advance_walls();
+        let t3 = Instant::now();
+        self.phase_times.neighbours += (t1 - t0).as_secs_f64();
+        self.phase_times.integrate += (t3 - t1).as_secs_f64() - self.last_pair_seconds;
         self.time += self.dt;
         self.step += 1;
 
@@ -154,7 +177,11 @@ impl Simulation {
         Ok(())
     }
 
-    fn forces_and_motion<L: ContactLaw>(&mut self, law: &L) -> (f64, IntegrationReport) {
+    fn forces_and_motion<L: ContactLaw>(
+        &mut self,
+        law: &L,
+        start: Instant,
+    ) -> (f64, IntegrationReport) {
         let pair_overlap = compute_pair_forces(
             law,
             &self.bodies,
@@ -162,6 +189,8 @@ impl Simulation {
             &mut self.neighbours,
             self.dt,
         );
+        self.last_pair_seconds = start.elapsed().as_secs_f64();
+        self.phase_times.pairs += self.last_pair_seconds;
         let ctx = StepContext {
             domain: &self.domain,
             gravity: self.gravity,

@@ -52,8 +52,20 @@ impl Domain {
     }
 
     /// Wraps a position into the cell on periodic axes; updates the image counters.
-    #[inline]
+    #[inline(always)]
     pub fn wrap(&self, p: &mut Vec3, image: &mut [i32; 3]) {
+        let outside = |a: usize| {
+            self.periodic[a] & ((p[a] < self.lo[a]) | (p[a] >= self.lo[a] + self.lengths[a]))
+        };
+        if outside(0) | outside(1) | outside(2) {
+            self.wrap_slow(p, image);
+        }
+    }
+
+    /// The wrapping itself, for a position found outside the cell.
+    #[cold]
+    #[inline(never)]
+    fn wrap_slow(&self, p: &mut Vec3, image: &mut [i32; 3]) {
         for a in 0..3 {
             if self.periodic[a] {
                 let l = self.lengths[a];
