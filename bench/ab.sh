@@ -2,7 +2,9 @@
 # Side-by-side A/B timing: runs `granular bench ARGS...` with two binaries,
 # alternating A, B, A, B ... REPS times each, and prints each run and the
 # medians of particle_steps_per_s (the machine is shared: alternate, repeat).
-# Usage: bench/ab.sh BIN_A BIN_B REPS ARGS...
+# With METRIC=cpu, the figure per CPU second of the stepping thread
+# (meaningful for --threads 1; ignores time lost to other processes).
+# Usage: [METRIC=cpu] bench/ab.sh BIN_A BIN_B REPS ARGS...
 set -euo pipefail
 a=$1; b=$2; reps=$3; shift 3
 ra=(); rb=()
@@ -10,7 +12,11 @@ for ((k = 0; k < reps; k++)); do
   for which in a b; do
     bin=$a; [[ $which == b ]] && bin=$b
     out=$("$bin" bench "$@")
-    r=$(awk '/^particle_steps_per_s/ {print $2}' <<<"$out")
+    if [[ ${METRIC:-wall} == cpu ]]; then
+      r=$(awk '/^thread_cpu_s/ {print $6}' <<<"$out" | tr -d ')')
+    else
+      r=$(awk '/^particle_steps_per_s/ {print $2}' <<<"$out")
+    fi
     h=$(awk '/^state_hash/ {print $2}' <<<"$out")
     echo "$which $r $h"
     if [[ $which == a ]]; then ra+=("$r"); else rb+=("$r"); fi

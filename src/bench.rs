@@ -57,6 +57,10 @@ pub struct BenchReport {
     pub seconds: f64,
     /// (free + wall spheres) x steps / seconds.
     pub particle_steps_per_second: f64,
+    /// CPU time of the calling thread during the timed steps [s]
+    /// (`/proc/thread-self/schedstat`): with 1 thread, a figure that ignores
+    /// time lost to other processes on a shared machine.
+    pub thread_cpu_seconds: f64,
     /// Peak resident memory of the process [KiB] (VmHWM).
     pub peak_rss_kib: u64,
     /// FNV-1a hash of positions, velocities, spins and contact histories.
@@ -79,6 +83,13 @@ impl std::fmt::Display for BenchReport {
             f,
             "particle_steps_per_s {:.4e}",
             self.particle_steps_per_second
+        )?;
+        writeln!(
+            f,
+            "thread_cpu_s         {:.4}  (per CPU second: {:.4e} particle-steps)",
+            self.thread_cpu_seconds,
+            (self.free + self.wall) as f64 * self.steps as f64
+                / self.thread_cpu_seconds.max(1e-300)
         )?;
         writeln!(f, "peak_rss_kib         {}", self.peak_rss_kib)?;
         writeln!(f, "rebuilds_timed       {}", self.rebuilds_timed)?;
@@ -126,9 +137,10 @@ pub fn run(s: &Scenario, opt: &BenchOptions) -> Result<BenchReport, BenchError> 
     let rebuilds0 = sim.neighbours.rebuilds;
     let phases0 = sim.phase_times;
     let mut seconds = 0.0;
+    let cpu0 = thread_cpu_seconds();
     for k in 1..=opt.steps {
         let t0 = Instant::now();
-        sim.step()?;
+        timed_step(&mut sim)?;
         seconds += t0.elapsed().as_secs_f64();
         if let Some(z) = &mut sampler
             && k > opt.profile_skip_steps
@@ -138,6 +150,7 @@ pub fn run(s: &Scenario, opt: &BenchOptions) -> Result<BenchReport, BenchError> 
             z.write_block(sim.step, &mut blocks);
         }
     }
+    let cpu = thread_cpu_seconds() - cpu0;
     if let Some(path) = &opt.profiles {
         let mut f = std::fs::File::create(path)?;
         writeln!(
@@ -159,6 +172,7 @@ pub fn run(s: &Scenario, opt: &BenchOptions) -> Result<BenchReport, BenchError> 
         } else {
             0.0
         },
+        thread_cpu_seconds: cpu,
         peak_rss_kib: peak_rss_kib(),
         state_hash: state_hash(&sim),
         rebuilds_timed: sim.neighbours.rebuilds - rebuilds0,
@@ -177,6 +191,12 @@ pub fn run(s: &Scenario, opt: &BenchOptions) -> Result<BenchReport, BenchError> 
     })
 }
 
+/// One timed step (a named frame for `valgrind --toggle-collect=*timed_step*`).
+#[inline(never)]
+pub fn timed_step(sim: &mut Simulation) -> Result<(), Instability> {
+    sim.step()
+}
+
 /// Peak resident set size of this process [KiB], from `/proc/self/status` (0 if unknown).
 pub fn peak_rss_kib() -> u64 {
     std::fs::read_to_string("/proc/self/status")
@@ -188,6 +208,14 @@ pub fn peak_rss_kib() -> u64 {
                 .and_then(|v| v.parse().ok())
         })
         .unwrap_or(0)
+}
+
+/// CPU time of the calling thread [s] (0 if unknown).
+pub fn thread_cpu_seconds() -> f64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse::<f64>().ok())
+        .map_or(0.0, |ns| ns * 1e-9)
 }
 
 /// FNV-1a over the bits of every sphere's position, velocity and spin (in
@@ -282,6 +310,7 @@ pub fn replicate(sim: &Simulation, n: [usize; 2]) -> Simulation {
     );
     out.overlap_limit_d = sim.overlap_limit_d;
     out.intruders = intruders;
+    out.sort_free_spheres_by_cell();
     out.time = sim.time;
     out.step = sim.step;
     out
@@ -317,7 +346,7 @@ pub fn write_lammps_data(
     writeln!(f, "{:.17e} {:.17e} ylo yhi", lo.y, hi.y)?;
     writeln!(f, "{:.17e} {:.17e} zlo zhi\n", lo.z, hi.z)?;
     writeln!(f, "Atoms # sphere\n")?;
-    for i in 0..b.len() {
+    for (i, &t) in kind.iter().enumerate() {
         let p = b.position[i];
         // Per-sphere density so that LAMMPS' 4/3 pi r^3 rho equals our mass.
         let rho = if b.inv_mass[i] > 0.0 {
@@ -329,7 +358,7 @@ pub fn write_lammps_data(
             f,
             "{} {} {:.17e} {:.17e} {:.17e} {:.17e} {:.17e} 0 0 0",
             i + 1,
-            kind[i],
+            t,
             2.0 * b.radius[i],
             rho,
             p.x,

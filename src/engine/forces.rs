@@ -85,6 +85,8 @@ pub fn compute_pair_forces<L: ContactLaw>(
         .zip(list.output.par_chunks_mut(c))
         .zip(list.touching.par_chunks_mut(c))
         .map(|(((pairs, hs), outs), ts)| {
+            // Local copies: the stores below would otherwise force reloads.
+            let domain = *domain;
             let mut max_overlap: f64 = 0.0;
             for (k, pair) in pairs.iter().enumerate() {
                 let (i, j) = (pair[0] as usize, pair[1] as usize);

@@ -85,6 +85,12 @@ pub fn gather_and_integrate<L: ContactLaw>(
         .zip(floor_history[..n].par_chunks_mut(c))
         .enumerate()
         .map(|(chunk, (((((ps, vs), ws), ims), disps), fhs))| {
+            // Local copies: the stores below would otherwise force reloads.
+            let domain = *ctx.domain;
+            let ctx = StepContext {
+                domain: &domain,
+                ..*ctx
+            };
             let mut report = IntegrationReport::default();
             for k in 0..ps.len() {
                 let i = chunk * c + k;
@@ -144,7 +150,7 @@ pub fn gather_and_integrate<L: ContactLaw>(
                 ctx.domain.wrap(p, &mut ims[k]);
                 // Squared here, one sqrt per step at the end (max commutes with sqrt).
                 report.max_displacement = report.max_displacement.max(d.norm_squared());
-                if !(all_finite(p, v, w) && inside(p, ctx)) && report.first_bad.is_none() {
+                if !(all_finite(p, v, w) && inside(p, &ctx)) && report.first_bad.is_none() {
                     report.first_bad = Some(i);
                 }
             }
@@ -158,6 +164,7 @@ pub fn gather_and_integrate<L: ContactLaw>(
 /// True when all nine components are finite: `x - x` is 0 exactly for a
 /// finite x and NaN otherwise (branch-free, no iterator chains).
 #[inline(always)]
+#[allow(clippy::eq_op)]
 fn all_finite(p: &Vec3, v: &Vec3, w: &Vec3) -> bool {
     let z = |a: &Vec3| (a.x - a.x) + (a.y - a.y) + (a.z - a.z);
     z(p) + z(v) + z(w) == 0.0

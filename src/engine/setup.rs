@@ -287,6 +287,8 @@ pub fn build(s: &Scenario) -> Result<Setup, SetupError> {
         s.packing.growth_steps,
         s.packing.relax_steps,
     )?;
+    // Memory order = spatial order, for cache locality (histories are empty here).
+    sim.sort_free_spheres_by_cell();
     Ok(Setup {
         simulation: sim,
         derived,

@@ -131,6 +131,63 @@ impl Simulation {
         self.needs_rebuild = false;
     }
 
+    /// Renumbers the free spheres in cell order (y slowest, then z, then x,
+    /// cells of edge `2 R_max + skin`) so that spheres close in space are close
+    /// in memory; wall spheres keep their indices. Shear mixes x quickly but
+    /// y and z only by diffusion, so the order stays local for long. The
+    /// permutation depends only on the positions (not on the thread count);
+    /// intruder indices are remapped. Contact histories are cleared: call it
+    /// when they are empty (after packing).
+    pub fn sort_free_spheres_by_cell(&mut self) {
+        let n = self.n_dynamic();
+        let b = &self.bodies;
+        let width = 2.0 * b.max_radius() + self.neighbours.skin;
+        let cells = |a: usize| ((self.domain.lengths[a] / width).floor() as usize).max(1);
+        let (nx, nz) = (cells(0), cells(2));
+        let cell = |p: &Vec3, a: usize, m: usize| -> usize {
+            let k = (p[a] - self.domain.lo[a]) / width;
+            if k <= 0.0 { 0 } else { (k as usize).min(m - 1) }
+        };
+        let ny = cells(1);
+        let key = |i: usize| {
+            let p = &b.position[i];
+            (cell(p, 1, ny) * nz + cell(p, 2, nz)) * nx + cell(p, 0, nx)
+        };
+        let mut order: Vec<usize> = (0..n).collect();
+        order.sort_by_key(|&i| key(i)); // stable: ties keep their order
+        let mut new_index = vec![0usize; n];
+        for (new, &old) in order.iter().enumerate() {
+            new_index[old] = new;
+        }
+        fn permute<T: Copy>(v: &mut [T], order: &[usize]) {
+            let old: Vec<T> = v[..order.len()].to_vec();
+            for (new, &o) in order.iter().enumerate() {
+                v[new] = old[o];
+            }
+        }
+        let b = &mut self.bodies;
+        permute(&mut b.position, &order);
+        permute(&mut b.velocity, &order);
+        permute(&mut b.angular_velocity, &order);
+        permute(&mut b.radius, &order);
+        permute(&mut b.mass, &order);
+        permute(&mut b.inv_mass, &order);
+        permute(&mut b.inv_inertia, &order);
+        permute(&mut b.species, &order);
+        permute(&mut b.image, &order);
+        permute(&mut self.displacement, &order);
+        for i in &mut self.intruders {
+            *i = new_index[*i];
+        }
+        self.floor_history
+            .iter_mut()
+            .for_each(|h| *h = ContactHistory::default());
+        let rebuilds = self.neighbours.rebuilds;
+        self.neighbours = NeighbourList::new(self.neighbours.skin);
+        self.rebuild_neighbours();
+        self.neighbours.rebuilds = rebuilds;
+    }
+
     /// Clears every contact history (after packing).
     pub fn clear_contact_history(&mut self) {
         self.neighbours
