@@ -91,6 +91,19 @@ pub fn gather_and_integrate<L: ContactLaw>(
                 domain: &domain,
                 ..*ctx
             };
+            // One box for the common case: inside the cell on periodic axes
+            // (no wrap needed) and inside the allowed region on the others.
+            let mut box_lo = Vec3::zeros();
+            let mut box_hi = Vec3::zeros();
+            for a in 0..3 {
+                if domain.periodic[a] {
+                    box_lo[a] = domain.lo[a];
+                    box_hi[a] = domain.lo[a] + domain.lengths[a];
+                } else {
+                    box_lo[a] = ctx.bounds.0[a];
+                    box_hi[a] = ctx.bounds.1[a].next_up();
+                }
+            }
             let mut report = IntegrationReport::default();
             for k in 0..ps.len() {
                 let i = chunk * c + k;
@@ -147,10 +160,17 @@ pub fn gather_and_integrate<L: ContactLaw>(
                 // Kept in registers: reloading the just-stored vector stalls store forwarding.
                 let d = disps[k] + step;
                 disps[k] = d;
-                ctx.domain.wrap(p, &mut ims[k]);
                 // Squared here, one sqrt per step at the end (max commutes with sqrt).
                 report.max_displacement = report.max_displacement.max(d.norm_squared());
-                if !(all_finite(p, v, w) && inside(p, &ctx)) && report.first_bad.is_none() {
+                // NaN fails every comparison, so the box test also catches a non-finite p.
+                let mut ok = in_box(p, &box_lo, &box_hi);
+                if !ok {
+                    ctx.domain.wrap(p, &mut ims[k]);
+                    ok = all_finite(p) && inside(p, &ctx);
+                }
+                // Non-finite (or absurdly large) velocity or spin.
+                ok &= v.norm_squared() + w.norm_squared() < f64::INFINITY;
+                if !ok && report.first_bad.is_none() {
                     report.first_bad = Some(i);
                 }
             }
@@ -161,13 +181,16 @@ pub fn gather_and_integrate<L: ContactLaw>(
     report
 }
 
-/// True when all nine components are finite: `x - x` is 0 exactly for a
-/// finite x and NaN otherwise (branch-free, no iterator chains).
+/// True when the three components are finite.
 #[inline(always)]
-#[allow(clippy::eq_op)]
-fn all_finite(p: &Vec3, v: &Vec3, w: &Vec3) -> bool {
-    let z = |a: &Vec3| (a.x - a.x) + (a.y - a.y) + (a.z - a.z);
-    z(p) + z(v) + z(w) == 0.0
+fn all_finite(p: &Vec3) -> bool {
+    p.x.is_finite() & p.y.is_finite() & p.z.is_finite()
+}
+
+/// `lo <= p < hi` on every axis (false for NaN).
+#[inline(always)]
+fn in_box(p: &Vec3, lo: &Vec3, hi: &Vec3) -> bool {
+    (p.x >= lo.x) & (p.x < hi.x) & (p.y >= lo.y) & (p.y < hi.y) & (p.z >= lo.z) & (p.z < hi.z)
 }
 
 /// True when `p` lies inside the allowed region on every non-periodic axis.
