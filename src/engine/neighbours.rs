@@ -50,9 +50,6 @@ pub struct NeighbourList {
     cell_of: Vec<u32>,
     cell_start: Vec<u32>,
     cell_bodies: Vec<u32>,
-    old_pairs: Vec<[u32; 2]>,
-    old_history: Vec<ContactHistory>,
-    old_row_start: Vec<u32>,
     chunks: Vec<RowChunk>,
 }
 
@@ -274,9 +271,8 @@ impl NeighbourList {
             }
         }
 
-        std::mem::swap(&mut self.pairs, &mut self.old_pairs);
-        std::mem::swap(&mut self.history, &mut self.old_history);
-        std::mem::swap(&mut self.row_start, &mut self.old_row_start);
+        // The current list is read in place while the blocks are built, then
+        // overwritten: no second copy of the list is kept.
         let n_chunks = n_dyn.div_ceil(REBUILD_CHUNK);
         if self.chunks.len() < n_chunks {
             self.chunks.resize_with(n_chunks, RowChunk::default);
@@ -290,10 +286,10 @@ impl NeighbourList {
                 bodies: &self.cell_bodies,
             };
             let old = OldList {
-                pairs: &self.old_pairs,
-                history: &self.old_history,
-                row_start: &self.old_row_start,
-                same_spheres: self.old_row_start.len() == n_dyn + 1,
+                pairs: &self.pairs,
+                history: &self.history,
+                row_start: &self.row_start,
+                same_spheres: self.row_start.len() == n_dyn + 1,
             };
             let skin = self.skin;
             self.chunks[..n_chunks]
