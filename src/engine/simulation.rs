@@ -8,6 +8,19 @@ use super::integrator::{IntegrationReport, StepContext, gather_and_integrate};
 use super::neighbours::NeighbourList;
 use super::particles::{Bodies, Vec3};
 use super::stability::{Instability, arr};
+use std::time::Instant;
+
+/// Wall-clock seconds spent in each phase of [`Simulation::step`] (the
+/// breakdown LAMMPS prints as Pair / Neigh / Modify).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PhaseTimes {
+    /// Neighbour-list rebuilds.
+    pub neighbours: f64,
+    /// Pair force pass.
+    pub pairs: f64,
+    /// Gather + leapfrog integration + wall motion + checks.
+    pub integrate: f64,
+}
 
 /// Everything that evolves, plus the fixed parameters of the run.
 #[derive(Clone, Debug)]
@@ -43,7 +56,10 @@ pub struct Simulation {
     pub peak_overlap: f64,
     /// Extra reach from radius growth since the last build (packing) [m].
     pub growth_since_build: f64,
+    /// Time spent per phase since the start.
+    pub phase_times: PhaseTimes,
     displacement: Vec<Vec3>,
+    last_pair_seconds: f64,
     wall_shift_since_build: f64,
     needs_rebuild: bool,
 }
@@ -89,7 +105,9 @@ impl Simulation {
             last_max_overlap: 0.0,
             peak_overlap: 0.0,
             growth_since_build: 0.0,
+            phase_times: PhaseTimes::default(),
             displacement: vec![Vec3::zeros(); n],
+            last_pair_seconds: 0.0,
             wall_shift_since_build: 0.0,
             needs_rebuild: true,
         };
@@ -113,6 +131,63 @@ impl Simulation {
         self.needs_rebuild = false;
     }
 
+    /// Renumbers the free spheres in cell order (y slowest, then z, then x,
+    /// cells of edge `2 R_max + skin`) so that spheres close in space are close
+    /// in memory; wall spheres keep their indices. Shear mixes x quickly but
+    /// y and z only by diffusion, so the order stays local for long. The
+    /// permutation depends only on the positions (not on the thread count);
+    /// intruder indices are remapped. Contact histories are cleared: call it
+    /// when they are empty (after packing).
+    pub fn sort_free_spheres_by_cell(&mut self) {
+        let n = self.n_dynamic();
+        let b = &self.bodies;
+        let width = 2.0 * b.max_radius() + self.neighbours.skin;
+        let cells = |a: usize| ((self.domain.lengths[a] / width).floor() as usize).max(1);
+        let (nx, nz) = (cells(0), cells(2));
+        let cell = |p: &Vec3, a: usize, m: usize| -> usize {
+            let k = (p[a] - self.domain.lo[a]) / width;
+            if k <= 0.0 { 0 } else { (k as usize).min(m - 1) }
+        };
+        let ny = cells(1);
+        let key = |i: usize| {
+            let p = &b.position[i];
+            (cell(p, 1, ny) * nz + cell(p, 2, nz)) * nx + cell(p, 0, nx)
+        };
+        let mut order: Vec<usize> = (0..n).collect();
+        order.sort_by_key(|&i| key(i)); // stable: ties keep their order
+        let mut new_index = vec![0usize; n];
+        for (new, &old) in order.iter().enumerate() {
+            new_index[old] = new;
+        }
+        fn permute<T: Copy>(v: &mut [T], order: &[usize]) {
+            let old: Vec<T> = v[..order.len()].to_vec();
+            for (new, &o) in order.iter().enumerate() {
+                v[new] = old[o];
+            }
+        }
+        let b = &mut self.bodies;
+        permute(&mut b.position, &order);
+        permute(&mut b.velocity, &order);
+        permute(&mut b.angular_velocity, &order);
+        permute(&mut b.radius, &order);
+        permute(&mut b.mass, &order);
+        permute(&mut b.inv_mass, &order);
+        permute(&mut b.inv_inertia, &order);
+        permute(&mut b.species, &order);
+        permute(&mut b.image, &order);
+        permute(&mut self.displacement, &order);
+        for i in &mut self.intruders {
+            *i = new_index[*i];
+        }
+        self.floor_history
+            .iter_mut()
+            .for_each(|h| *h = ContactHistory::default());
+        let rebuilds = self.neighbours.rebuilds;
+        self.neighbours = NeighbourList::new(self.neighbours.skin);
+        self.rebuild_neighbours();
+        self.neighbours.rebuilds = rebuilds;
+    }
+
     /// Clears every contact history (after packing).
     pub fn clear_contact_history(&mut self) {
         self.neighbours
@@ -126,14 +201,19 @@ impl Simulation {
 
     /// Advances one time step.
     pub fn step(&mut self) -> Result<(), Instability> {
+        let t0 = Instant::now();
         if self.needs_rebuild {
             self.rebuild_neighbours();
         }
+        let t1 = Instant::now();
         let (pair_overlap, report) = match self.model {
-            ContactModel::Walton(law) => self.forces_and_motion(&law),
-            ContactModel::Linear(law) => self.forces_and_motion(&law),
+            ContactModel::Walton(law) => self.forces_and_motion(&law, t1),
+            ContactModel::Linear(law) => self.forces_and_motion(&law, t1),
         };
         self.advance_walls();
+        let t3 = Instant::now();
+        self.phase_times.neighbours += (t1 - t0).as_secs_f64();
+        self.phase_times.integrate += (t3 - t1).as_secs_f64() - self.last_pair_seconds;
         self.time += self.dt;
         self.step += 1;
 
@@ -154,7 +234,11 @@ impl Simulation {
         Ok(())
     }
 
-    fn forces_and_motion<L: ContactLaw>(&mut self, law: &L) -> (f64, IntegrationReport) {
+    fn forces_and_motion<L: ContactLaw>(
+        &mut self,
+        law: &L,
+        start: Instant,
+    ) -> (f64, IntegrationReport) {
         let pair_overlap = compute_pair_forces(
             law,
             &self.bodies,
@@ -162,6 +246,8 @@ impl Simulation {
             &mut self.neighbours,
             self.dt,
         );
+        self.last_pair_seconds = start.elapsed().as_secs_f64();
+        self.phase_times.pairs += self.last_pair_seconds;
         let ctx = StepContext {
             domain: &self.domain,
             gravity: self.gravity,

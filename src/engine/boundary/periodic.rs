@@ -14,6 +14,31 @@ pub struct Domain {
 }
 
 impl Domain {
+    /// Minimum image, fast for the separation of two positions wrapped into
+    /// the cell (`|d| < L` on periodic axes): a compare-and-shift per axis
+    /// instead of `round()`, a library call on baseline x86-64 (any other
+    /// `d` falls back to it). Equals [`Self::min_image`] except at the tie
+    /// `|d| = L/2`, where both are minimal.
+    #[inline(always)]
+    pub fn min_image_wrapped(&self, mut d: Vec3) -> Vec3 {
+        for a in 0..3 {
+            if self.periodic[a] {
+                let l = self.lengths[a];
+                let h = 0.5 * l;
+                if d[a] > h {
+                    d[a] -= l;
+                } else if d[a] < -h {
+                    d[a] += l;
+                }
+                if d[a].abs() > h {
+                    // Not wrapped (|d| > 1.5 L): the general reduction.
+                    d[a] -= l * (d[a] / l).round();
+                }
+            }
+        }
+        d
+    }
+
     /// Minimum-image separation vector (`r_j - r_i` reduced on periodic axes).
     #[inline]
     pub fn min_image(&self, mut d: Vec3) -> Vec3 {
@@ -27,8 +52,20 @@ impl Domain {
     }
 
     /// Wraps a position into the cell on periodic axes; updates the image counters.
-    #[inline]
+    #[inline(always)]
     pub fn wrap(&self, p: &mut Vec3, image: &mut [i32; 3]) {
+        let outside = |a: usize| {
+            self.periodic[a] & ((p[a] < self.lo[a]) | (p[a] >= self.lo[a] + self.lengths[a]))
+        };
+        if outside(0) | outside(1) | outside(2) {
+            self.wrap_slow(p, image);
+        }
+    }
+
+    /// The wrapping itself, for a position found outside the cell.
+    #[cold]
+    #[inline(never)]
+    fn wrap_slow(&self, p: &mut Vec3, image: &mut [i32; 3]) {
         for a in 0..3 {
             if self.periodic[a] {
                 let l = self.lengths[a];
