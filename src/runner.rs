@@ -163,6 +163,9 @@ impl Runner {
             table.push(("wall_spheres", (sim.bodies.len() - sim.n_dynamic()) as f64));
             table.push(("steps_per_frame", steps_per_frame as f64));
             table.push(("steps_per_points_frame", steps_per_points as f64));
+            let ctx = DiagnosticsContext::new(&scenario, &derived, sim);
+            table.push(("velocity_scale_m_per_s", ctx.velocity_scale));
+            table.push(("force_scale_n", ctx.force_scale()));
             rec.log_scenario(&scenario.to_toml_string(), &table)?;
             let lo = sim.domain.lo;
             let hi = sim.domain.lo + sim.domain.lengths;
@@ -476,6 +479,10 @@ impl Runner {
             for (name, p) in &long_term_species {
                 log_profiles(rec, &format!("{}/{name}", layout::PROFILES_LONG_TERM), p)?;
             }
+        }
+        if let Some(vy) = self.diagnostics.long_term_vy_of_x() {
+            let lx_d = sim.domain.lengths.x / sim.diameter;
+            rec.log_histogram(layout::SECONDARY_VY_OF_X, &vy, (0.0, lx_d))?;
         }
         if let Some(stats) = self.diagnostics.intruder_stats.first() {
             rec.log_histogram(

@@ -1,5 +1,7 @@
 //! The `granular` command line: argument definitions and the commands.
 
+mod analyze;
+
 use crate::config::{ConfigError, Derived, Scenario};
 use crate::record::RecordError;
 use crate::record::reader::{ReadError, Recording};
@@ -65,6 +67,16 @@ pub enum Command {
         /// Run report (TOML); default next to the recording, `<name>.summary.toml`.
         #[arg(long)]
         summary: Option<PathBuf>,
+    },
+    /// Analyse a recording (SPEC §6): spectra and Hurst exponent of the intruder Y(t),
+    /// histograms, RMS, MSD; wavelength, DWT and CWT of V_y(x). Writes the results
+    /// to a recording with the same recording id and to a TOML file.
+    Analyze {
+        /// Recording file (.rrd) with the layout's entity paths.
+        file: PathBuf,
+        /// Output recording (default FILE.analysis.rrd; numbers in FILE.analysis.toml).
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
     /// List the entities of a recording: archetypes, row counts, step and sim_time ranges.
     Inspect {
@@ -155,6 +167,7 @@ pub fn execute(cli: Cli) -> Result<(), CliError> {
             Ok(())
         }
         Command::Inspect { file } => inspect(&file),
+        Command::Analyze { file, out } => analyze::analyze(&file, out.as_deref()),
         Command::Bench(args) => bench(args),
         Command::Run {
             scenario,

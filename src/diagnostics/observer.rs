@@ -493,6 +493,18 @@ impl Diagnostics {
         (n > 0).then(|| self.long_term.profiles.scaled(n as f64))
     }
 
+    /// Long-term mean V_y(x) / U per strip (None before `average_from`).
+    pub fn long_term_vy_of_x(&self) -> Option<Vec<f64>> {
+        let n = self.long_term.frames;
+        (n > 0).then(|| {
+            self.long_term
+                .vy_of_x
+                .iter()
+                .map(|v| v / n as f64)
+                .collect()
+        })
+    }
+
     /// Long-term per-species profiles.
     pub fn long_term_species(&self) -> Vec<(String, NormalisedProfiles)> {
         let n = self.long_term.frames.max(1) as f64;

@@ -105,6 +105,13 @@ pub fn species_profile(species: &str, quantity: &str) -> String {
     format!("{species}/{quantity}")
 }
 
+/// Long-term secondary-flow profile V_y(x) / U in strips along x (BarChart,
+/// abscissa x / d); read back by `granular analyze`.
+pub const SECONDARY_VY_OF_X: &str = "/profiles/long_term/vy_of_x";
+
+/// Root of the results written by `granular analyze`.
+pub const ANALYSIS: &str = "/analysis";
+
 /// Root of the histogram BarCharts.
 pub const HISTOGRAMS: &str = "/histograms";
 /// Collision angle of intruder contacts in the XY plane, 30 bins of 12 degrees
