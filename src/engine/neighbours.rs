@@ -74,13 +74,21 @@ struct Grid {
 }
 
 impl Grid {
-    fn new(domain: &Domain, min_width: f64) -> Self {
+    /// Cells of edge >= `min_width`; at most `max_cells` cells in all (a sparse
+    /// cell, e.g. a small cluster in a large box, gets wider cells, never a huge grid).
+    fn new(domain: &Domain, min_width: f64, max_cells: usize) -> Self {
         let mut n = [1usize; 3];
         let mut width = Vec3::zeros();
         for a in 0..3 {
             let l = domain.lengths[a];
             n[a] = ((l / min_width).floor() as usize).clamp(1, 1 << 10);
-            width[a] = l / n[a] as f64;
+        }
+        while n[0] * n[1] * n[2] > max_cells.max(27) {
+            let widest = (0..3).max_by_key(|&a| n[a]).unwrap_or(0);
+            n[widest] = n[widest].div_ceil(2);
+        }
+        for a in 0..3 {
+            width[a] = domain.lengths[a] / n[a] as f64;
         }
         Self {
             lo: domain.lo,
@@ -243,7 +251,7 @@ impl NeighbourList {
         let n_dyn = bodies.n_dynamic;
         let n_all = bodies.len();
         let r_max = bodies.max_radius();
-        let grid = Grid::new(domain, 2.0 * r_max + self.skin);
+        let grid = Grid::new(domain, 2.0 * r_max + self.skin, 8 * n_all + 64);
 
         // Counting sort of all spheres into cells.
         self.cell_of.clear();
