@@ -1,21 +1,14 @@
 //! `granular analyze` on a recording written by `granular run`.
 
+mod common;
 use granular::record::reader::Recording;
-use std::process::Command;
-
-fn granular(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_granular"))
-        .args(args)
-        .output()
-        .unwrap()
-}
 
 #[test]
 fn analyze_writes_results_with_the_same_recording_id() {
     let dir = std::env::temp_dir().join(format!("granular-analyze-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let rrd = dir.join("intruder.rrd");
-    let out = granular(&[
+    let out = common::granular(&[
         "run",
         "scenarios/intruder.toml",
         "--quiet",
@@ -33,7 +26,7 @@ fn analyze_writes_results_with_the_same_recording_id() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let out = granular(&["analyze", rrd.to_str().unwrap()]);
+    let out = common::granular(&["analyze", rrd.to_str().unwrap()]);
     assert!(
         out.status.success(),
         "{}",
@@ -64,7 +57,7 @@ fn analyze_writes_results_with_the_same_recording_id() {
 
     // A recording without the series: exit 2 with a message.
     let empty = dir.join("couette.rrd");
-    let out = granular(&[
+    let out = common::granular(&[
         "run",
         "scenarios/couette.toml",
         "--quiet",
@@ -76,7 +69,7 @@ fn analyze_writes_results_with_the_same_recording_id() {
         "packing.growth_steps=300",
     ]);
     assert!(out.status.success());
-    let out = granular(&["analyze", empty.to_str().unwrap()]);
+    let out = common::granular(&["analyze", empty.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("nothing to analyse"));
     std::fs::remove_dir_all(&dir).ok();

@@ -2,6 +2,7 @@
 
 mod common;
 use common::*;
+use granular::analysis::synthetic::standard_normal_pair;
 use granular::diagnostics::intruder::{IntruderStats, sample_intruder};
 use granular::diagnostics::msd::MsdAccumulator;
 use granular::diagnostics::profiles::{
@@ -12,7 +13,7 @@ use granular::engine::Simulation;
 use granular::engine::boundary::Domain;
 use granular::engine::contact::ContactModel;
 use granular::engine::particles::{Bodies, Vec3, species};
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use std::f64::consts::PI;
 
 /// Simple cubic lattice of spheres of diameter `D` with spacing `a` in a periodic box of `n^3` sites.
@@ -116,10 +117,7 @@ fn maxwellian_gas_gives_kinetic_pressure_n_m_t() {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
     let sigma = 0.2;
     for i in 0..sim.n_dynamic() {
-        let g = |rng: &mut rand_chacha::ChaCha8Rng| {
-            let (u1, u2): (f64, f64) = (rng.r#gen::<f64>().max(1e-300), rng.r#gen());
-            (-2.0 * u1.ln()).sqrt() * (2.0 * PI * u2).cos() * sigma
-        };
+        let g = |rng: &mut rand_chacha::ChaCha8Rng| standard_normal_pair(rng).0 * sigma;
         sim.bodies.velocity[i] = Vec3::new(g(&mut rng), g(&mut rng), g(&mut rng));
     }
     let l = sim.domain.lengths.y;
@@ -207,10 +205,7 @@ fn msd_of_ballistic_and_random_walk_motion() {
     let mut acc = MsdAccumulator::new(dt, 40);
     for _ in 0..2000 {
         for w in &mut walkers {
-            let mut g = || {
-                let (u1, u2): (f64, f64) = (rng.r#gen::<f64>().max(1e-300), rng.r#gen());
-                (-2.0 * u1.ln()).sqrt() * (2.0 * PI * u2).cos() * s
-            };
+            let mut g = || standard_normal_pair(&mut rng).0 * s;
             *w += Vec3::new(g(), g(), g());
         }
         acc.add(walkers.clone());

@@ -1,8 +1,8 @@
 //! Bad input: clear errors that name the key and the value, exit code 2.
 
+mod common;
 use granular::config::{ConfigError, Scenario};
 use std::path::Path;
-use std::process::Command;
 
 fn couette_with(overrides: &[&str]) -> Result<Scenario, ConfigError> {
     let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
@@ -92,13 +92,6 @@ fn overrides_change_values() {
     assert_eq!(s.seed, 42);
 }
 
-fn granular(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_granular"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
 #[test]
 fn cli_check_exits_2_with_the_key_named() {
     let dir = std::env::temp_dir().join(format!("granular-errors-{}", std::process::id()));
@@ -111,7 +104,7 @@ fn cli_check_exits_2_with_the_key_named() {
             .replace("friction =", "fricton ="),
     )
     .unwrap();
-    let out = granular(&["check", typo.to_str().unwrap()]);
+    let out = common::granular(&["check", typo.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("fricton"), "{err}");
@@ -124,7 +117,7 @@ fn cli_check_exits_2_with_the_key_named() {
             .replace("diameter = 0.02", "diameter = -0.02"),
     )
     .unwrap();
-    let out = granular(&["check", negative.to_str().unwrap()]);
+    let out = common::granular(&["check", negative.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
@@ -132,10 +125,10 @@ fn cli_check_exits_2_with_the_key_named() {
         "{err}"
     );
 
-    let out = granular(&["check", "no/such/file.toml"]);
+    let out = common::granular(&["check", "no/such/file.toml"]);
     assert_eq!(out.status.code(), Some(2));
 
-    let out = granular(&["check", "scenarios/couette.toml"]);
+    let out = common::granular(&["check", "scenarios/couette.toml"]);
     assert_eq!(
         out.status.code(),
         Some(0),
@@ -154,7 +147,7 @@ fn cli_check_exits_2_with_the_key_named() {
 fn cli_run_writes_a_recording_and_summary() {
     let dir = std::env::temp_dir().join(format!("granular-run-{}", std::process::id()));
     let out_path = dir.join("short.rrd");
-    let out = granular(&[
+    let out = common::granular(&[
         "run",
         "scenarios/couette.toml",
         "--duration",

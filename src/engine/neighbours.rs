@@ -79,9 +79,8 @@ impl Grid {
     fn new(domain: &Domain, min_width: f64, max_cells: usize) -> Self {
         let mut n = [1usize; 3];
         let mut width = Vec3::zeros();
-        for a in 0..3 {
-            let l = domain.lengths[a];
-            n[a] = ((l / min_width).floor() as usize).clamp(1, 1 << 10);
+        for (k, l) in n.iter_mut().zip(domain.lengths.iter()) {
+            *k = ((l / min_width).floor() as usize).clamp(1, 1 << 10);
         }
         while n[0] * n[1] * n[2] > max_cells.max(27) {
             let widest = (0..3).max_by_key(|&a| n[a]).unwrap_or(0);

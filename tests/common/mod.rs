@@ -105,3 +105,11 @@ pub fn collide(sim: &mut Simulation, max_steps: u64) -> Collision {
     }
     c
 }
+
+/// Runs the `granular` binary with `args`.
+pub fn granular(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_granular"))
+        .args(args)
+        .output()
+        .expect("granular runs")
+}
