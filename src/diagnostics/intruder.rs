@@ -90,7 +90,7 @@ pub fn sample_intruder(sim: &Simulation, i: usize) -> IntruderSample {
 }
 
 /// Accumulates intruder statistics over frames.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct IntruderStats {
     /// Cumulative collision-angle histogram (30 bins of 12 deg).
     pub angle_histogram: Vec<f64>,

@@ -6,7 +6,7 @@ use crate::engine::particles::Vec3;
 use std::collections::VecDeque;
 
 /// Time-origin-averaged MSD of one group of spheres.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MsdAccumulator {
     /// Snapshot interval [s].
     pub interval: f64,

@@ -14,7 +14,7 @@ use crate::engine::particles::species;
 use serde::Serialize;
 
 /// Fixed context of the diagnostics of one run.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct DiagnosticsContext {
     pub zones: Zones,
     /// Velocity scale U for u/U [m/s] (largest wall speed; 1 without walls).
@@ -136,7 +136,7 @@ impl DiagnosticsContext {
 }
 
 /// Dimensionless profiles (SPEC §5 normalisations).
-#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, serde::Deserialize)]
 pub struct NormalisedProfiles {
     /// u_x / U.
     pub velocity: Vec<f64>,
@@ -279,7 +279,7 @@ pub struct FrameReport {
 }
 
 /// Long-term accumulators.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 struct LongTerm {
     frames: usize,
     profiles: NormalisedProfiles,
@@ -292,7 +292,8 @@ struct LongTerm {
 }
 
 /// Stateful diagnostics of a run.
-#[derive(Clone, Debug)]
+/// Serialisable for checkpoints.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Diagnostics {
     pub ctx: DiagnosticsContext,
     long_term: LongTerm,

@@ -25,7 +25,7 @@ pub fn sphere_slab_volume(yc: f64, r: f64, a: f64, b: f64) -> f64 {
 }
 
 /// Equal zones across the gap.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Zones {
     /// Lower edge [m].
     pub y0: f64,

@@ -12,7 +12,7 @@ use super::particles::{Bodies, Vec3};
 use rayon::prelude::*;
 
 /// Per-pair force output of the last force evaluation.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PairForce {
     /// Contact force on sphere i [N] (j receives the opposite).
     pub force: Vec3,
@@ -24,7 +24,7 @@ pub struct PairForce {
 }
 
 /// The neighbour list with per-pair history and force slots.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct NeighbourList {
     /// Search distance added to `R_i + R_j` [m].
     pub skin: f64,
@@ -46,10 +46,14 @@ pub struct NeighbourList {
     pub incoming_start: Vec<u32>,
     /// Number of rebuilds so far.
     pub rebuilds: u64,
-    // Scratch buffers reused between rebuilds.
+    // Scratch buffers reused between rebuilds (not saved in checkpoints).
+    #[serde(skip)]
     cell_of: Vec<u32>,
+    #[serde(skip)]
     cell_start: Vec<u32>,
+    #[serde(skip)]
     cell_bodies: Vec<u32>,
+    #[serde(skip)]
     chunks: Vec<RowChunk>,
 }
 

@@ -29,7 +29,7 @@ pub mod species {
 }
 
 /// All spheres of a simulation.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct Bodies {
     /// Centre positions [m] (wrapped into the cell on periodic axes).
     pub position: Vec<Vec3>,

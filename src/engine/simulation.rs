@@ -23,7 +23,8 @@ pub struct PhaseTimes {
 }
 
 /// Everything that evolves, plus the fixed parameters of the run.
-#[derive(Clone, Debug)]
+/// Serialisable for checkpoints; wall-clock timers are not saved.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Simulation {
     pub bodies: Bodies,
     pub domain: Domain,
@@ -57,8 +58,10 @@ pub struct Simulation {
     /// Extra reach from radius growth since the last build (packing) [m].
     pub growth_since_build: f64,
     /// Time spent per phase since the start.
+    #[serde(skip)]
     pub phase_times: PhaseTimes,
     displacement: Vec<Vec3>,
+    #[serde(skip)]
     last_pair_seconds: f64,
     wall_shift_since_build: f64,
     needs_rebuild: bool,

@@ -5,7 +5,7 @@ use crate::config::WallArrangement;
 use crate::engine::particles::{Bodies, Vec3};
 
 /// Which wall.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum WallSide {
     /// Centre plane y = 0.
     Lower,
@@ -14,7 +14,7 @@ pub enum WallSide {
 }
 
 /// One wall: its spheres are a contiguous range of the bodies.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BumpyWall {
     pub side: WallSide,
     /// y of the centre plane [m].

@@ -3,7 +3,7 @@
 use crate::engine::particles::Vec3;
 
 /// Axis-aligned cell `[lo, lo + lengths)`, periodic on selected axes.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Domain {
     /// Lower corner [m].
     pub lo: Vec3,

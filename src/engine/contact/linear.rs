@@ -6,7 +6,7 @@
 use crate::engine::particles::Vec3;
 
 /// Normal spring–dashpot.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LinearSpringDashpot {
     /// Normal stiffness kn [N/m].
     pub kn: f64,
@@ -46,7 +46,7 @@ impl LinearSpringDashpot {
 }
 
 /// Linear tangential spring with history and Coulomb cap.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LinearHistory {
     /// Tangential stiffness kt [N/m].
     pub kt: f64,

@@ -14,7 +14,7 @@ pub use walton_braun::WaltonBraun;
 pub use walton_tangential::WaltonTangential;
 
 /// History of one contact, kept from first touch until separation (alpha <= 0).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ContactHistory {
     /// Largest overlap reached so far [m] (Walton–Braun).
     pub alpha_max: f64,
@@ -70,7 +70,7 @@ pub trait ContactLaw: Sync + Send {
 }
 
 /// Walton–Braun normal spring with Walton's tangential model (SPEC 3.1 + 3.2).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct WaltonLaw {
     pub normal: WaltonBraun,
     pub tangential: WaltonTangential,
@@ -92,7 +92,7 @@ impl ContactLaw for WaltonLaw {
 }
 
 /// Linear spring–dashpot with linear tangential history (SPEC 3.3).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LinearLaw {
     pub normal: LinearSpringDashpot,
     pub tangential: LinearHistory,
@@ -116,7 +116,7 @@ impl ContactLaw for LinearLaw {
 }
 
 /// The contact model of a simulation (enum: dispatched once per step).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum ContactModel {
     Walton(WaltonLaw),
     Linear(LinearLaw),

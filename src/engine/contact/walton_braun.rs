@@ -5,7 +5,7 @@
 //! `K2 = K1 / e^2` (constant) or `K2 = K1 + S N_max` (variable).
 
 /// Parameters of the latching spring.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct WaltonBraun {
     /// Loading stiffness K1 [N/m].
     pub k1: f64,

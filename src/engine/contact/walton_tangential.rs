@@ -10,7 +10,7 @@ use super::ContactHistory;
 use crate::engine::particles::Vec3;
 
 /// Parameters of Walton's tangential model.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct WaltonTangential {
     /// Initial tangential stiffness K_T0 [N/m].
     pub kt0: f64,
