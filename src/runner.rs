@@ -1,6 +1,7 @@
 //! Library API for scripted runs: build a scenario, step it, record frames,
 //! read diagnostics. The `granular` CLI is a thin layer over this.
 
+use crate::checkpoint::{self, CheckpointError};
 use crate::config::{Derived, Scenario};
 use crate::diagnostics::{
     Diagnostics, DiagnosticsContext, FrameReport, NormalisedProfiles, RunReport, zone_profiles,
@@ -10,7 +11,7 @@ use crate::engine::particles::species;
 use crate::engine::{Instability, SetupError, Simulation, build};
 use crate::record::layout::{self, scalar};
 use crate::record::{CellBounds, RecordError, Recorder, RecorderOptions, UpAxis};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
@@ -24,6 +25,8 @@ pub enum RunError {
     Unstable(#[from] Instability),
     #[error(transparent)]
     Record(#[from] RecordError),
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
     /// Stopped on request (SIGINT/SIGTERM) at the end of a step.
     #[error("interrupted at step {} (t = {:.4} s)", .0.steps, .0.sim_time)]
     Interrupted(Box<RunSummary>),
@@ -81,6 +84,9 @@ pub struct RunOptions {
     pub reproducible: bool,
     /// Stop at the end of the step during which this becomes true.
     pub stop: Option<Arc<AtomicBool>>,
+    /// Write a checkpoint to `.1` whenever the step count is a multiple of
+    /// the steps in `.0` simulated seconds (see [`Runner::save_checkpoint`]).
+    pub checkpoint_every: Option<(f64, PathBuf)>,
 }
 
 /// A scenario being run, with its optional recording.
@@ -126,15 +132,7 @@ impl Runner {
     ) -> Result<Self, RunError> {
         // The file first: a bad --out fails before the packing, not after.
         let mut recorder = match out {
-            Some(path) => {
-                let mut opts = RecorderOptions::new(recording_id(&scenario));
-                opts.up = if scenario.walls.floor {
-                    UpAxis::Z
-                } else {
-                    UpAxis::Y
-                };
-                Some(Recorder::create_with(path, opts)?)
-            }
+            Some(path) => Some(open_recorder(&scenario, path, 0)?),
             None => None,
         };
         let setup = match build(&scenario) {
@@ -148,42 +146,16 @@ impl Runner {
             }
         };
         let derived = setup.derived;
-        let steps_per_frame = ((scenario.run.frame_interval / derived.dt).round() as u64).max(1);
-        // Points frames are every k-th frame, k = points_interval / frame_interval.
-        let frames_per_points = if scenario.run.points_interval > 0.0 {
-            ((scenario.run.points_interval / scenario.run.frame_interval).round() as u64).max(1)
-        } else {
-            1
-        };
-        let steps_per_points = steps_per_frame * frames_per_points;
+        let (steps_per_frame, steps_per_points) = cadence(&scenario, &derived);
         if let Some(rec) = &mut recorder {
             let sim = &setup.simulation;
-            let mut table = derived.table();
-            table.push(("free_spheres", sim.n_dynamic() as f64));
-            table.push(("wall_spheres", (sim.bodies.len() - sim.n_dynamic()) as f64));
-            table.push(("steps_per_frame", steps_per_frame as f64));
-            table.push(("steps_per_points_frame", steps_per_points as f64));
-            rec.log_scenario(&scenario.to_toml_string(), &table)?;
-            let lo = sim.domain.lo;
-            let hi = sim.domain.lo + sim.domain.lengths;
-            rec.log_cell(
-                CellBounds {
-                    lo: [lo.x, lo.y, lo.z],
-                    hi: [hi.x, hi.y, hi.z],
-                    periodic: sim.domain.periodic,
-                },
-                derived.diameter,
+            log_statics(
+                rec,
+                &scenario,
+                &derived,
+                sim,
+                (steps_per_frame, steps_per_points),
             )?;
-            if let Some(z) = sim.floor_z {
-                rec.log_floor(z)?;
-            }
-            let h = derived.lengths[1];
-            let zones = scenario.run.zones.max(1);
-            rec.set_zones(
-                &(0..=zones)
-                    .map(|k| h * k as f64 / zones as f64)
-                    .collect::<Vec<_>>(),
-            );
             rec.log_text(
                 "INFO",
                 &format!(
@@ -219,6 +191,78 @@ impl Runner {
         Ok(runner)
     }
 
+    /// Writes a checkpoint of the complete state to `path` (atomically).
+    pub fn save_checkpoint(&self, path: &Path) -> Result<(), CheckpointError> {
+        checkpoint::save(
+            path,
+            &self.scenario.to_toml_string(),
+            &self.sim,
+            &self.diagnostics,
+        )
+    }
+
+    /// Continues a run from the checkpoint at `path` without re-packing; opens
+    /// a recording at `out` with the same recording id as the original run
+    /// (the viewer merges both files) whose timelines continue from the
+    /// checkpoint's step. No frame is logged at the resume time itself (the
+    /// original recording has it); the static entities are logged again.
+    pub fn resume(path: &Path, out: Option<&Path>, options: RunOptions) -> Result<Self, RunError> {
+        let state = checkpoint::load(path)?;
+        let scenario =
+            Scenario::from_toml_str(&state.scenario_toml, &path.display().to_string(), &[])
+                .map_err(|e| CheckpointError::Scenario {
+                    path: path.to_owned(),
+                    message: e.to_string(),
+                })?;
+        let derived = Derived::new(&scenario);
+        let sim = state.sim;
+        let (steps_per_frame, steps_per_points) = cadence(&scenario, &derived);
+        let recorder = match out {
+            Some(out) => {
+                let mut rec = open_recorder(&scenario, out, sim.step.max(1))?;
+                log_statics(
+                    &mut rec,
+                    &scenario,
+                    &derived,
+                    &sim,
+                    (steps_per_frame, steps_per_points),
+                )?;
+                rec.set_time(sim.step, sim.time)?;
+                rec.log_text(
+                    "INFO",
+                    &format!(
+                        "resumed from checkpoint {} at step {} (t = {:.4} s)",
+                        path.display(),
+                        sim.step,
+                        sim.time
+                    ),
+                )?;
+                Some(rec)
+            }
+            None => None,
+        };
+        Ok(Self {
+            scenario,
+            derived,
+            sim,
+            recorder,
+            diagnostics: state.diagnostics,
+            last_frame: None,
+            options,
+            steps_per_frame,
+            steps_per_points,
+            wall_time: 0.0,
+            steps_run: 0,
+            last_frame_clock: (0, 0.0),
+        })
+    }
+
+    /// Steps from the current one to the end of the scenario's `run.duration`.
+    pub fn remaining_steps(&self) -> u64 {
+        let end = (self.scenario.run.duration / self.derived.dt).round() as u64;
+        end.saturating_sub(self.sim.step)
+    }
+
     /// Steps between recorded frames, and between recorded particle points.
     pub fn cadence(&self) -> (u64, u64) {
         (self.steps_per_frame, self.steps_per_points)
@@ -247,13 +291,33 @@ impl Runner {
     pub fn run_for(
         &mut self,
         duration: f64,
-        mut on_frame: impl FnMut(&Simulation),
+        on_frame: impl FnMut(&Simulation),
     ) -> Result<RunSummary, RunError> {
         let steps = (duration / self.derived.dt).round() as u64;
+        self.run_steps(steps, on_frame)
+    }
+
+    /// [`Self::run_for`] by a step count.
+    pub fn run_steps(
+        &mut self,
+        steps: u64,
+        mut on_frame: impl FnMut(&Simulation),
+    ) -> Result<RunSummary, RunError> {
+        let checkpoint = self.options.checkpoint_every.as_ref().map(|(every, path)| {
+            (
+                ((every / self.derived.dt).round() as u64).max(1),
+                path.clone(),
+            )
+        });
         for _ in 0..steps {
             self.step()?;
             if self.sim.step.is_multiple_of(self.steps_per_frame) {
                 on_frame(&self.sim);
+            }
+            if let Some((every, path)) = &checkpoint
+                && self.sim.step.is_multiple_of(*every)
+            {
+                self.save_checkpoint(path)?;
             }
             if self
                 .options
@@ -490,6 +554,67 @@ impl Runner {
         self.last_frame = Some(frame);
         Ok(())
     }
+}
+
+/// Steps between frames and between points frames.
+fn cadence(scenario: &Scenario, derived: &Derived) -> (u64, u64) {
+    let steps_per_frame = ((scenario.run.frame_interval / derived.dt).round() as u64).max(1);
+    // Points frames are every k-th frame, k = points_interval / frame_interval.
+    let frames_per_points = if scenario.run.points_interval > 0.0 {
+        ((scenario.run.points_interval / scenario.run.frame_interval).round() as u64).max(1)
+    } else {
+        1
+    };
+    (steps_per_frame, steps_per_frame * frames_per_points)
+}
+
+/// Creates the recording of `scenario` at `path`; `segment` as in [`RecorderOptions::segment`].
+fn open_recorder(scenario: &Scenario, path: &Path, segment: u64) -> Result<Recorder, RecordError> {
+    let mut opts = RecorderOptions::new(recording_id(scenario));
+    opts.up = if scenario.walls.floor {
+        UpAxis::Z
+    } else {
+        UpAxis::Y
+    };
+    opts.segment = segment;
+    Recorder::create_with(path, opts)
+}
+
+/// Logs the static entities: scenario, derived table, cell, floor, zones.
+fn log_statics(
+    rec: &mut Recorder,
+    scenario: &Scenario,
+    derived: &Derived,
+    sim: &Simulation,
+    (steps_per_frame, steps_per_points): (u64, u64),
+) -> Result<(), RecordError> {
+    let mut table = derived.table();
+    table.push(("free_spheres", sim.n_dynamic() as f64));
+    table.push(("wall_spheres", (sim.bodies.len() - sim.n_dynamic()) as f64));
+    table.push(("steps_per_frame", steps_per_frame as f64));
+    table.push(("steps_per_points_frame", steps_per_points as f64));
+    rec.log_scenario(&scenario.to_toml_string(), &table)?;
+    let lo = sim.domain.lo;
+    let hi = sim.domain.lo + sim.domain.lengths;
+    rec.log_cell(
+        CellBounds {
+            lo: [lo.x, lo.y, lo.z],
+            hi: [hi.x, hi.y, hi.z],
+            periodic: sim.domain.periodic,
+        },
+        derived.diameter,
+    )?;
+    if let Some(z) = sim.floor_z {
+        rec.log_floor(z)?;
+    }
+    let h = derived.lengths[1];
+    let zones = scenario.run.zones.max(1);
+    rec.set_zones(
+        &(0..=zones)
+            .map(|k| h * k as f64 / zones as f64)
+            .collect::<Vec<_>>(),
+    );
+    Ok(())
 }
 
 /// The five SPEC §5 profiles under `/profiles/<prefix>/<quantity>`.

@@ -1,5 +1,6 @@
 //! The `granular` command line: argument definitions and the commands.
 
+use crate::checkpoint::CheckpointError;
 use crate::config::{ConfigError, Derived, Scenario};
 use crate::record::RecordError;
 use crate::record::reader::{ReadError, Recording};
@@ -65,6 +66,37 @@ pub enum Command {
         /// Run report (TOML); default next to the recording, `<name>.summary.toml`.
         #[arg(long)]
         summary: Option<PathBuf>,
+        /// Write a checkpoint every S simulated seconds (and when interrupted).
+        #[arg(long, value_name = "S")]
+        checkpoint_every: Option<f64>,
+        /// Checkpoint file (default recordings/<name>.checkpoint); given alone,
+        /// a checkpoint is written only when the run is interrupted.
+        #[arg(long, value_name = "FILE")]
+        checkpoint: Option<PathBuf>,
+    },
+    /// Continue a run from a checkpoint (see `run --checkpoint-every`).
+    Resume {
+        /// Checkpoint file.
+        checkpoint: PathBuf,
+        /// Recording file (default recordings/<name>.from<step>.rrd); it has
+        /// the same recording id as the original, so the viewer merges both.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Simulated seconds to run (default: to the scenario's run.duration).
+        #[arg(long)]
+        duration: Option<f64>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+        /// As for `run`.
+        #[arg(long)]
+        reproducible: bool,
+        /// Keep writing checkpoints (to the same file) every S simulated seconds.
+        #[arg(long, value_name = "S")]
+        checkpoint_every: Option<f64>,
     },
     /// List the entities of a recording: archetypes, row counts, step and sim_time ranges.
     Inspect {
@@ -138,6 +170,9 @@ impl CliError {
             Self::Config(_) | Self::BadArgument(_) | Self::Read(_) => EXIT_BAD_INPUT,
             Self::Run(RunError::Setup(_)) => EXIT_BAD_INPUT,
             Self::Run(RunError::Record(RecordError::Create { .. })) => EXIT_BAD_INPUT,
+            Self::Run(RunError::Checkpoint(e)) if !matches!(e, CheckpointError::Write { .. }) => {
+                EXIT_BAD_INPUT
+            }
             Self::Run(RunError::Interrupted(_)) => EXIT_INTERRUPTED,
             Self::Run(_) => EXIT_RUN_FAILED,
             Self::Bench(crate::bench::BenchError::Setup(_)) => EXIT_BAD_INPUT,
@@ -165,17 +200,21 @@ pub fn execute(cli: Cli) -> Result<(), CliError> {
             quiet,
             reproducible,
             summary,
+            checkpoint_every,
+            checkpoint,
         } => {
             let mut overrides = scenario.overrides.clone();
             if let Some(d) = duration {
                 overrides.push(format!("run.duration={d:?}"));
             }
             let s = Scenario::load(&scenario.scenario, &overrides)?;
-            let threads = threads.unwrap_or(0);
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .map_err(|e| CliError::BadArgument(format!("--threads {threads}: {e}")))?;
+            let pool = thread_pool(threads)?;
+            check_every(checkpoint_every)?;
+            let checkpoint = (checkpoint.is_some() || checkpoint_every.is_some()).then(|| {
+                checkpoint.unwrap_or_else(|| {
+                    Path::new("recordings").join(format!("{}.checkpoint", s.name))
+                })
+            });
             let out = if no_record {
                 None
             } else {
@@ -185,11 +224,95 @@ pub fn execute(cli: Cli) -> Result<(), CliError> {
             let options = RunOptions {
                 reproducible,
                 stop: Some(stop),
+                checkpoint_every: checkpoint_every.zip(checkpoint.clone()),
             };
             let summary =
                 summary.or_else(|| out.as_ref().map(|o| o.with_extension("summary.toml")));
-            pool.install(|| run(s, out.as_deref(), summary.as_deref(), quiet, options))
+            pool.install(|| {
+                eprintln!("granular: packing {} ...", s.name);
+                let runner = Runner::with_options(s, out.as_deref(), options)?;
+                let steps = runner.remaining_steps();
+                run(
+                    runner,
+                    steps,
+                    out.as_deref(),
+                    summary.as_deref(),
+                    quiet,
+                    checkpoint.as_deref(),
+                )
+            })
         }
+        Command::Resume {
+            checkpoint,
+            out,
+            duration,
+            threads,
+            quiet,
+            reproducible,
+            checkpoint_every,
+        } => {
+            let pool = thread_pool(threads)?;
+            check_every(checkpoint_every)?;
+            if let Some(d) = duration.filter(|d| !(d.is_finite() && *d >= 0.0)) {
+                return Err(CliError::BadArgument(format!(
+                    "--duration {d}: expected a non-negative number of seconds"
+                )));
+            }
+            let stop = stop_on_signals()?;
+            let options = RunOptions {
+                reproducible,
+                stop: Some(stop),
+                checkpoint_every: checkpoint_every.map(|e| (e, checkpoint.clone())),
+            };
+            pool.install(|| {
+                // Read the checkpoint before creating the recording (a bad one leaves no file).
+                let state = crate::checkpoint::load(&checkpoint).map_err(RunError::from)?;
+                let name = Scenario::from_toml_str(&state.scenario_toml, "checkpoint", &[])
+                    .map(|s| s.name)
+                    .unwrap_or_else(|_| "resumed".into());
+                let out = out.unwrap_or_else(|| {
+                    Path::new("recordings").join(format!("{name}.from{}.rrd", state.sim.step))
+                });
+                drop(state);
+                let runner = Runner::resume(&checkpoint, Some(&out), options)?;
+                let steps = match duration {
+                    Some(d) => (d / runner.derived.dt).round() as u64,
+                    None => runner.remaining_steps(),
+                };
+                eprintln!(
+                    "granular: resuming {} at step {} (t = {:.4} s) for {steps} steps",
+                    runner.scenario.name, runner.sim.step, runner.sim.time
+                );
+                let summary = out.with_extension("summary.toml");
+                run(
+                    runner,
+                    steps,
+                    Some(&out),
+                    Some(&summary),
+                    quiet,
+                    Some(&checkpoint),
+                )
+            })
+        }
+    }
+}
+
+/// A rayon pool of `threads` workers (default: all cores).
+fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, CliError> {
+    let threads = threads.unwrap_or(0);
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| CliError::BadArgument(format!("--threads {threads}: {e}")))
+}
+
+/// `--checkpoint-every` must be a positive number of seconds.
+fn check_every(every: Option<f64>) -> Result<(), CliError> {
+    match every {
+        Some(e) if !(e.is_finite() && e > 0.0) => Err(CliError::BadArgument(format!(
+            "--checkpoint-every {e}: expected a positive number of seconds"
+        ))),
+        _ => Ok(()),
     }
 }
 
@@ -211,16 +334,18 @@ fn stop_on_signals() -> Result<Arc<AtomicBool>, CliError> {
     Ok(flag)
 }
 
+/// Runs `steps` steps of `runner`; on interruption writes a final checkpoint
+/// to `checkpoint` if given.
 fn run(
-    s: Scenario,
+    mut runner: Runner,
+    steps: u64,
     out: Option<&Path>,
     summary_path: Option<&Path>,
     quiet: bool,
-    options: RunOptions,
+    checkpoint: Option<&Path>,
 ) -> Result<(), CliError> {
-    let duration = s.run.duration;
-    eprintln!("granular: packing {} ...", s.name);
-    let mut runner = Runner::with_options(s, out, options)?;
+    let dt = runner.derived.dt;
+    let duration = runner.sim.time + steps as f64 * dt;
     let bar = if quiet {
         ProgressBar::hidden()
     } else {
@@ -233,25 +358,35 @@ fn run(
         .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     let start = std::time::Instant::now();
-    let dt = runner.derived.dt;
-    let result = runner.run_for(duration, |sim| {
+    let first_step = runner.sim.step;
+    let result = runner.run_steps(steps, |sim| {
         bar.set_position((sim.time * 1000.0).round() as u64);
-        let rate = sim.step as f64 / start.elapsed().as_secs_f64().max(1e-9);
+        let rate = (sim.step - first_step) as f64 / start.elapsed().as_secs_f64().max(1e-9);
         bar.set_message(format!("{rate:.0} steps/s"));
     });
     bar.finish_and_clear();
     if let Err(RunError::Interrupted(summary)) = &result {
+        let saved = checkpoint.map(|path| runner.save_checkpoint(path).map(|()| path));
         runner.finish()?;
         println!(
-            "{} interrupted after {} steps of {} ({:.4} s of {duration} s simulated, dt = {dt:.3e} s)",
+            "{} interrupted after {} steps of {} ({:.4} s of {duration:.4} s simulated, dt = {dt:.3e} s)",
             runner.scenario.name,
             summary.steps,
-            (duration / dt).round() as u64,
+            first_step + steps,
             summary.sim_time
         );
         println!("{summary}");
         if let Some(path) = out {
             println!("recording            {} (closed)", path.display());
+        }
+        match saved {
+            Some(Ok(path)) => println!(
+                "checkpoint           {} (continue with: granular resume {})",
+                path.display(),
+                path.display()
+            ),
+            Some(Err(e)) => eprintln!("granular: {e}"),
+            None => {}
         }
     }
     let summary = result?;

@@ -33,6 +33,14 @@ impl IdSource {
         }
     }
 
+    /// [`Self::new`] with the row and chunk counters starting after `offset`.
+    pub fn starting_at(salt: u64, offset: u64) -> Self {
+        let mut ids = Self::new(salt);
+        ids.next_row += offset;
+        ids.next_chunk += offset;
+        ids
+    }
+
     /// The next row id.
     pub fn row(&mut self) -> RowId {
         let id = RowId::from_u128(((self.nanos as u128) << 64) | self.next_row as u128);

@@ -89,6 +89,10 @@ pub struct RecorderOptions {
     /// part of the file whose bytes differ between identical runs; leave it
     /// out for byte-identical files (`rerun rrd optimize` adds it back).
     pub footer: bool,
+    /// Segment of a run split over several files (0 for the first; a resume
+    /// uses its start step): row and chunk ids of segment `s` start at
+    /// `s << 32`, so files of the same recording id never share ids.
+    pub segment: u64,
 }
 
 impl RecorderOptions {
@@ -99,6 +103,7 @@ impl RecorderOptions {
             batch_frames: 10,
             up: UpAxis::Y,
             footer: true,
+            segment: 0,
         }
     }
 }
@@ -163,7 +168,7 @@ impl Recorder {
             std::fs::create_dir_all(dir).map_err(create_err)?;
         }
         let seed = fnv1a(options.recording_id.as_bytes());
-        let ids = IdSource::new(seed);
+        let ids = IdSource::starting_at(seed, (options.segment & 0xffff_ffff) << 32);
         let file_options = rerun::sink::FileSinkOptions {
             write_footer: options.footer,
         };
