@@ -29,7 +29,7 @@ fn record(s: Scenario, out: &Path) {
         Some(out),
         RunOptions {
             reproducible: true,
-            stop: None,
+            ..Default::default()
         },
     )
     .expect("runner");
