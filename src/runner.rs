@@ -216,6 +216,11 @@ impl Runner {
                 })?;
         let derived = Derived::new(&scenario);
         let sim = state.sim;
+        sim.check_consistency()
+            .map_err(|message| CheckpointError::Decode {
+                path: path.to_owned(),
+                message,
+            })?;
         let (steps_per_frame, steps_per_points) = cadence(&scenario, &derived);
         let recorder = match out {
             Some(out) => {

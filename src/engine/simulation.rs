@@ -118,6 +118,63 @@ impl Simulation {
         sim
     }
 
+    /// Checks that the arrays of a deserialised state fit together (so that
+    /// stepping it cannot index out of bounds); names the first mismatch.
+    pub fn check_consistency(&self) -> Result<(), String> {
+        let b = &self.bodies;
+        let n = b.len();
+        let nd = b.n_dynamic;
+        let lens = [
+            ("velocity", b.velocity.len()),
+            ("angular_velocity", b.angular_velocity.len()),
+            ("radius", b.radius.len()),
+            ("mass", b.mass.len()),
+            ("inv_mass", b.inv_mass.len()),
+            ("inv_inertia", b.inv_inertia.len()),
+            ("species", b.species.len()),
+            ("image", b.image.len()),
+        ];
+        if let Some((name, len)) = lens.iter().find(|(_, len)| *len != n) {
+            return Err(format!("{name} has {len} entries for {n} spheres"));
+        }
+        if nd > n || self.displacement.len() != nd || self.floor_history.len() != nd {
+            return Err(format!("inconsistent free sphere count {nd} of {n}"));
+        }
+        if let Some(i) = self.intruders.iter().find(|&&i| i >= nd) {
+            return Err(format!("intruder index {i} beyond {nd} free spheres"));
+        }
+        if self
+            .walls
+            .iter()
+            .any(|w| w.spheres.end > n || w.spheres.start < nd)
+        {
+            return Err("wall sphere range outside the wall spheres".into());
+        }
+        let nl = &self.neighbours;
+        let pairs = nl.pairs.len();
+        let ok = nl.history.len() == pairs
+            && nl.output.len() == pairs
+            && nl.touching.len() == pairs
+            && nl.row_start.len() == nd + 1
+            && nl.incoming_start.len() == nd + 1
+            && nl.row_start.last().is_some_and(|&e| e as usize == pairs)
+            && nl.row_start.windows(2).all(|w| w[0] <= w[1])
+            && nl.incoming_start.windows(2).all(|w| w[0] <= w[1])
+            && nl
+                .incoming_start
+                .last()
+                .is_some_and(|&e| e as usize == nl.incoming.len())
+            && nl.incoming.iter().all(|&k| (k as usize) < pairs)
+            && nl
+                .pairs
+                .iter()
+                .all(|p| (p[0] as usize) < nd && (p[1] as usize) < n);
+        if !ok {
+            return Err("inconsistent neighbour list".into());
+        }
+        Ok(())
+    }
+
     /// Number of free spheres.
     pub fn n_dynamic(&self) -> usize {
         self.bodies.n_dynamic
