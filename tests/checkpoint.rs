@@ -82,6 +82,21 @@ fn resume_matches_uninterrupted(s: Scenario) -> Runner {
         format!("{:?}", resumed.report()),
         format!("{:?}", whole.report())
     );
+
+    // Resuming on another thread count gives the same bits.
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let single = one.install(|| {
+        let mut r = Runner::resume(&ckpt, None, RunOptions::default()).unwrap();
+        r.run_for(0.05, |_| {}).unwrap();
+        r
+    });
+    assert!(
+        state_bytes(&single) == (sim_b, diag_b),
+        "1-thread resume differs"
+    );
     whole
 }
 
