@@ -56,7 +56,7 @@ fn every_scenario_file_matches_its_snapshot() {
             Some(&out),
             RunOptions {
                 reproducible: true,
-                stop: None,
+                ..Default::default()
             },
         )
         .unwrap();
