@@ -171,3 +171,19 @@ fn cli_run_writes_a_recording_and_summary() {
     assert!(std::fs::metadata(&out_path).unwrap().len() > 10_000);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn an_output_path_that_cannot_be_written_exits_2() {
+    let out = common::granular(&[
+        "run",
+        "scenarios/couette.toml",
+        "--quiet",
+        "--duration",
+        "0.01",
+        "--out",
+        "/proc/granular-no-such-dir/run.rrd",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("/proc/granular-no-such-dir/run.rrd"), "{err}");
+}
