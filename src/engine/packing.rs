@@ -53,11 +53,8 @@ pub fn place_random<R: Rng>(
     };
     let flat = |c: [usize; 3]| (c[2] * n[1] + c[1]) * n[0] + c[0];
     let mut cells: Vec<Vec<(Vec3, f64)>> = vec![Vec::new(); n[0] * n[1] * n[2]];
-    // Fixed spheres may lie partly outside the region: insert them in every cell they reach.
-    let mut big: Vec<(Vec3, f64)> = Vec::new();
-    for &f in fixed {
-        big.push(f);
-    }
+    // Fixed spheres (intruders, few and large, possibly outside the region) are
+    // checked against every candidate rather than hashed.
     let min_image = |mut d: Vec3| {
         for a in 0..3 {
             if periodic[a] {
@@ -72,7 +69,9 @@ pub fn place_random<R: Rng>(
         for _ in 0..100_000 {
             let p = Vec3::from_fn(|a, _| region.lo[a] + rng.r#gen::<f64>() * span[a]);
             let c = index(&p);
-            let mut ok = big.iter().all(|(q, rq)| min_image(*q - p).norm() >= r + rq);
+            let mut ok = fixed
+                .iter()
+                .all(|(q, rq)| min_image(*q - p).norm() >= r + rq);
             'search: for dz in -1i64..=1 {
                 for dy in -1i64..=1 {
                     for dx in -1i64..=1 {
