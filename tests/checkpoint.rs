@@ -1,6 +1,7 @@
 //! Checkpoints: restart and resume to the bit, corrupt files refused, CLI
 //! `run --checkpoint-every` / `resume`, SIGINT leaves a resumable checkpoint.
 
+mod common;
 use granular::checkpoint::{self, CheckpointError, FORMAT_VERSION};
 use granular::config::Scenario;
 use granular::record::reader::Recording;
@@ -301,17 +302,7 @@ fn sigint_leaves_a_resumable_checkpoint() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    let start = std::time::Instant::now();
-    while std::fs::metadata(&rrd).map_or(0, |m| m.len()) < 200_000 {
-        assert!(start.elapsed().as_secs() < 120, "no recording after 2 min");
-        std::thread::sleep(std::time::Duration::from_millis(100));
-    }
-    let kill = std::process::Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(kill.success());
-    let out = child.wait_with_output().unwrap();
+    let out = common::interrupt_once_written(child, &rrd);
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert_eq!(out.status.code(), Some(130), "{stdout}");
     assert!(stdout.contains("granular resume"), "{stdout}");

@@ -7,6 +7,7 @@
 //! deliberate change to the engine or the recorded series, regenerate it with
 //! `UPDATE_SNAPSHOTS=1 cargo test --release --test recording` and commit it.
 
+mod common;
 use granular::config::Scenario;
 use granular::record::layout::{self, scalar};
 use granular::record::reader::{ReadError, Recording};
@@ -573,18 +574,7 @@ fn sigint_stops_the_run_and_closes_the_recording() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    // Wait for the first frames to be on disk, then interrupt.
-    let start = std::time::Instant::now();
-    while std::fs::metadata(&path).map_or(0, |m| m.len()) < 200_000 {
-        assert!(start.elapsed().as_secs() < 120, "no recording after 2 min");
-        std::thread::sleep(std::time::Duration::from_millis(100));
-    }
-    let kill = std::process::Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(kill.success());
-    let out = child.wait_with_output().unwrap();
+    let out = common::interrupt_once_written(child, &path);
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert_eq!(out.status.code(), Some(130), "{stdout}");
     assert!(stdout.contains("interrupted after"), "{stdout}");

@@ -113,3 +113,22 @@ pub fn granular(args: &[&str]) -> std::process::Output {
         .output()
         .expect("granular runs")
 }
+
+/// Waits until `path` holds the first frames (200 kB), sends SIGINT to
+/// `child` (spawned with piped output) and returns its output.
+pub fn interrupt_once_written(
+    child: std::process::Child,
+    path: &std::path::Path,
+) -> std::process::Output {
+    let start = std::time::Instant::now();
+    while std::fs::metadata(path).map_or(0, |m| m.len()) < 200_000 {
+        assert!(start.elapsed().as_secs() < 120, "no recording after 2 min");
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+    let kill = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .expect("kill runs");
+    assert!(kill.success());
+    child.wait_with_output().expect("child exits")
+}
