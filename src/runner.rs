@@ -173,10 +173,33 @@ impl Runner {
             DiagnosticsContext::new(&scenario, &derived, &setup.simulation),
             &setup.simulation,
         );
-        let mut runner = Self {
+        let mut runner = Self::assemble(
             scenario,
             derived,
-            sim: setup.simulation,
+            setup.simulation,
+            recorder,
+            diagnostics,
+            options,
+            (steps_per_frame, steps_per_points),
+        );
+        runner.record_frame()?;
+        Ok(runner)
+    }
+
+    /// A runner from its parts, with fresh wall-clock counters.
+    fn assemble(
+        scenario: Scenario,
+        derived: Derived,
+        sim: Simulation,
+        recorder: Option<Recorder>,
+        diagnostics: Diagnostics,
+        options: RunOptions,
+        (steps_per_frame, steps_per_points): (u64, u64),
+    ) -> Self {
+        Self {
+            scenario,
+            derived,
+            sim,
             recorder,
             diagnostics,
             last_frame: None,
@@ -186,9 +209,7 @@ impl Runner {
             wall_time: 0.0,
             steps_run: 0,
             last_frame_clock: (0, 0.0),
-        };
-        runner.record_frame()?;
-        Ok(runner)
+        }
     }
 
     /// Writes a checkpoint of the complete state to `path` (atomically).
@@ -246,20 +267,15 @@ impl Runner {
             }
             None => None,
         };
-        Ok(Self {
+        Ok(Self::assemble(
             scenario,
             derived,
             sim,
             recorder,
-            diagnostics: state.diagnostics,
-            last_frame: None,
+            state.diagnostics,
             options,
-            steps_per_frame,
-            steps_per_points,
-            wall_time: 0.0,
-            steps_run: 0,
-            last_frame_clock: (0, 0.0),
-        })
+            (steps_per_frame, steps_per_points),
+        ))
     }
 
     /// Steps from the current one to the end of the scenario's `run.duration`.
