@@ -182,12 +182,7 @@ pub fn run(s: &Scenario, opt: &BenchOptions) -> Result<BenchReport, BenchError> 
             integrate: sim.phase_times.integrate - phases0.integrate,
         },
         pairs: sim.neighbours.len(),
-        contacts: sim
-            .neighbours
-            .output
-            .iter()
-            .filter(|o| o.overlap > 0.0)
-            .count(),
+        contacts: sim.neighbours.contacts().count(),
     })
 }
 
@@ -238,8 +233,8 @@ pub fn state_hash(sim: &Simulation) -> u64 {
         v.iter().for_each(|x| eat(x.to_bits()));
     }
     let nl = &sim.neighbours;
-    for (p, hist) in nl.pairs.iter().zip(&nl.history) {
-        eat(((p[0] as u64) << 32) | p[1] as u64);
+    for ((i, j), hist) in nl.pairs().zip(&nl.history) {
+        eat(((i as u64) << 32) | j as u64);
         eat(hist.alpha_max.to_bits());
         eat(hist.normal_force.to_bits());
         hist.tangential.iter().for_each(|x| eat(x.to_bits()));

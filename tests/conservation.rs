@@ -81,12 +81,7 @@ fn elastic_frictionless_gas_conserves_energy_and_momentum() {
                 })
                 .sum();
             let e = kinetic + sim.elastic_energy();
-            collisions += sim
-                .neighbours
-                .output
-                .iter()
-                .filter(|o| o.overlap > 0.0)
-                .count();
+            collisions += sim.neighbours.contacts().count();
             let e0 = *e0.get_or_insert(e);
             worst_energy = worst_energy.max((e - e0).abs() / e0);
         }

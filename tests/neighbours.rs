@@ -45,8 +45,7 @@ fn sheared_couette_lists_every_contact() {
             let brute = brute_force_contacts(&sim);
             // Forces of this step were computed before the drift: compare at the current positions
             // by recomputing the listed set from the list itself.
-            let listed: BTreeSet<(u32, u32)> =
-                sim.neighbours.pairs.iter().map(|p| (p[0], p[1])).collect();
+            let listed: BTreeSet<(u32, u32)> = sim.neighbours.pairs().collect();
             let missing: Vec<_> = brute.difference(&listed).collect();
             assert!(
                 missing.is_empty(),

@@ -62,22 +62,18 @@ pub fn sample_intruder(sim: &Simulation, i: usize) -> IntruderSample {
         s.angles_deg
             .push(if theta < 0.0 { theta + 360.0 } else { theta });
     };
-    for k in nl.row(i) {
-        let o = &nl.output[k];
-        if o.overlap > 0.0 {
-            let j = nl.pairs[k][1] as usize;
-            add(o.force, sim.domain.min_image(b.position[j] - b.position[i]));
-        }
+    // Pairs where the intruder is i first, then those where it is j (the
+    // order of the former row / incoming-index sums).
+    for o in nl.contacts().filter(|o| o.i as usize == i) {
+        let j = o.j as usize;
+        add(o.force, sim.domain.min_image(b.position[j] - b.position[i]));
     }
-    for &k in nl.incoming_of(i) {
-        let o = &nl.output[k as usize];
-        if o.overlap > 0.0 {
-            let j = nl.pairs[k as usize][0] as usize;
-            add(
-                -o.force,
-                sim.domain.min_image(b.position[j] - b.position[i]),
-            );
-        }
+    for o in nl.contacts().filter(|o| o.j as usize == i) {
+        let j = o.i as usize;
+        add(
+            -o.force,
+            sim.domain.min_image(b.position[j] - b.position[i]),
+        );
     }
     if let Some(z) = sim.floor_z
         && b.radius[i] - (b.position[i].z - z) > 0.0

@@ -182,11 +182,8 @@ pub fn collisional_stress(sim: &Simulation, zones: &Zones) -> Vec<Matrix3<f64>> 
     let nl = &sim.neighbours;
     let volume = zones.volume();
     let mut out = vec![Matrix3::zeros(); zones.count];
-    for (pair, o) in nl.pairs.iter().zip(&nl.output) {
-        if o.overlap <= 0.0 {
-            continue;
-        }
-        let (i, j) = (pair[0] as usize, pair[1] as usize);
+    for o in nl.contacts() {
+        let (i, j) = (o.i as usize, o.j as usize);
         let d = sim.domain.min_image(b.position[j] - b.position[i]);
         let n = d / d.norm();
         let contact_y = b.position[i].y + n.y * (b.radius[i] - 0.5 * o.overlap);

@@ -23,8 +23,8 @@ pub fn wall_stresses(sim: &Simulation) -> Vec<WallStress> {
         .iter()
         .map(|wall| {
             let mut force = Vec3::zeros();
-            for (pair, o) in nl.pairs.iter().zip(&nl.output) {
-                if wall.spheres.contains(&(pair[1] as usize)) {
+            for o in nl.contacts() {
+                if wall.spheres.contains(&(o.j as usize)) {
                     force -= o.force;
                 }
             }

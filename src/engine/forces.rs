@@ -1,21 +1,18 @@
-//! Pair force evaluation (parallel, deterministic).
+//! Contact force evaluation (parallel, deterministic) and the impulses it gives.
 //!
-//! Each pair's force is computed once and written to its own slot; each free
-//! sphere later sums its slots in a fixed order (see `integrator`), so the
-//! result does not depend on the number of threads.
+//! The free spheres are split into fixed blocks of [`FORCE_BLOCK`]; each block
+//! evaluates its spheres' listed pairs (and floor contacts), updates their
+//! histories and collects its touching contacts in pair order. The impulses
+//! are then applied serially, block by block, so every sum is taken in the
+//! same order whatever the number of threads.
 
 use super::boundary::Domain;
 use super::contact::{ContactForce, ContactHistory, ContactKinematics, ContactLaw};
-use super::neighbours::{NeighbourList, PairForce};
+use super::neighbours::{Contact, FLOOR, FORCE_BLOCK, NeighbourList};
 use super::particles::{Bodies, Vec3};
-use rayon::prelude::*;
-
-/// Pairs per rayon task (fixed chunks: the split does not depend on the thread count).
-const PAIR_CHUNK: usize = 1024;
 
 /// Kinematics of two touching spheres; `None` when they do not touch.
-/// `d` is the minimum-image vector from i to j. Returns the kinematics and
-/// the lever arms `(R_i - alpha/2, R_j - alpha/2)`.
+/// `d` is the minimum-image vector from i to j.
 #[inline]
 #[allow(clippy::too_many_arguments)]
 pub fn sphere_kinematics(
@@ -28,7 +25,7 @@ pub fn sphere_kinematics(
     wj: Vec3,
     reduced_mass: f64,
     dt: f64,
-) -> Option<(ContactKinematics, f64, f64)> {
+) -> Option<ContactKinematics> {
     let rsum = ri + rj;
     let dist2 = d.norm_squared();
     if dist2 >= rsum * rsum || dist2 == 0.0 {
@@ -41,87 +38,339 @@ pub fn sphere_kinematics(
     let lj = rj - 0.5 * alpha;
     let v_rel = (vi + wi.cross(&(n * li))) - (vj - wj.cross(&(n * lj)));
     let vn = v_rel.dot(&n);
-    Some((
-        ContactKinematics {
-            normal: n,
-            overlap: alpha,
-            overlap_rate: vn,
-            tangential_velocity: v_rel - n * vn,
-            reduced_mass,
-            dt,
-        },
-        li,
-        lj,
-    ))
+    Some(ContactKinematics {
+        normal: n,
+        overlap: alpha,
+        overlap_rate: vn,
+        tangential_velocity: v_rel - n * vn,
+        reduced_mass,
+        dt,
+    })
 }
 
-/// Force on i of one contact, as stored in a pair slot.
+/// The contact record of a law's result: force and `n x F_t` on i.
 #[inline]
-pub fn pair_output(k: &ContactKinematics, f: &ContactForce) -> PairForce {
-    PairForce {
+pub fn contact_record(
+    i: u32,
+    j: u32,
+    pair: u32,
+    k: &ContactKinematics,
+    f: &ContactForce,
+) -> Contact {
+    Contact {
+        i,
+        j,
+        pair,
         force: f.tangential - k.normal * f.normal,
         moment: k.normal.cross(&f.tangential),
         overlap: k.overlap,
     }
 }
 
-/// Evaluates every listed pair; returns the largest overlap [m].
-pub fn compute_pair_forces<L: ContactLaw>(
+/// Largest overlaps found by a force evaluation [m].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ForceReport {
+    /// Sphere–sphere.
+    pub max_pair_overlap: f64,
+    /// Sphere–floor.
+    pub max_floor_overlap: f64,
+}
+
+impl ForceReport {
+    fn merge(a: Self, b: Self) -> Self {
+        Self {
+            max_pair_overlap: a.max_pair_overlap.max(b.max_pair_overlap),
+            max_floor_overlap: a.max_floor_overlap.max(b.max_floor_overlap),
+        }
+    }
+}
+
+/// What every block reads.
+struct Shared<'a, L> {
+    law: &'a L,
+    bodies: &'a Bodies,
+    domain: Domain,
+    partner: &'a [u32],
+    row_start: &'a [u32],
+    floor_z: Option<f64>,
+    dt: f64,
+}
+
+/// The slices one run of consecutive blocks writes.
+struct BlockSlices<'a> {
+    /// First block.
+    block: usize,
+    history: &'a mut [ContactHistory],
+    touching: &'a mut [bool],
+    /// Floor histories of the blocks' spheres (empty without a floor).
+    floor_history: &'a mut [ContactHistory],
+    contacts: &'a mut [Vec<Contact>],
+}
+
+/// Evaluates every listed pair and floor contact: updates the histories and
+/// fills `list.contact_blocks`. `floor_history` has one entry per free sphere
+/// when there is a floor, none otherwise.
+pub fn compute_contact_forces<L: ContactLaw>(
     law: &L,
     bodies: &Bodies,
     domain: &Domain,
     list: &mut NeighbourList,
+    floor_z: Option<f64>,
+    floor_history: &mut [ContactHistory],
     dt: f64,
-) -> f64 {
-    let pos = &bodies.position;
-    let vel = &bodies.velocity;
-    let omega = &bodies.angular_velocity;
-    let radius = &bodies.radius;
-    let inv_mass = &bodies.inv_mass;
-    let c = PAIR_CHUNK;
-    list.pairs
-        .par_chunks(c)
-        .zip(list.history.par_chunks_mut(c))
-        .zip(list.output.par_chunks_mut(c))
-        .zip(list.touching.par_chunks_mut(c))
-        .map(|(((pairs, hs), outs), ts)| {
-            // Local copies: the stores below would otherwise force reloads.
-            let domain = *domain;
-            let mut max_overlap: f64 = 0.0;
-            for (k, pair) in pairs.iter().enumerate() {
-                let (i, j) = (pair[0] as usize, pair[1] as usize);
-                let d = domain.min_image_wrapped(pos[j] - pos[i]);
-                let (ri, rj) = (radius[i], radius[j]);
-                let rsum = ri + rj;
-                let dist2 = d.norm_squared();
-                if dist2 >= rsum * rsum || dist2 == 0.0 {
-                    // Not touching: reset the slot once, when the contact ends.
-                    if ts[k] {
-                        hs[k] = ContactHistory::default();
-                        outs[k] = PairForce::default();
-                        ts[k] = false;
-                    }
-                    continue;
-                }
-                let reduced_mass = 1.0 / (inv_mass[i] + inv_mass[j]);
-                if let Some((kin, _, _)) = sphere_kinematics(
-                    d,
-                    ri,
-                    rj,
-                    vel[i],
-                    vel[j],
-                    omega[i],
-                    omega[j],
-                    reduced_mass,
-                    dt,
-                ) {
-                    let f = law.contact_force(&kin, &mut hs[k]);
-                    outs[k] = pair_output(&kin, &f);
-                    ts[k] = true;
-                    max_overlap = max_overlap.max(kin.overlap);
-                }
+) -> ForceReport {
+    let NeighbourList {
+        partner,
+        history,
+        touching,
+        row_start,
+        contact_blocks,
+        ..
+    } = list;
+    let shared = Shared {
+        law,
+        bodies,
+        domain: *domain,
+        partner,
+        row_start,
+        floor_z,
+        dt,
+    };
+    if contact_blocks.is_empty() {
+        return ForceReport::default();
+    }
+    let slices = BlockSlices {
+        block: 0,
+        history,
+        touching,
+        floor_history,
+        contacts: contact_blocks,
+    };
+    split_blocks(&shared, slices)
+}
+
+/// Splits a run of blocks in two (at a block boundary) until one is left.
+fn split_blocks<L: ContactLaw>(s: &Shared<L>, b: BlockSlices) -> ForceReport {
+    let n_blocks = b.contacts.len();
+    if n_blocks == 1 {
+        return block_forces(s, b);
+    }
+    let n = s.bodies.n_dynamic;
+    let mid = n_blocks / 2;
+    let first_sphere = b.block * FORCE_BLOCK;
+    let mid_sphere = (b.block + mid) * FORCE_BLOCK;
+    let pair_split = (s.row_start[mid_sphere.min(n)] - s.row_start[first_sphere.min(n)]) as usize;
+    let floor_split = (mid * FORCE_BLOCK).min(b.floor_history.len());
+    let (h0, h1) = b.history.split_at_mut(pair_split);
+    let (t0, t1) = b.touching.split_at_mut(pair_split);
+    let (f0, f1) = b.floor_history.split_at_mut(floor_split);
+    let (c0, c1) = b.contacts.split_at_mut(mid);
+    let lower = BlockSlices {
+        block: b.block,
+        history: h0,
+        touching: t0,
+        floor_history: f0,
+        contacts: c0,
+    };
+    let upper = BlockSlices {
+        block: b.block + mid,
+        history: h1,
+        touching: t1,
+        floor_history: f1,
+        contacts: c1,
+    };
+    let (a, c) = rayon::join(|| split_blocks(s, lower), || split_blocks(s, upper));
+    ForceReport::merge(a, c)
+}
+
+/// Minimum image for positions wrapped into the cell, branch-free: per
+/// axis, `d -= L` if `d > L/2`, `d += L` if `d < -L/2` (`L/2 = inf` on a
+/// non-periodic axis). Equals `Domain::min_image_wrapped` for wrapped positions.
+#[derive(Clone, Copy, Debug)]
+struct WrappedImage {
+    length: Vec3,
+    half: Vec3,
+}
+
+impl WrappedImage {
+    fn new(domain: &Domain) -> Self {
+        let mut half = Vec3::repeat(f64::INFINITY);
+        let mut length = Vec3::zeros();
+        for a in 0..3 {
+            if domain.periodic[a] {
+                length[a] = domain.lengths[a];
+                half[a] = 0.5 * domain.lengths[a];
             }
-            max_overlap
-        })
-        .reduce(|| 0.0, f64::max)
+        }
+        Self { length, half }
+    }
+
+    #[inline(always)]
+    fn apply(&self, mut d: Vec3) -> Vec3 {
+        for a in 0..3 {
+            let up = if d[a] < -self.half[a] {
+                self.length[a]
+            } else {
+                0.0
+            };
+            let down = if d[a] > self.half[a] {
+                self.length[a]
+            } else {
+                0.0
+            };
+            d[a] += up - down;
+        }
+        d
+    }
+}
+
+/// The force pass of one block of free spheres. The loop over pairs only
+/// tests distances; touching pairs and ending contacts go to [`pair_contact`].
+fn block_forces<L: ContactLaw>(s: &Shared<L>, b: BlockSlices) -> ForceReport {
+    let bodies = s.bodies;
+    let (pos, radius) = (&bodies.position[..], &bodies.radius[..]);
+    let image = WrappedImage::new(&s.domain);
+    let lo = b.block * FORCE_BLOCK;
+    let hi = (lo + FORCE_BLOCK).min(bodies.n_dynamic);
+    let base = s.row_start[lo] as usize;
+    let contacts = &mut b.contacts[0];
+    contacts.clear();
+    let mut report = ForceReport::default();
+    for i in lo..hi {
+        let pi = pos[i];
+        let ri = radius[i];
+        let (r0, r1) = (s.row_start[i] as usize, s.row_start[i + 1] as usize);
+        let partners = &s.partner[r0..r1];
+        let touching = &mut b.touching[r0 - base..r1 - base];
+        let history = &mut b.history[r0 - base..r1 - base];
+        for (m, &j) in partners.iter().enumerate() {
+            let j = j as usize;
+            let d = image.apply(pos[j] - pi);
+            let rsum = ri + radius[j];
+            let dist2 = d.norm_squared();
+            if (dist2 < rsum * rsum) | touching[m] {
+                let (h, t) = (&mut history[m], &mut touching[m]);
+                let overlap = pair_contact(s, h, t, contacts, i, j, r0 + m, d);
+                report.max_pair_overlap = report.max_pair_overlap.max(overlap);
+            }
+        }
+        if let Some(z0) = s.floor_z {
+            let overlap = floor_contact(s, &mut b.floor_history[i - lo], contacts, i, z0);
+            report.max_floor_overlap = report.max_floor_overlap.max(overlap);
+        }
+    }
+    report
+}
+
+/// A pair that touches now or did at the last evaluation: the contact law
+/// and its record, or the reset of an ended contact. Returns the overlap (0
+/// if not touching).
+#[inline(never)]
+#[allow(clippy::too_many_arguments)]
+fn pair_contact<L: ContactLaw>(
+    s: &Shared<L>,
+    history: &mut ContactHistory,
+    touching: &mut bool,
+    contacts: &mut Vec<Contact>,
+    i: usize,
+    j: usize,
+    k: usize,
+    d: Vec3,
+) -> f64 {
+    let b = s.bodies;
+    let reduced_mass = 1.0 / (b.inv_mass[i] + b.inv_mass[j]);
+    match sphere_kinematics(
+        d,
+        b.radius[i],
+        b.radius[j],
+        b.velocity[i],
+        b.velocity[j],
+        b.angular_velocity[i],
+        b.angular_velocity[j],
+        reduced_mass,
+        s.dt,
+    ) {
+        Some(kin) => {
+            let f = s.law.contact_force(&kin, history);
+            contacts.push(contact_record(i as u32, j as u32, k as u32, &kin, &f));
+            *touching = true;
+            kin.overlap
+        }
+        None => {
+            // The contact has ended: reset the slot once.
+            *history = ContactHistory::default();
+            *touching = false;
+            0.0
+        }
+    }
+}
+
+/// Sphere i against the floor plane `z = z0`. Returns the overlap (0 if none).
+#[inline]
+fn floor_contact<L: ContactLaw>(
+    s: &Shared<L>,
+    history: &mut ContactHistory,
+    contacts: &mut Vec<Contact>,
+    i: usize,
+    z0: f64,
+) -> f64 {
+    let b = s.bodies;
+    let ri = b.radius[i];
+    let alpha = ri - (b.position[i].z - z0);
+    if alpha <= 0.0 {
+        *history = ContactHistory::default();
+        return 0.0;
+    }
+    let nrm = Vec3::new(0.0, 0.0, -1.0);
+    let lever = ri - 0.5 * alpha;
+    let v_rel = b.velocity[i] + b.angular_velocity[i].cross(&(nrm * lever));
+    let vn = v_rel.dot(&nrm);
+    let kin = ContactKinematics {
+        normal: nrm,
+        overlap: alpha,
+        overlap_rate: vn,
+        tangential_velocity: v_rel - nrm * vn,
+        reduced_mass: 1.0 / b.inv_mass[i],
+        dt: s.dt,
+    };
+    let f = s.law.contact_force(&kin, history);
+    contacts.push(contact_record(i as u32, FLOOR, 0, &kin, &f));
+    alpha
+}
+
+/// Applies each contact's impulse `F dt` and angular impulse to the free
+/// spheres it touches, in block and pair order (deterministic):
+/// `v_i += F dt / m_i`, `w_i += (R_i - alpha/2) (n x F_t) dt / I_i`, and the
+/// opposite force (same-sign moment) on a free j. Returns the lowest index of
+/// a sphere whose velocity or spin became non-finite.
+pub fn apply_contact_impulses(bodies: &mut Bodies, list: &NeighbourList, dt: f64) -> Option<usize> {
+    let n = bodies.n_dynamic;
+    let Bodies {
+        velocity,
+        angular_velocity,
+        radius,
+        inv_mass,
+        inv_inertia,
+        ..
+    } = bodies;
+    let mut first_bad: Option<usize> = None;
+    let mut check = |k: usize, v: &Vec3, w: &Vec3| {
+        // Catches non-finite and absurdly large (overflowing) states.
+        if !(v.norm_squared() + w.norm_squared()).is_finite() {
+            first_bad = Some(first_bad.map_or(k, |b| b.min(k)));
+        }
+    };
+    for c in list.contact_blocks.iter().flatten() {
+        let i = c.i as usize;
+        velocity[i] += c.force * (inv_mass[i] * dt);
+        angular_velocity[i] += c.moment * ((radius[i] - 0.5 * c.overlap) * inv_inertia[i] * dt);
+        check(i, &velocity[i], &angular_velocity[i]);
+        let j = c.j as usize;
+        if j < n {
+            velocity[j] -= c.force * (inv_mass[j] * dt);
+            angular_velocity[j] += c.moment * ((radius[j] - 0.5 * c.overlap) * inv_inertia[j] * dt);
+            check(j, &velocity[j], &angular_velocity[j]);
+        }
+    }
+    first_bad
 }

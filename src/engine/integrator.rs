@@ -1,13 +1,11 @@
-//! Leapfrog Verlet integration of translation and rotation (SPEC §4), fused
-//! with the deterministic per-sphere force gather and the floor contacts.
+//! Leapfrog Verlet integration of translation and rotation (SPEC §4).
 //!
 //! `v(t + dt/2) = v(t - dt/2) + (F(t)/m + g) dt`, `x(t + dt) = x(t) + v(t + dt/2) dt`,
-//! `w(t + dt/2) = w(t - dt/2) + tau(t) / I dt`.
+//! `w(t + dt/2) = w(t - dt/2) + tau(t) / I dt`. The contact impulses `F dt`
+//! and `tau dt` are applied first (`forces::apply_contact_impulses`, only
+//! to touching spheres); this pass adds gravity and drifts every sphere.
 
 use super::boundary::Domain;
-use super::contact::{ContactHistory, ContactKinematics, ContactLaw};
-use super::forces::pair_output;
-use super::neighbours::NeighbourList;
 use super::particles::{Bodies, Vec3};
 use rayon::prelude::*;
 
@@ -19,8 +17,6 @@ const SPHERE_CHUNK: usize = 256;
 pub struct IntegrationReport {
     /// Largest displacement of a free sphere since the last neighbour build [m].
     pub max_displacement: f64,
-    /// Largest sphere–floor overlap [m].
-    pub max_floor_overlap: f64,
     /// Lowest index of a sphere with a non-finite state or outside the bounds.
     pub first_bad: Option<usize>,
 }
@@ -29,7 +25,6 @@ impl IntegrationReport {
     fn merge(a: Self, b: Self) -> Self {
         Self {
             max_displacement: a.max_displacement.max(b.max_displacement),
-            max_floor_overlap: a.max_floor_overlap.max(b.max_floor_overlap),
             first_bad: match (a.first_bad, b.first_bad) {
                 (Some(x), Some(y)) => Some(x.min(y)),
                 (x, None) => x,
@@ -45,19 +40,15 @@ pub struct StepContext<'a> {
     pub domain: &'a Domain,
     pub gravity: Vec3,
     pub dt: f64,
-    /// Height of the floor plane, if any [m].
-    pub floor_z: Option<f64>,
     /// Allowed region on non-periodic axes (leaving it is an instability).
     pub bounds: (Vec3, Vec3),
 }
 
-/// Sums each free sphere's pair forces in list order, adds floor contact and
-/// gravity, and advances it one leapfrog step.
-pub fn gather_and_integrate<L: ContactLaw>(
-    law: &L,
+/// Adds gravity and advances each free sphere's position one leapfrog
+/// step; tracks the displacement since the last neighbour build and checks
+/// that every sphere stays finite and inside the allowed region.
+pub fn drift(
     bodies: &mut Bodies,
-    list: &NeighbourList,
-    floor_history: &mut [ContactHistory],
     displacement: &mut [Vec3],
     ctx: &StepContext,
 ) -> IntegrationReport {
@@ -65,26 +56,19 @@ pub fn gather_and_integrate<L: ContactLaw>(
     let Bodies {
         position,
         velocity,
-        angular_velocity,
-        radius,
-        inv_mass,
-        inv_inertia,
         image,
         ..
     } = bodies;
-    let (radius, inv_mass, inv_inertia) = (&*radius, &*inv_mass, &*inv_inertia);
-    let out = &list.output;
-    let touching = &list.touching;
     let c = SPHERE_CHUNK;
+    let gravity_dt = ctx.gravity * ctx.dt;
+    let has_gravity = gravity_dt != Vec3::zeros();
     let mut report = position[..n]
         .par_chunks_mut(c)
         .zip(velocity[..n].par_chunks_mut(c))
-        .zip(angular_velocity[..n].par_chunks_mut(c))
         .zip(image[..n].par_chunks_mut(c))
         .zip(displacement[..n].par_chunks_mut(c))
-        .zip(floor_history[..n].par_chunks_mut(c))
         .enumerate()
-        .map(|(chunk, (((((ps, vs), ws), ims), disps), fhs))| {
+        .map(|(chunk, (((ps, vs), ims), disps))| {
             // Local copies: the stores below would otherwise force reloads.
             let domain = *ctx.domain;
             let ctx = StepContext {
@@ -106,54 +90,9 @@ pub fn gather_and_integrate<L: ContactLaw>(
             }
             let mut report = IntegrationReport::default();
             for k in 0..ps.len() {
-                let i = chunk * c + k;
-                let (p, v, w) = (&mut ps[k], &mut vs[k], &mut ws[k]);
-                let ri = radius[i];
-                let mut force = Vec3::zeros();
-                let mut torque = Vec3::zeros();
-                let row = list.row(i);
-                for (o, &t) in out[row.clone()].iter().zip(&touching[row]) {
-                    if t {
-                        force += o.force;
-                        torque += o.moment * (ri - 0.5 * o.overlap);
-                    }
-                }
-                for &k in list.incoming_of(i) {
-                    if touching[k as usize] {
-                        let o = &out[k as usize];
-                        force -= o.force;
-                        torque += o.moment * (ri - 0.5 * o.overlap);
-                    }
-                }
-                if let Some(z0) = ctx.floor_z {
-                    let fh = &mut fhs[k];
-                    let alpha = ri - (p.z - z0);
-                    if alpha > 0.0 {
-                        let nrm = Vec3::new(0.0, 0.0, -1.0);
-                        let lever = ri - 0.5 * alpha;
-                        let v_rel = *v + w.cross(&(nrm * lever));
-                        let vn = v_rel.dot(&nrm);
-                        let kin = ContactKinematics {
-                            normal: nrm,
-                            overlap: alpha,
-                            overlap_rate: vn,
-                            tangential_velocity: v_rel - nrm * vn,
-                            reduced_mass: 1.0 / inv_mass[i],
-                            dt: ctx.dt,
-                        };
-                        let f = law.contact_force(&kin, fh);
-                        let o = pair_output(&kin, &f);
-                        force += o.force;
-                        torque += o.moment * lever;
-                        report.max_floor_overlap = report.max_floor_overlap.max(alpha);
-                    } else {
-                        *fh = ContactHistory::default();
-                    }
-                }
-                let im_i = inv_mass[i];
-                if im_i > 0.0 {
-                    *v += (force * im_i + ctx.gravity) * ctx.dt;
-                    *w += torque * (inv_inertia[i] * ctx.dt);
+                let (p, v) = (&mut ps[k], &mut vs[k]);
+                if has_gravity {
+                    *v += gravity_dt;
                 }
                 let step = *v * ctx.dt;
                 *p += step;
@@ -168,10 +107,11 @@ pub fn gather_and_integrate<L: ContactLaw>(
                     ctx.domain.wrap(p, &mut ims[k]);
                     ok = all_finite(p) && inside(p, &ctx);
                 }
-                // Non-finite (or absurdly large) velocity or spin.
-                ok &= v.norm_squared() + w.norm_squared() < f64::INFINITY;
+                // Non-finite (or absurdly large) velocity; spins change only
+                // in the contact impulses, which check them.
+                ok &= v.norm_squared() < f64::INFINITY;
                 if !ok && report.first_bad.is_none() {
-                    report.first_bad = Some(i);
+                    report.first_bad = Some(chunk * c + k);
                 }
             }
             report

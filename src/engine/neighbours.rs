@@ -2,7 +2,7 @@
 //!
 //! Pairs `(i, j)` with `i` a free sphere and `j > i` (free or wall) whose gap
 //! is below the search distance (skin) are listed sorted by `(i, j)` in rows
-//! (CSR). A rebuild is O(N): counting sort of spheres into cells of edge at
+//! (CSR: only j is stored). A rebuild is O(N): counting sort of spheres into cells of edge at
 //! least `2 R_max + skin`, then a 27-cell search. Histories of touching pairs
 //! are carried over by merging the old and new sorted lists.
 
@@ -11,39 +11,47 @@ use super::contact::ContactHistory;
 use super::particles::{Bodies, Vec3};
 use rayon::prelude::*;
 
-/// Per-pair force output of the last force evaluation.
+/// Marks a floor contact in [`Contact::j`].
+pub const FLOOR: u32 = u32::MAX;
+
+/// One touching contact of the last force evaluation.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct PairForce {
+pub struct Contact {
+    /// Free sphere i.
+    pub i: u32,
+    /// Partner j (free or wall sphere), or [`FLOOR`].
+    pub j: u32,
+    /// Index of the pair in the list (unused for the floor).
+    pub pair: u32,
     /// Contact force on sphere i [N] (j receives the opposite).
     pub force: Vec3,
     /// `n x F_t` on i [N]; torques are `(R_i - alpha/2) n x F_t` on i and
     /// `(R_j - alpha/2) n x F_t` on j.
     pub moment: Vec3,
-    /// Overlap alpha [m], 0 when not touching.
+    /// Overlap alpha > 0 [m].
     pub overlap: f64,
 }
 
-/// The neighbour list with per-pair history and force slots.
+/// The neighbour list (CSR rows) with per-pair contact history, and the
+/// contacts found by the last force evaluation.
 #[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct NeighbourList {
     /// Search distance added to `R_i + R_j` [m].
     pub skin: f64,
-    /// Pairs `(i, j)`, sorted.
-    pub pairs: Vec<[u32; 2]>,
+    /// Second member j of each pair; the pairs of free sphere i are
+    /// `row_start[i]..row_start[i+1]`, sorted by j.
+    pub partner: Vec<u32>,
     /// Contact history of each pair.
     pub history: Vec<ContactHistory>,
-    /// Force output of each pair (zero while not touching).
-    pub output: Vec<PairForce>,
-    /// Per pair: its history or output may be non-default (after a force
-    /// evaluation: the pair touches). Lets the force pass skip idle slots and
-    /// the gather read only touching ones.
+    /// Per pair: its history may be non-default (after a force evaluation:
+    /// the pair touches). Lets the force pass skip idle slots.
     pub touching: Vec<bool>,
-    /// Row starts: pairs of free sphere `i` are `row_start[i]..row_start[i+1]`.
+    /// Row starts (length: free spheres + 1).
     pub row_start: Vec<u32>,
-    /// Pairs in which free sphere `j` is the second member, grouped by `j`.
-    pub incoming: Vec<u32>,
-    /// Group starts of `incoming`.
-    pub incoming_start: Vec<u32>,
+    /// Contacts of the last force evaluation, per block of
+    /// [`FORCE_BLOCK`] free spheres, in pair order (floor contacts after
+    /// each sphere's pairs).
+    pub contact_blocks: Vec<Vec<Contact>>,
     /// Number of rebuilds so far.
     pub rebuilds: u64,
     // Scratch buffers reused between rebuilds (not saved in checkpoints).
@@ -57,10 +65,14 @@ pub struct NeighbourList {
     chunks: Vec<RowChunk>,
 }
 
+/// Free spheres per force-pass block (fixed: the order of contacts, and so
+/// every sum over them, does not depend on the thread count).
+pub const FORCE_BLOCK: usize = 256;
+
 /// Rows of one fixed block of free spheres, built by one rayon task.
 #[derive(Clone, Debug, Default)]
 struct RowChunk {
-    pairs: Vec<[u32; 2]>,
+    partner: Vec<u32>,
     history: Vec<ContactHistory>,
     row_len: Vec<u32>,
     scratch: Vec<u32>,
@@ -158,7 +170,7 @@ struct CellIndex<'a> {
 
 /// The previous list (read-only view for the rebuild tasks).
 struct OldList<'a> {
-    pairs: &'a [[u32; 2]],
+    partner: &'a [u32],
     history: &'a [ContactHistory],
     row_start: &'a [u32],
     /// The old rows index the same free spheres (else no history is carried).
@@ -176,7 +188,7 @@ impl RowChunk {
         old: &OldList,
         skin: f64,
     ) {
-        self.pairs.clear();
+        self.partner.clear();
         self.history.clear();
         self.row_len.clear();
         let grid = &cells.grid;
@@ -216,15 +228,15 @@ impl RowChunk {
             };
             let mut k_old = o_lo;
             for &j in row.iter() {
-                while k_old < o_hi && old.pairs[k_old][1] < j {
+                while k_old < o_hi && old.partner[k_old] < j {
                     k_old += 1;
                 }
-                let h = if k_old < o_hi && old.pairs[k_old][1] == j {
+                let h = if k_old < o_hi && old.partner[k_old] == j {
                     old.history[k_old]
                 } else {
                     ContactHistory::default()
                 };
-                self.pairs.push([i as u32, j]);
+                self.partner.push(j);
                 self.history.push(h);
             }
             self.row_len.push(row.len() as u32);
@@ -242,11 +254,44 @@ impl NeighbourList {
 
     /// Number of pairs currently listed.
     pub fn len(&self) -> usize {
-        self.pairs.len()
+        self.partner.len()
     }
 
     pub fn is_empty(&self) -> bool {
-        self.pairs.is_empty()
+        self.partner.is_empty()
+    }
+
+    /// Listed pairs `(i, j)` in list order.
+    pub fn pairs(&self) -> impl Iterator<Item = (u32, u32)> + '_ {
+        self.row_start
+            .windows(2)
+            .enumerate()
+            .flat_map(move |(i, w)| {
+                self.partner[w[0] as usize..w[1] as usize]
+                    .iter()
+                    .map(move |&j| (i as u32, j))
+            })
+    }
+
+    /// Sphere–sphere contacts of the last force evaluation, in pair order.
+    pub fn contacts(&self) -> impl Iterator<Item = &Contact> + '_ {
+        self.contact_blocks
+            .iter()
+            .flatten()
+            .filter(|c| c.j != FLOOR)
+    }
+
+    /// Floor contacts of the last force evaluation, in sphere order.
+    pub fn floor_contacts(&self) -> impl Iterator<Item = &Contact> + '_ {
+        self.contact_blocks
+            .iter()
+            .flatten()
+            .filter(|c| c.j == FLOOR)
+    }
+
+    /// The contact of listed pair `k` in the last force evaluation, if it touched.
+    pub fn contact_of_pair(&self, k: usize) -> Option<&Contact> {
+        self.contacts().find(|c| c.pair as usize == k)
     }
 
     /// Rebuilds the list from the current positions, keeping histories of listed pairs.
@@ -297,7 +342,7 @@ impl NeighbourList {
                 bodies: &self.cell_bodies,
             };
             let old = OldList {
-                pairs: &self.pairs,
+                partner: &self.partner,
                 history: &self.history,
                 row_start: &self.row_start,
                 same_spheres: self.row_start.len() == n_dyn + 1,
@@ -313,48 +358,28 @@ impl NeighbourList {
                 });
         }
         // Concatenate in block order.
-        self.pairs.clear();
+        self.partner.clear();
         self.history.clear();
         self.row_start.clear();
         self.row_start.reserve(n_dyn + 1);
         for chunk in &self.chunks[..n_chunks] {
-            let mut at = self.pairs.len() as u32;
+            let mut at = self.partner.len() as u32;
             for &len in &chunk.row_len {
                 self.row_start.push(at);
                 at += len;
             }
-            self.pairs.extend_from_slice(&chunk.pairs);
+            self.partner.extend_from_slice(&chunk.partner);
             self.history.extend_from_slice(&chunk.history);
         }
-        self.row_start.push(self.pairs.len() as u32);
-
-        self.output.clear();
-        self.output.resize(self.pairs.len(), PairForce::default());
+        self.row_start.push(self.partner.len() as u32);
         self.touching.clear();
         self.touching
             .extend(self.history.iter().map(ContactHistory::is_active));
+        // Pair indices change: the last evaluation's contacts are void.
+        self.contact_blocks
+            .resize_with(n_dyn.div_ceil(FORCE_BLOCK), Vec::new);
+        self.contact_blocks.iter_mut().for_each(Vec::clear);
 
-        // Transposed index: pairs where free sphere j is the second member.
-        self.incoming_start.clear();
-        self.incoming_start.resize(n_dyn + 1, 0);
-        for p in &self.pairs {
-            if (p[1] as usize) < n_dyn {
-                self.incoming_start[p[1] as usize + 1] += 1;
-            }
-        }
-        for j in 0..n_dyn {
-            self.incoming_start[j + 1] += self.incoming_start[j];
-        }
-        self.incoming.clear();
-        self.incoming.resize(self.incoming_start[n_dyn] as usize, 0);
-        let mut fill: Vec<u32> = self.incoming_start[..n_dyn].to_vec();
-        for (k, p) in self.pairs.iter().enumerate() {
-            let j = p[1] as usize;
-            if j < n_dyn {
-                self.incoming[fill[j] as usize] = k as u32;
-                fill[j] += 1;
-            }
-        }
         self.rebuilds += 1;
     }
 
@@ -364,17 +389,11 @@ impl NeighbourList {
         self.row_start[i] as usize..self.row_start[i + 1] as usize
     }
 
-    /// Pairs in which free sphere `j` is the second member.
-    #[inline]
-    pub fn incoming_of(&self, j: usize) -> &[u32] {
-        &self.incoming[self.incoming_start[j] as usize..self.incoming_start[j + 1] as usize]
-    }
-
     /// Index of pair `(i, j)` if listed.
     pub fn find(&self, i: usize, j: usize) -> Option<usize> {
         let row = self.row(i);
-        self.pairs[row.clone()]
-            .binary_search_by_key(&(j as u32), |p| p[1])
+        self.partner[row.clone()]
+            .binary_search(&(j as u32))
             .ok()
             .map(|k| row.start + k)
     }

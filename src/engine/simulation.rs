@@ -3,9 +3,9 @@
 
 use super::boundary::{BumpyWall, Domain};
 use super::contact::{ContactHistory, ContactLaw, ContactModel};
-use super::forces::compute_pair_forces;
-use super::integrator::{IntegrationReport, StepContext, gather_and_integrate};
-use super::neighbours::NeighbourList;
+use super::forces::{ForceReport, apply_contact_impulses, compute_contact_forces};
+use super::integrator::{IntegrationReport, StepContext, drift};
+use super::neighbours::{FLOOR, FORCE_BLOCK, NeighbourList};
 use super::particles::{Bodies, Vec3};
 use super::stability::{Instability, arr};
 use std::time::Instant;
@@ -31,7 +31,7 @@ pub struct Simulation {
     pub walls: Vec<BumpyWall>,
     /// Height of the floor plane, if there is one [m].
     pub floor_z: Option<f64>,
-    /// Floor contact history of each free sphere.
+    /// Floor contact history of each free sphere (empty without a floor).
     pub floor_history: Vec<ContactHistory>,
     /// Gravity [m/s^2].
     pub gravity: Vec3,
@@ -94,7 +94,7 @@ impl Simulation {
             domain,
             walls,
             floor_z,
-            floor_history: vec![ContactHistory::default(); n],
+            floor_history: vec![ContactHistory::default(); if floor_z.is_some() { n } else { 0 }],
             gravity,
             model,
             neighbours: NeighbourList::new(skin),
@@ -137,7 +137,8 @@ impl Simulation {
         if let Some((name, len)) = lens.iter().find(|(_, len)| *len != n) {
             return Err(format!("{name} has {len} entries for {n} spheres"));
         }
-        if nd > n || self.displacement.len() != nd || self.floor_history.len() != nd {
+        let floor_len = if self.floor_z.is_some() { nd } else { 0 };
+        if nd > n || self.displacement.len() != nd || self.floor_history.len() != floor_len {
             return Err(format!("inconsistent free sphere count {nd} of {n}"));
         }
         if let Some(i) = self.intruders.iter().find(|&&i| i >= nd) {
@@ -151,24 +152,20 @@ impl Simulation {
             return Err("wall sphere range outside the wall spheres".into());
         }
         let nl = &self.neighbours;
-        let pairs = nl.pairs.len();
+        let pairs = nl.partner.len();
         let ok = nl.history.len() == pairs
-            && nl.output.len() == pairs
             && nl.touching.len() == pairs
             && nl.row_start.len() == nd + 1
-            && nl.incoming_start.len() == nd + 1
+            && nl.row_start.first().is_some_and(|&e| e == 0)
             && nl.row_start.last().is_some_and(|&e| e as usize == pairs)
             && nl.row_start.windows(2).all(|w| w[0] <= w[1])
-            && nl.incoming_start.windows(2).all(|w| w[0] <= w[1])
-            && nl
-                .incoming_start
-                .last()
-                .is_some_and(|&e| e as usize == nl.incoming.len())
-            && nl.incoming.iter().all(|&k| (k as usize) < pairs)
-            && nl
-                .pairs
-                .iter()
-                .all(|p| (p[0] as usize) < nd && (p[1] as usize) < n);
+            && nl.partner.iter().all(|&j| (j as usize) < n)
+            && nl.contact_blocks.len() == nd.div_ceil(FORCE_BLOCK)
+            && nl.contact_blocks.iter().flatten().all(|c| {
+                (c.i as usize) < nd
+                    && ((c.j as usize) < n || c.j == FLOOR)
+                    && (c.pair as usize) <= pairs
+            });
         if !ok {
             return Err("inconsistent neighbour list".into());
         }
@@ -266,7 +263,7 @@ impl Simulation {
             self.rebuild_neighbours();
         }
         let t1 = Instant::now();
-        let (pair_overlap, report) = match self.model {
+        let (forces, report) = match self.model {
             ContactModel::Walton(law) => self.forces_and_motion(&law, t1),
             ContactModel::Linear(law) => self.forces_and_motion(&law, t1),
         };
@@ -277,14 +274,14 @@ impl Simulation {
         self.time += self.dt;
         self.step += 1;
 
-        let max_overlap = pair_overlap.max(report.max_floor_overlap);
+        let max_overlap = forces.max_pair_overlap.max(forces.max_floor_overlap);
         self.last_max_overlap = max_overlap;
         self.peak_overlap = self.peak_overlap.max(max_overlap);
         if let Some(i) = report.first_bad {
             return Err(self.bad_sphere(i));
         }
         if max_overlap > self.overlap_limit_d * self.diameter {
-            return Err(self.overlap_instability(max_overlap, report.max_floor_overlap));
+            return Err(self.overlap_instability(max_overlap, forces.max_floor_overlap));
         }
         let reach =
             report.max_displacement.max(self.wall_shift_since_build) + self.growth_since_build;
@@ -298,32 +295,31 @@ impl Simulation {
         &mut self,
         law: &L,
         start: Instant,
-    ) -> (f64, IntegrationReport) {
-        let pair_overlap = compute_pair_forces(
+    ) -> (ForceReport, IntegrationReport) {
+        let forces = compute_contact_forces(
             law,
             &self.bodies,
             &self.domain,
             &mut self.neighbours,
+            self.floor_z,
+            &mut self.floor_history,
             self.dt,
         );
         self.last_pair_seconds = start.elapsed().as_secs_f64();
         self.phase_times.pairs += self.last_pair_seconds;
+        let bad_impulse = apply_contact_impulses(&mut self.bodies, &self.neighbours, self.dt);
         let ctx = StepContext {
             domain: &self.domain,
             gravity: self.gravity,
             dt: self.dt,
-            floor_z: self.floor_z,
             bounds: self.bounds,
         };
-        let report = gather_and_integrate(
-            law,
-            &mut self.bodies,
-            &self.neighbours,
-            &mut self.floor_history,
-            &mut self.displacement,
-            &ctx,
-        );
-        (pair_overlap, report)
+        let mut report = drift(&mut self.bodies, &mut self.displacement, &ctx);
+        report.first_bad = match (report.first_bad, bad_impulse) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
+        };
+        (forces, report)
     }
 
     /// Moves wall spheres with their imposed velocity, wrapping on periodic axes.
@@ -383,14 +379,10 @@ impl Simulation {
                 .unwrap_or(0);
             (i, usize::MAX)
         } else {
-            let k = self
-                .neighbours
-                .output
-                .iter()
-                .position(|o| o.overlap >= max_overlap)
-                .unwrap_or(0);
-            let p = self.neighbours.pairs.get(k).copied().unwrap_or([0, 0]);
-            (p[0] as usize, p[1] as usize)
+            self.neighbours
+                .contacts()
+                .find(|c| c.overlap >= max_overlap)
+                .map_or((0, 0), |c| (c.i as usize, c.j as usize))
         };
         let limit = self.overlap_limit_d * self.diameter;
         Instability::Overlap {
@@ -439,9 +431,8 @@ impl Simulation {
         let k1 = self.model.k1();
         let pairs: f64 = self
             .neighbours
-            .output
-            .iter()
-            .map(|o| 0.5 * k1 * o.overlap * o.overlap)
+            .contacts()
+            .map(|c| 0.5 * k1 * c.overlap * c.overlap)
             .sum();
         let floor: f64 = match self.floor_z {
             Some(z) => (0..self.n_dynamic())

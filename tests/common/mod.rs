@@ -87,17 +87,17 @@ pub fn collide(sim: &mut Simulation, max_steps: u64) -> Collision {
             }
             continue;
         };
-        let out = sim.neighbours.output[k];
+        let overlap = sim.neighbours.contact_of_pair(k).map_or(0.0, |c| c.overlap);
         let normal = sim.neighbours.history[k].normal_force;
-        if out.overlap > 0.0 {
+        if overlap > 0.0 {
             touched = true;
-            c.peak_overlap = c.peak_overlap.max(out.overlap);
+            c.peak_overlap = c.peak_overlap.max(overlap);
             c.peak_force = c.peak_force.max(normal);
             if normal > 0.0 {
                 c.steps_with_force += 1;
-                last_force_overlap = out.overlap;
+                last_force_overlap = overlap;
             } else if c.residual_overlap == 0.0 && c.steps_with_force > 0 {
-                c.residual_overlap = 0.5 * (last_force_overlap + out.overlap);
+                c.residual_overlap = 0.5 * (last_force_overlap + overlap);
             }
         } else if touched {
             break;
