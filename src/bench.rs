@@ -233,8 +233,12 @@ pub fn state_hash(sim: &Simulation) -> u64 {
         v.iter().for_each(|x| eat(x.to_bits()));
     }
     let nl = &sim.neighbours;
-    for ((i, j), hist) in nl.pairs().zip(&nl.history) {
+    for (k, (i, j)) in nl.pairs().enumerate() {
         eat(((i as u64) << 32) | j as u64);
+        let hist = nl
+            .history_of_pair(i as usize, k)
+            .copied()
+            .unwrap_or_default();
         eat(hist.alpha_max.to_bits());
         eat(hist.normal_force.to_bits());
         hist.tangential.iter().for_each(|x| eat(x.to_bits()));

@@ -36,11 +36,10 @@ fn bits(r: &Runner) -> Vec<u64> {
         v.extend(a.iter().flat_map(|p| p.iter().map(|x| x.to_bits())));
     }
     let n = &r.sim.neighbours;
-    for (h, &t) in n.history.iter().zip(&n.touching) {
-        if t {
-            v.extend([h.alpha_max.to_bits(), h.normal_force.to_bits()]);
-            v.extend(h.tangential.iter().map(|x| x.to_bits()));
-        }
+    for (i, j, h) in n.histories() {
+        v.extend([i as u64, j as u64]);
+        v.extend([h.alpha_max.to_bits(), h.normal_force.to_bits()]);
+        v.extend(h.tangential.iter().map(|x| x.to_bits()));
     }
     v
 }
@@ -63,7 +62,7 @@ fn resume_matches_uninterrupted(s: Scenario) -> Runner {
 
     assert_eq!(resumed.sim.step, whole.sim.step);
     assert!(
-        whole.sim.neighbours.touching.iter().any(|&t| t),
+        whole.sim.neighbours.histories().next().is_some(),
         "contacts exist"
     );
     assert_eq!(

@@ -28,7 +28,7 @@ fn state_bits(sim: &Simulation) -> Vec<u64> {
         .chain(&b.velocity)
         .chain(&b.angular_velocity)
         .flat_map(|v| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>())
-        .chain(sim.neighbours.history.iter().flat_map(|h| {
+        .chain(sim.neighbours.histories().flat_map(|(_, _, h)| {
             [
                 h.alpha_max.to_bits(),
                 h.tangential.x.to_bits(),

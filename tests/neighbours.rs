@@ -52,6 +52,18 @@ fn sheared_couette_lists_every_contact() {
                 "step {step}: contacts missing from the list: {missing:?}"
             );
             checked += brute.len();
+            // Sparse histories: after a force evaluation a pair holds a
+            // history slot exactly when it touched, and no slot leaks.
+            let nl = &sim.neighbours;
+            let touched: BTreeSet<(u32, u32)> = nl.contacts().map(|c| (c.i, c.j)).collect();
+            let with_history: BTreeSet<(u32, u32)> =
+                nl.histories().map(|(i, j, _)| (i, j)).collect();
+            assert_eq!(
+                with_history, touched,
+                "step {step}: history slots vs contacts"
+            );
+            let in_use: usize = nl.pools.iter().map(|p| p.in_use()).sum();
+            assert_eq!(in_use, touched.len(), "step {step}: history slots in use");
         }
     }
     assert!(checked > 1000, "the test must see contacts ({checked})");

@@ -1,18 +1,18 @@
-//! Contact force evaluation (parallel, deterministic) and the impulses it gives.
+//! Contact force evaluation (parallel, deterministic).
 //!
 //! The free spheres are split into fixed blocks of [`FORCE_BLOCK`]; each block
 //! evaluates its spheres' listed pairs (and floor contacts), updates their
-//! histories and collects its touching contacts in pair order. The impulses
-//! are then applied serially, block by block, so every sum is taken in the
-//! same order whatever the number of threads.
+//! histories in its own pool and collects its touching contacts in pair
+//! order. What a block computes does not depend on the number of threads.
 
 use super::boundary::Domain;
 use super::contact::{ContactForce, ContactHistory, ContactKinematics, ContactLaw};
-use super::neighbours::{Contact, FLOOR, FORCE_BLOCK, NeighbourList};
+use super::neighbours::{Contact, FLOOR, FORCE_BLOCK, HistoryPool, NO_HISTORY, NeighbourList};
 use super::particles::{Bodies, Vec3};
 
 /// Kinematics of two touching spheres; `None` when they do not touch.
-/// `d` is the minimum-image vector from i to j.
+/// `d` is the minimum-image vector from i to j. Returns the kinematics and
+/// the lever arms `(R_i - alpha/2, R_j - alpha/2)`.
 #[inline]
 #[allow(clippy::too_many_arguments)]
 pub fn sphere_kinematics(
@@ -25,7 +25,7 @@ pub fn sphere_kinematics(
     wj: Vec3,
     reduced_mass: f64,
     dt: f64,
-) -> Option<ContactKinematics> {
+) -> Option<(ContactKinematics, [f64; 2])> {
     let rsum = ri + rj;
     let dist2 = d.norm_squared();
     if dist2 >= rsum * rsum || dist2 == 0.0 {
@@ -38,24 +38,24 @@ pub fn sphere_kinematics(
     let lj = rj - 0.5 * alpha;
     let v_rel = (vi + wi.cross(&(n * li))) - (vj - wj.cross(&(n * lj)));
     let vn = v_rel.dot(&n);
-    Some(ContactKinematics {
+    let kin = ContactKinematics {
         normal: n,
         overlap: alpha,
         overlap_rate: vn,
         tangential_velocity: v_rel - n * vn,
         reduced_mass,
         dt,
-    })
+    };
+    Some((kin, [li, lj]))
 }
 
 /// The contact record of a law's result: force and `n x F_t` on i.
 #[inline]
 pub fn contact_record(
-    i: u32,
-    j: u32,
-    pair: u32,
+    (i, j, pair): (u32, u32, u32),
     k: &ContactKinematics,
     f: &ContactForce,
+    lever: [f64; 2],
 ) -> Contact {
     Contact {
         i,
@@ -64,6 +64,7 @@ pub fn contact_record(
         force: f.tangential - k.normal * f.normal,
         moment: k.normal.cross(&f.tangential),
         overlap: k.overlap,
+        lever,
     }
 }
 
@@ -100,8 +101,10 @@ struct Shared<'a, L> {
 struct BlockSlices<'a> {
     /// First block.
     block: usize,
-    history: &'a mut [ContactHistory],
-    touching: &'a mut [bool],
+    /// History slots of the blocks' pairs.
+    slot: &'a mut [u32],
+    /// The blocks' history pools.
+    pools: &'a mut [HistoryPool],
     /// Floor histories of the blocks' spheres (empty without a floor).
     floor_history: &'a mut [ContactHistory],
     contacts: &'a mut [Vec<Contact>],
@@ -121,9 +124,9 @@ pub fn compute_contact_forces<L: ContactLaw>(
 ) -> ForceReport {
     let NeighbourList {
         partner,
-        history,
-        touching,
+        slot,
         row_start,
+        pools,
         contact_blocks,
         ..
     } = list;
@@ -141,8 +144,8 @@ pub fn compute_contact_forces<L: ContactLaw>(
     }
     let slices = BlockSlices {
         block: 0,
-        history,
-        touching,
+        slot,
+        pools,
         floor_history,
         contacts: contact_blocks,
     };
@@ -161,21 +164,21 @@ fn split_blocks<L: ContactLaw>(s: &Shared<L>, b: BlockSlices) -> ForceReport {
     let mid_sphere = (b.block + mid) * FORCE_BLOCK;
     let pair_split = (s.row_start[mid_sphere.min(n)] - s.row_start[first_sphere.min(n)]) as usize;
     let floor_split = (mid * FORCE_BLOCK).min(b.floor_history.len());
-    let (h0, h1) = b.history.split_at_mut(pair_split);
-    let (t0, t1) = b.touching.split_at_mut(pair_split);
+    let (s0, s1) = b.slot.split_at_mut(pair_split);
+    let (p0, p1) = b.pools.split_at_mut(mid);
     let (f0, f1) = b.floor_history.split_at_mut(floor_split);
     let (c0, c1) = b.contacts.split_at_mut(mid);
     let lower = BlockSlices {
         block: b.block,
-        history: h0,
-        touching: t0,
+        slot: s0,
+        pools: p0,
         floor_history: f0,
         contacts: c0,
     };
     let upper = BlockSlices {
         block: b.block + mid,
-        history: h1,
-        touching: t1,
+        slot: s1,
+        pools: p1,
         floor_history: f1,
         contacts: c1,
     };
@@ -235,22 +238,22 @@ fn block_forces<L: ContactLaw>(s: &Shared<L>, b: BlockSlices) -> ForceReport {
     let base = s.row_start[lo] as usize;
     let contacts = &mut b.contacts[0];
     contacts.clear();
+    let pool = &mut b.pools[0];
     let mut report = ForceReport::default();
     for i in lo..hi {
         let pi = pos[i];
         let ri = radius[i];
         let (r0, r1) = (s.row_start[i] as usize, s.row_start[i + 1] as usize);
         let partners = &s.partner[r0..r1];
-        let touching = &mut b.touching[r0 - base..r1 - base];
-        let history = &mut b.history[r0 - base..r1 - base];
+        let slots = &mut b.slot[r0 - base..r1 - base];
         for (m, &j) in partners.iter().enumerate() {
             let j = j as usize;
             let d = image.apply(pos[j] - pi);
             let rsum = ri + radius[j];
             let dist2 = d.norm_squared();
-            if (dist2 < rsum * rsum) | touching[m] {
-                let (h, t) = (&mut history[m], &mut touching[m]);
-                let overlap = pair_contact(s, h, t, contacts, i, j, r0 + m, d);
+            if (dist2 < rsum * rsum) | (slots[m] != NO_HISTORY) {
+                let ids = (i, j, r0 + m);
+                let overlap = pair_contact(s, pool, &mut slots[m], contacts, ids, d);
                 report.max_pair_overlap = report.max_pair_overlap.max(overlap);
             }
         }
@@ -266,15 +269,12 @@ fn block_forces<L: ContactLaw>(s: &Shared<L>, b: BlockSlices) -> ForceReport {
 /// and its record, or the reset of an ended contact. Returns the overlap (0
 /// if not touching).
 #[inline(never)]
-#[allow(clippy::too_many_arguments)]
 fn pair_contact<L: ContactLaw>(
     s: &Shared<L>,
-    history: &mut ContactHistory,
-    touching: &mut bool,
+    pool: &mut HistoryPool,
+    slot: &mut u32,
     contacts: &mut Vec<Contact>,
-    i: usize,
-    j: usize,
-    k: usize,
+    (i, j, k): (usize, usize, usize),
     d: Vec3,
 ) -> f64 {
     let b = s.bodies;
@@ -290,16 +290,19 @@ fn pair_contact<L: ContactLaw>(
         reduced_mass,
         s.dt,
     ) {
-        Some(kin) => {
-            let f = s.law.contact_force(&kin, history);
-            contacts.push(contact_record(i as u32, j as u32, k as u32, &kin, &f));
-            *touching = true;
+        Some((kin, lever)) => {
+            if *slot == NO_HISTORY {
+                *slot = pool.take();
+            }
+            let f = s.law.contact_force(&kin, &mut pool.slots[*slot as usize]);
+            let ids = (i as u32, j as u32, k as u32);
+            contacts.push(contact_record(ids, &kin, &f, lever));
             kin.overlap
         }
         None => {
-            // The contact has ended: reset the slot once.
-            *history = ContactHistory::default();
-            *touching = false;
+            // The contact has ended: its history goes back to the pool.
+            pool.release(*slot);
+            *slot = NO_HISTORY;
             0.0
         }
     }
@@ -334,43 +337,6 @@ fn floor_contact<L: ContactLaw>(
         dt: s.dt,
     };
     let f = s.law.contact_force(&kin, history);
-    contacts.push(contact_record(i as u32, FLOOR, 0, &kin, &f));
+    contacts.push(contact_record((i as u32, FLOOR, 0), &kin, &f, [lever, 0.0]));
     alpha
-}
-
-/// Applies each contact's impulse `F dt` and angular impulse to the free
-/// spheres it touches, in block and pair order (deterministic):
-/// `v_i += F dt / m_i`, `w_i += (R_i - alpha/2) (n x F_t) dt / I_i`, and the
-/// opposite force (same-sign moment) on a free j. Returns the lowest index of
-/// a sphere whose velocity or spin became non-finite.
-pub fn apply_contact_impulses(bodies: &mut Bodies, list: &NeighbourList, dt: f64) -> Option<usize> {
-    let n = bodies.n_dynamic;
-    let Bodies {
-        velocity,
-        angular_velocity,
-        radius,
-        inv_mass,
-        inv_inertia,
-        ..
-    } = bodies;
-    let mut first_bad: Option<usize> = None;
-    let mut check = |k: usize, v: &Vec3, w: &Vec3| {
-        // Catches non-finite and absurdly large (overflowing) states.
-        if !(v.norm_squared() + w.norm_squared()).is_finite() {
-            first_bad = Some(first_bad.map_or(k, |b| b.min(k)));
-        }
-    };
-    for c in list.contact_blocks.iter().flatten() {
-        let i = c.i as usize;
-        velocity[i] += c.force * (inv_mass[i] * dt);
-        angular_velocity[i] += c.moment * ((radius[i] - 0.5 * c.overlap) * inv_inertia[i] * dt);
-        check(i, &velocity[i], &angular_velocity[i]);
-        let j = c.j as usize;
-        if j < n {
-            velocity[j] -= c.force * (inv_mass[j] * dt);
-            angular_velocity[j] += c.moment * ((radius[j] - 0.5 * c.overlap) * inv_inertia[j] * dt);
-            check(j, &velocity[j], &angular_velocity[j]);
-        }
-    }
-    first_bad
 }

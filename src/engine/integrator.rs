@@ -1,13 +1,66 @@
 //! Leapfrog Verlet integration of translation and rotation (SPEC §4).
 //!
 //! `v(t + dt/2) = v(t - dt/2) + (F(t)/m + g) dt`, `x(t + dt) = x(t) + v(t + dt/2) dt`,
-//! `w(t + dt/2) = w(t - dt/2) + tau(t) / I dt`. The contact impulses `F dt`
-//! and `tau dt` are applied first (`forces::apply_contact_impulses`, only
-//! to touching spheres); this pass adds gravity and drifts every sphere.
+//! `w(t + dt/2) = w(t - dt/2) + tau(t) / I dt`. Contacts are sparse, so the
+//! forces arrive as a list of impulses per chunk of spheres (in contact
+//! order: the sums do not depend on the thread count); the drift pass applies
+//! them, adds gravity and advances every sphere.
 
 use super::boundary::Domain;
+use super::neighbours::NeighbourList;
 use super::particles::{Bodies, Vec3};
 use rayon::prelude::*;
+
+/// Force and torque of one contact on one free sphere [N, N m].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Impulse {
+    pub sphere: u32,
+    pub force: Vec3,
+    pub torque: Vec3,
+}
+
+/// Sorts the impulses of the last force evaluation's contacts into one
+/// bucket per drift chunk, in contact order (free j receives `-F` and the
+/// same-sign torque `(R_j - alpha/2) n x F_t`).
+pub fn bucket_impulses(list: &NeighbourList, n_dynamic: usize, buckets: &mut Vec<Vec<Impulse>>) {
+    buckets.resize_with(n_dynamic.div_ceil(SPHERE_CHUNK), Vec::new);
+    buckets.iter_mut().for_each(Vec::clear);
+    for c in list.contact_blocks.iter().flatten() {
+        buckets[c.i as usize / SPHERE_CHUNK].push(Impulse {
+            sphere: c.i,
+            force: c.force,
+            torque: c.moment * c.lever[0],
+        });
+        if (c.j as usize) < n_dynamic {
+            buckets[c.j as usize / SPHERE_CHUNK].push(Impulse {
+                sphere: c.j,
+                force: -c.force,
+                torque: c.moment * c.lever[1],
+            });
+        }
+    }
+}
+
+/// Moves the wall spheres (`n_dynamic..`) with their imposed velocity,
+/// wrapping on periodic axes; returns the fastest wall speed [m/s].
+pub fn advance_walls(bodies: &mut Bodies, domain: &Domain, dt: f64) -> f64 {
+    let n = bodies.n_dynamic;
+    bodies.position[n..]
+        .par_chunks_mut(4 * SPHERE_CHUNK)
+        .zip(bodies.velocity[n..].par_chunks(4 * SPHERE_CHUNK))
+        .map(|(ps, vs)| {
+            let mut fastest: f64 = 0.0;
+            for (p, v) in ps.iter_mut().zip(vs) {
+                fastest = fastest.max(v.norm_squared());
+                *p += v * dt;
+                let mut image = [0; 3];
+                domain.wrap(p, &mut image);
+            }
+            fastest
+        })
+        .reduce(|| 0.0, f64::max)
+        .sqrt()
+}
 
 /// Spheres per rayon task.
 const SPHERE_CHUNK: usize = 256;
@@ -44,31 +97,39 @@ pub struct StepContext<'a> {
     pub bounds: (Vec3, Vec3),
 }
 
-/// Adds gravity and advances each free sphere's position one leapfrog
-/// step; tracks the displacement since the last neighbour build and checks
-/// that every sphere stays finite and inside the allowed region.
+/// Applies each chunk's impulses (`v += F dt / m`, `w += tau dt / I`), adds
+/// gravity and advances each free sphere's position one leapfrog step;
+/// tracks the displacement since the last neighbour build and checks that
+/// every sphere stays finite and inside the allowed region.
 pub fn drift(
     bodies: &mut Bodies,
     displacement: &mut [Vec3],
+    impulses: &[Vec<Impulse>],
     ctx: &StepContext,
 ) -> IntegrationReport {
     let n = bodies.n_dynamic;
     let Bodies {
         position,
         velocity,
+        angular_velocity,
+        inv_mass,
+        inv_inertia,
         image,
         ..
     } = bodies;
+    let (inv_mass, inv_inertia) = (&*inv_mass, &*inv_inertia);
     let c = SPHERE_CHUNK;
     let gravity_dt = ctx.gravity * ctx.dt;
     let has_gravity = gravity_dt != Vec3::zeros();
     let mut report = position[..n]
         .par_chunks_mut(c)
         .zip(velocity[..n].par_chunks_mut(c))
+        .zip(angular_velocity[..n].par_chunks_mut(c))
         .zip(image[..n].par_chunks_mut(c))
         .zip(displacement[..n].par_chunks_mut(c))
+        .zip(impulses.par_iter())
         .enumerate()
-        .map(|(chunk, (((ps, vs), ims), disps))| {
+        .map(|(chunk, (((((ps, vs), ws), ims), disps), bucket))| {
             // Local copies: the stores below would otherwise force reloads.
             let domain = *ctx.domain;
             let ctx = StepContext {
@@ -89,6 +150,17 @@ pub fn drift(
                 }
             }
             let mut report = IntegrationReport::default();
+            let first = chunk * c;
+            for imp in bucket {
+                let i = imp.sphere as usize;
+                let (v, w) = (&mut vs[i - first], &mut ws[i - first]);
+                *v += imp.force * (inv_mass[i] * ctx.dt);
+                *w += imp.torque * (inv_inertia[i] * ctx.dt);
+                // Spins change only here: catch a non-finite (or overflowing) one.
+                if !w.norm_squared().is_finite() {
+                    report.first_bad = Some(report.first_bad.map_or(i, |b| b.min(i)));
+                }
+            }
             for k in 0..ps.len() {
                 let (p, v) = (&mut ps[k], &mut vs[k]);
                 if has_gravity {
@@ -110,8 +182,9 @@ pub fn drift(
                 // Non-finite (or absurdly large) velocity; spins change only
                 // in the contact impulses, which check them.
                 ok &= v.norm_squared() < f64::INFINITY;
-                if !ok && report.first_bad.is_none() {
-                    report.first_bad = Some(chunk * c + k);
+                if !ok {
+                    let i = first + k;
+                    report.first_bad = Some(report.first_bad.map_or(i, |b| b.min(i)));
                 }
             }
             report

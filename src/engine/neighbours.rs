@@ -2,14 +2,21 @@
 //!
 //! Pairs `(i, j)` with `i` a free sphere and `j > i` (free or wall) whose gap
 //! is below the search distance (skin) are listed sorted by `(i, j)` in rows
-//! (CSR: only j is stored). A rebuild is O(N): counting sort of spheres into cells of edge at
-//! least `2 R_max + skin`, then a 27-cell search. Histories of touching pairs
-//! are carried over by merging the old and new sorted lists.
+//! (CSR: only j is stored). A rebuild is O(N): counting sort of spheres into
+//! cells of edge at least `2 R_max + skin`, then a 27-cell search.
+//!
+//! Contact histories are sparse (a few % of listed pairs touch): each block
+//! of [`FORCE_BLOCK`] free spheres owns a pool of histories, and a pair holds
+//! the index of its slot in its block's pool ([`NO_HISTORY`] while it has
+//! none). A rebuild carries the slot index of every pair that stays listed.
 
 use super::boundary::Domain;
 use super::contact::ContactHistory;
 use super::particles::{Bodies, Vec3};
 use rayon::prelude::*;
+
+/// Slot index of a pair without contact history.
+pub const NO_HISTORY: u32 = u32::MAX;
 
 /// Marks a floor contact in [`Contact::j`].
 pub const FLOOR: u32 = u32::MAX;
@@ -30,6 +37,43 @@ pub struct Contact {
     pub moment: Vec3,
     /// Overlap alpha > 0 [m].
     pub overlap: f64,
+    /// Lever arms `(R_i - alpha/2, R_j - alpha/2)` [m] (0 for the floor's).
+    pub lever: [f64; 2],
+}
+
+/// The contact histories of one block of free spheres.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct HistoryPool {
+    /// History slots (free ones hold the default).
+    pub slots: Vec<ContactHistory>,
+    /// Free slot indices (last freed is reused first).
+    pub free: Vec<u32>,
+}
+
+impl HistoryPool {
+    /// A slot holding the default history.
+    #[inline]
+    pub fn take(&mut self) -> u32 {
+        match self.free.pop() {
+            Some(k) => k,
+            None => {
+                self.slots.push(ContactHistory::default());
+                (self.slots.len() - 1) as u32
+            }
+        }
+    }
+
+    /// Resets slot `k` and returns it to the pool.
+    #[inline]
+    pub fn release(&mut self, k: u32) {
+        self.slots[k as usize] = ContactHistory::default();
+        self.free.push(k);
+    }
+
+    /// Slots in use.
+    pub fn in_use(&self) -> usize {
+        self.slots.len() - self.free.len()
+    }
 }
 
 /// The neighbour list (CSR rows) with per-pair contact history, and the
@@ -41,13 +85,13 @@ pub struct NeighbourList {
     /// Second member j of each pair; the pairs of free sphere i are
     /// `row_start[i]..row_start[i+1]`, sorted by j.
     pub partner: Vec<u32>,
-    /// Contact history of each pair.
-    pub history: Vec<ContactHistory>,
-    /// Per pair: its history may be non-default (after a force evaluation:
-    /// the pair touches). Lets the force pass skip idle slots.
-    pub touching: Vec<bool>,
+    /// History slot of each pair in its block's pool, or [`NO_HISTORY`]
+    /// (after a force evaluation: a slot exactly when the pair touches).
+    pub slot: Vec<u32>,
     /// Row starts (length: free spheres + 1).
     pub row_start: Vec<u32>,
+    /// Contact histories, one pool per block of [`FORCE_BLOCK`] free spheres.
+    pub pools: Vec<HistoryPool>,
     /// Contacts of the last force evaluation, per block of
     /// [`FORCE_BLOCK`] free spheres, in pair order (floor contacts after
     /// each sphere's pairs).
@@ -73,13 +117,10 @@ pub const FORCE_BLOCK: usize = 256;
 #[derive(Clone, Debug, Default)]
 struct RowChunk {
     partner: Vec<u32>,
-    history: Vec<ContactHistory>,
+    slot: Vec<u32>,
     row_len: Vec<u32>,
     scratch: Vec<u32>,
 }
-
-/// Free spheres per rebuild task (fixed: the output does not depend on the thread count).
-const REBUILD_CHUNK: usize = 512;
 
 /// Cell grid geometry.
 #[derive(Clone, Copy, Debug)]
@@ -171,14 +212,14 @@ struct CellIndex<'a> {
 /// The previous list (read-only view for the rebuild tasks).
 struct OldList<'a> {
     partner: &'a [u32],
-    history: &'a [ContactHistory],
+    slot: &'a [u32],
     row_start: &'a [u32],
-    /// The old rows index the same free spheres (else no history is carried).
-    same_spheres: bool,
 }
 
 impl RowChunk {
-    /// Builds the sorted rows of free spheres `range` with their carried histories.
+    /// Builds the sorted rows of free spheres `range` with their carried
+    /// history slots; slots of pairs that leave the list go back to `pool`.
+    #[allow(clippy::too_many_arguments)]
     fn build(
         &mut self,
         range: std::ops::Range<usize>,
@@ -186,10 +227,11 @@ impl RowChunk {
         domain: &Domain,
         cells: &CellIndex,
         old: &OldList,
+        pool: &mut HistoryPool,
         skin: f64,
     ) {
         self.partner.clear();
-        self.history.clear();
+        self.slot.clear();
         self.row_len.clear();
         let grid = &cells.grid;
         for i in range {
@@ -221,23 +263,32 @@ impl RowChunk {
             }
             row.sort_unstable();
             // Merge with the old row of i (both sorted by j).
-            let (o_lo, o_hi) = if old.same_spheres {
-                (old.row_start[i] as usize, old.row_start[i + 1] as usize)
-            } else {
+            let (o_lo, o_hi) = if old.row_start.is_empty() {
                 (0, 0)
+            } else {
+                (old.row_start[i] as usize, old.row_start[i + 1] as usize)
             };
             let mut k_old = o_lo;
             for &j in row.iter() {
                 while k_old < o_hi && old.partner[k_old] < j {
+                    if old.slot[k_old] != NO_HISTORY {
+                        pool.release(old.slot[k_old]);
+                    }
                     k_old += 1;
                 }
                 let h = if k_old < o_hi && old.partner[k_old] == j {
-                    old.history[k_old]
+                    k_old += 1;
+                    old.slot[k_old - 1]
                 } else {
-                    ContactHistory::default()
+                    NO_HISTORY
                 };
                 self.partner.push(j);
-                self.history.push(h);
+                self.slot.push(h);
+            }
+            for &h in &old.slot[k_old..o_hi] {
+                if h != NO_HISTORY {
+                    pool.release(h);
+                }
             }
             self.row_len.push(row.len() as u32);
         }
@@ -294,6 +345,32 @@ impl NeighbourList {
         self.contacts().find(|c| c.pair as usize == k)
     }
 
+    /// History of listed pair `k` of free sphere `i` (`None`: no history).
+    pub fn history_of_pair(&self, i: usize, k: usize) -> Option<&ContactHistory> {
+        let slot = *self.slot.get(k)?;
+        (slot != NO_HISTORY).then(|| &self.pools[i / FORCE_BLOCK].slots[slot as usize])
+    }
+
+    /// History of pair `(i, j)` (`None`: not listed or no history).
+    pub fn history_of(&self, i: usize, j: usize) -> Option<&ContactHistory> {
+        self.history_of_pair(i, self.find(i, j)?)
+    }
+
+    /// Pairs `(i, j)` with a contact history, in list order.
+    pub fn histories(&self) -> impl Iterator<Item = (u32, u32, &ContactHistory)> + '_ {
+        self.pairs()
+            .enumerate()
+            .filter_map(|(k, (i, j))| Some((i, j, self.history_of_pair(i as usize, k)?)))
+    }
+
+    /// Clears every contact history.
+    pub fn clear_histories(&mut self) {
+        self.slot.iter_mut().for_each(|s| *s = NO_HISTORY);
+        self.pools
+            .iter_mut()
+            .for_each(|p| *p = HistoryPool::default());
+    }
+
     /// Rebuilds the list from the current positions, keeping histories of listed pairs.
     pub fn rebuild(&mut self, bodies: &Bodies, domain: &Domain) {
         let n_dyn = bodies.n_dynamic;
@@ -327,14 +404,21 @@ impl NeighbourList {
             }
         }
 
-        // The current list is read in place while the blocks are built, then
-        // overwritten: no second copy of the list is kept.
-        let n_chunks = n_dyn.div_ceil(REBUILD_CHUNK);
-        if self.chunks.len() < n_chunks {
-            self.chunks.resize_with(n_chunks, RowChunk::default);
+        let n_blocks = n_dyn.div_ceil(FORCE_BLOCK);
+        if self.row_start.len() != n_dyn + 1 || self.pools.len() != n_blocks {
+            // Other spheres: nothing to carry over.
+            self.partner.clear();
+            self.slot.clear();
+            self.row_start.clear();
+            self.pools.clear();
+            self.pools.resize_with(n_blocks, HistoryPool::default);
         }
-        // Rows in parallel, one task per fixed block of spheres; each row's
-        // histories are carried over from the old row of the same sphere.
+        if self.chunks.len() < n_blocks {
+            self.chunks.resize_with(n_blocks, RowChunk::default);
+        }
+        // Rows in parallel, one task per block of spheres; each row's history
+        // slots are carried over from the old row of the same sphere. The
+        // current list is read in place, then overwritten.
         {
             let cells = CellIndex {
                 grid,
@@ -343,43 +427,38 @@ impl NeighbourList {
             };
             let old = OldList {
                 partner: &self.partner,
-                history: &self.history,
+                slot: &self.slot,
                 row_start: &self.row_start,
-                same_spheres: self.row_start.len() == n_dyn + 1,
             };
             let skin = self.skin;
-            self.chunks[..n_chunks]
+            self.chunks[..n_blocks]
                 .par_iter_mut()
+                .zip(self.pools.par_iter_mut())
                 .enumerate()
-                .for_each(|(c, chunk)| {
-                    let lo = c * REBUILD_CHUNK;
-                    let hi = (lo + REBUILD_CHUNK).min(n_dyn);
-                    chunk.build(lo..hi, bodies, domain, &cells, &old, skin);
+                .for_each(|(c, (chunk, pool))| {
+                    let lo = c * FORCE_BLOCK;
+                    let hi = (lo + FORCE_BLOCK).min(n_dyn);
+                    chunk.build(lo..hi, bodies, domain, &cells, &old, pool, skin);
                 });
         }
         // Concatenate in block order.
         self.partner.clear();
-        self.history.clear();
+        self.slot.clear();
         self.row_start.clear();
         self.row_start.reserve(n_dyn + 1);
-        for chunk in &self.chunks[..n_chunks] {
+        for chunk in &self.chunks[..n_blocks] {
             let mut at = self.partner.len() as u32;
             for &len in &chunk.row_len {
                 self.row_start.push(at);
                 at += len;
             }
             self.partner.extend_from_slice(&chunk.partner);
-            self.history.extend_from_slice(&chunk.history);
+            self.slot.extend_from_slice(&chunk.slot);
         }
         self.row_start.push(self.partner.len() as u32);
-        self.touching.clear();
-        self.touching
-            .extend(self.history.iter().map(ContactHistory::is_active));
         // Pair indices change: the last evaluation's contacts are void.
-        self.contact_blocks
-            .resize_with(n_dyn.div_ceil(FORCE_BLOCK), Vec::new);
+        self.contact_blocks.resize_with(n_blocks, Vec::new);
         self.contact_blocks.iter_mut().for_each(Vec::clear);
-
         self.rebuilds += 1;
     }
 

@@ -3,9 +3,11 @@
 
 use super::boundary::{BumpyWall, Domain};
 use super::contact::{ContactHistory, ContactLaw, ContactModel};
-use super::forces::{ForceReport, apply_contact_impulses, compute_contact_forces};
-use super::integrator::{IntegrationReport, StepContext, drift};
-use super::neighbours::{FLOOR, FORCE_BLOCK, NeighbourList};
+use super::forces::{ForceReport, compute_contact_forces};
+use super::integrator::{
+    Impulse, IntegrationReport, StepContext, advance_walls, bucket_impulses, drift,
+};
+use super::neighbours::{FLOOR, FORCE_BLOCK, NO_HISTORY, NeighbourList};
 use super::particles::{Bodies, Vec3};
 use super::stability::{Instability, arr};
 use std::time::Instant;
@@ -61,6 +63,9 @@ pub struct Simulation {
     #[serde(skip)]
     pub phase_times: PhaseTimes,
     displacement: Vec<Vec3>,
+    /// Contact impulses of the current step, per drift chunk (scratch).
+    #[serde(skip)]
+    impulses: Vec<Vec<Impulse>>,
     #[serde(skip)]
     last_pair_seconds: f64,
     wall_shift_since_build: f64,
@@ -110,6 +115,7 @@ impl Simulation {
             growth_since_build: 0.0,
             phase_times: PhaseTimes::default(),
             displacement: vec![Vec3::zeros(); n],
+            impulses: Vec::new(),
             last_pair_seconds: 0.0,
             wall_shift_since_build: 0.0,
             needs_rebuild: true,
@@ -153,14 +159,25 @@ impl Simulation {
         }
         let nl = &self.neighbours;
         let pairs = nl.partner.len();
-        let ok = nl.history.len() == pairs
-            && nl.touching.len() == pairs
+        let blocks = nd.div_ceil(FORCE_BLOCK);
+        let ok = nl.slot.len() == pairs
+            && nl.pools.len() == blocks
             && nl.row_start.len() == nd + 1
             && nl.row_start.first().is_some_and(|&e| e == 0)
             && nl.row_start.last().is_some_and(|&e| e as usize == pairs)
             && nl.row_start.windows(2).all(|w| w[0] <= w[1])
             && nl.partner.iter().all(|&j| (j as usize) < n)
-            && nl.contact_blocks.len() == nd.div_ceil(FORCE_BLOCK)
+            && nl.row_start.windows(2).enumerate().all(|(i, w)| {
+                let pool = &nl.pools[i / FORCE_BLOCK];
+                nl.slot[w[0] as usize..w[1] as usize]
+                    .iter()
+                    .all(|&s| s == NO_HISTORY || (s as usize) < pool.slots.len())
+            })
+            && nl.pools.iter().all(|p| {
+                p.free.len() <= p.slots.len()
+                    && p.free.iter().all(|&s| (s as usize) < p.slots.len())
+            })
+            && nl.contact_blocks.len() == blocks
             && nl.contact_blocks.iter().flatten().all(|c| {
                 (c.i as usize) < nd
                     && ((c.j as usize) < n || c.j == FLOOR)
@@ -247,10 +264,7 @@ impl Simulation {
 
     /// Clears every contact history (after packing).
     pub fn clear_contact_history(&mut self) {
-        self.neighbours
-            .history
-            .iter_mut()
-            .for_each(|h| *h = ContactHistory::default());
+        self.neighbours.clear_histories();
         self.floor_history
             .iter_mut()
             .for_each(|h| *h = ContactHistory::default());
@@ -307,32 +321,25 @@ impl Simulation {
         );
         self.last_pair_seconds = start.elapsed().as_secs_f64();
         self.phase_times.pairs += self.last_pair_seconds;
-        let bad_impulse = apply_contact_impulses(&mut self.bodies, &self.neighbours, self.dt);
+        bucket_impulses(&self.neighbours, self.n_dynamic(), &mut self.impulses);
         let ctx = StepContext {
             domain: &self.domain,
             gravity: self.gravity,
             dt: self.dt,
             bounds: self.bounds,
         };
-        let mut report = drift(&mut self.bodies, &mut self.displacement, &ctx);
-        report.first_bad = match (report.first_bad, bad_impulse) {
-            (Some(a), Some(b)) => Some(a.min(b)),
-            (a, b) => a.or(b),
-        };
+        let report = drift(
+            &mut self.bodies,
+            &mut self.displacement,
+            &self.impulses,
+            &ctx,
+        );
         (forces, report)
     }
 
     /// Moves wall spheres with their imposed velocity, wrapping on periodic axes.
     fn advance_walls(&mut self) {
-        let mut fastest: f64 = 0.0;
-        for k in self.bodies.wall_range() {
-            let v = self.bodies.velocity[k];
-            fastest = fastest.max(v.norm());
-            let mut p = self.bodies.position[k] + v * self.dt;
-            let mut image = [0; 3];
-            self.domain.wrap(&mut p, &mut image);
-            self.bodies.position[k] = p;
-        }
+        let fastest = advance_walls(&mut self.bodies, &self.domain, self.dt);
         self.wall_shift_since_build += fastest * self.dt;
     }
 

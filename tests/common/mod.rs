@@ -88,7 +88,10 @@ pub fn collide(sim: &mut Simulation, max_steps: u64) -> Collision {
             continue;
         };
         let overlap = sim.neighbours.contact_of_pair(k).map_or(0.0, |c| c.overlap);
-        let normal = sim.neighbours.history[k].normal_force;
+        let normal = sim
+            .neighbours
+            .history_of_pair(0, k)
+            .map_or(0.0, |h| h.normal_force);
         if overlap > 0.0 {
             touched = true;
             c.peak_overlap = c.peak_overlap.max(overlap);
