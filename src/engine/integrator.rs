@@ -7,36 +7,24 @@
 //! them, adds gravity and advances every sphere.
 
 use super::boundary::Domain;
-use super::neighbours::NeighbourList;
+use super::neighbours::{Contact, FORCE_BLOCK, NeighbourList};
 use super::particles::{Bodies, Vec3};
 use rayon::prelude::*;
 
-/// Force and torque of one contact on one free sphere [N, N m].
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Impulse {
-    pub sphere: u32,
-    pub force: Vec3,
-    pub torque: Vec3,
-}
-
-/// Sorts the impulses of the last force evaluation's contacts into one
-/// bucket per drift chunk, in contact order (free j receives `-F` and the
-/// same-sign torque `(R_j - alpha/2) n x F_t`).
-pub fn bucket_impulses(list: &NeighbourList, n_dynamic: usize, buckets: &mut Vec<Vec<Impulse>>) {
-    buckets.resize_with(n_dynamic.div_ceil(SPHERE_CHUNK), Vec::new);
-    buckets.iter_mut().for_each(Vec::clear);
-    for c in list.contact_blocks.iter().flatten() {
-        buckets[c.i as usize / SPHERE_CHUNK].push(Impulse {
-            sphere: c.i,
-            force: c.force,
-            torque: c.moment * c.lever[0],
-        });
-        if (c.j as usize) < n_dynamic {
-            buckets[c.j as usize / SPHERE_CHUNK].push(Impulse {
-                sphere: c.j,
-                force: -c.force,
-                torque: c.moment * c.lever[1],
-            });
+/// For each drift chunk, the `(block, index)` references of the last force
+/// evaluation's contacts (in contact order) whose free partner j lies in it.
+pub fn index_partner_impulses(
+    list: &NeighbourList,
+    n_dynamic: usize,
+    incoming: &mut Vec<Vec<[u32; 2]>>,
+) {
+    incoming.resize_with(n_dynamic.div_ceil(SPHERE_CHUNK), Vec::new);
+    incoming.iter_mut().for_each(Vec::clear);
+    for (b, block) in list.contact_blocks.iter().enumerate() {
+        for (k, c) in block.iter().enumerate() {
+            if (c.j as usize) < n_dynamic {
+                incoming[c.j as usize / SPHERE_CHUNK].push([b as u32, k as u32]);
+            }
         }
     }
 }
@@ -62,13 +50,17 @@ pub fn advance_walls(bodies: &mut Bodies, domain: &Domain, dt: f64) -> f64 {
         .sqrt()
 }
 
-/// Spheres per rayon task.
-const SPHERE_CHUNK: usize = 256;
+/// Spheres per rayon task: the force blocks, so that chunk c receives the
+/// contacts of force block c as sphere i.
+const SPHERE_CHUNK: usize = FORCE_BLOCK;
 
 /// What one integration step observed.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct IntegrationReport {
-    /// Largest displacement of a free sphere since the last neighbour build [m].
+    /// Largest speed of a free sphere after the step [m/s].
+    pub max_speed: f64,
+    /// Largest displacement of a free sphere since the last neighbour build
+    /// [m], when the step was asked to measure it (else 0).
     pub max_displacement: f64,
     /// Lowest index of a sphere with a non-finite state or outside the bounds.
     pub first_bad: Option<usize>,
@@ -77,6 +69,7 @@ pub struct IntegrationReport {
 impl IntegrationReport {
     fn merge(a: Self, b: Self) -> Self {
         Self {
+            max_speed: a.max_speed.max(b.max_speed),
             max_displacement: a.max_displacement.max(b.max_displacement),
             first_bad: match (a.first_bad, b.first_bad) {
                 (Some(x), Some(y)) => Some(x.min(y)),
@@ -97,14 +90,18 @@ pub struct StepContext<'a> {
     pub bounds: (Vec3, Vec3),
 }
 
-/// Applies each chunk's impulses (`v += F dt / m`, `w += tau dt / I`), adds
+/// Applies each chunk's contact impulses (`v += F dt / m`, `w += tau dt / I`:
+/// first as sphere i, in pair order, then as partner j, in contact order), adds
 /// gravity and advances each free sphere's position one leapfrog step;
-/// tracks the displacement since the last neighbour build and checks that
-/// every sphere stays finite and inside the allowed region.
+/// reports the largest speed and, with `measure_displacement`, the largest
+/// distance from `build_position` (minimum image); checks that every sphere
+/// stays finite and inside the allowed region.
 pub fn drift(
     bodies: &mut Bodies,
-    displacement: &mut [Vec3],
-    impulses: &[Vec<Impulse>],
+    build_position: &[Vec3],
+    measure_displacement: bool,
+    contacts: &[Vec<Contact>],
+    incoming: &[Vec<[u32; 2]>],
     ctx: &StepContext,
 ) -> IntegrationReport {
     let n = bodies.n_dynamic;
@@ -126,10 +123,10 @@ pub fn drift(
         .zip(velocity[..n].par_chunks_mut(c))
         .zip(angular_velocity[..n].par_chunks_mut(c))
         .zip(image[..n].par_chunks_mut(c))
-        .zip(displacement[..n].par_chunks_mut(c))
-        .zip(impulses.par_iter())
+        .zip(build_position[..n].par_chunks(c))
+        .zip(incoming.par_iter())
         .enumerate()
-        .map(|(chunk, (((((ps, vs), ws), ims), disps), bucket))| {
+        .map(|(chunk, (((((ps, vs), ws), ims), p0s), from_partners))| {
             // Local copies: the stores below would otherwise force reloads.
             let domain = *ctx.domain;
             let ctx = StepContext {
@@ -151,37 +148,43 @@ pub fn drift(
             }
             let mut report = IntegrationReport::default();
             let first = chunk * c;
-            for imp in bucket {
-                let i = imp.sphere as usize;
+            let mut impulse = |i: usize, force: Vec3, torque: Vec3| {
                 let (v, w) = (&mut vs[i - first], &mut ws[i - first]);
-                *v += imp.force * (inv_mass[i] * ctx.dt);
-                *w += imp.torque * (inv_inertia[i] * ctx.dt);
+                *v += force * (inv_mass[i] * ctx.dt);
+                *w += torque * (inv_inertia[i] * ctx.dt);
                 // Spins change only here: catch a non-finite (or overflowing) one.
                 if !w.norm_squared().is_finite() {
                     report.first_bad = Some(report.first_bad.map_or(i, |b| b.min(i)));
                 }
+            };
+            for c in &contacts[chunk] {
+                impulse(c.i as usize, c.force, c.moment * c.lever[0]);
+            }
+            for &[b, k] in from_partners {
+                let c = &contacts[b as usize][k as usize];
+                impulse(c.j as usize, -c.force, c.moment * c.lever[1]);
             }
             for k in 0..ps.len() {
                 let (p, v) = (&mut ps[k], &mut vs[k]);
                 if has_gravity {
                     *v += gravity_dt;
                 }
-                let step = *v * ctx.dt;
-                *p += step;
-                // Kept in registers: reloading the just-stored vector stalls store forwarding.
-                let d = disps[k] + step;
-                disps[k] = d;
-                // Squared here, one sqrt per step at the end (max commutes with sqrt).
-                report.max_displacement = report.max_displacement.max(d.norm_squared());
+                *p += *v * ctx.dt;
                 // NaN fails every comparison, so the box test also catches a non-finite p.
                 let mut ok = in_box(p, &box_lo, &box_hi);
                 if !ok {
                     ctx.domain.wrap(p, &mut ims[k]);
                     ok = all_finite(p) && inside(p, &ctx);
                 }
-                // Non-finite (or absurdly large) velocity; spins change only
-                // in the contact impulses, which check them.
-                ok &= v.norm_squared() < f64::INFINITY;
+                // Non-finite (or absurdly large) velocity. Squared here, one
+                // sqrt per step at the end (max commutes with sqrt).
+                let v2 = v.norm_squared();
+                ok &= v2 < f64::INFINITY;
+                report.max_speed = report.max_speed.max(v2);
+                if measure_displacement {
+                    let d = ctx.domain.min_image_wrapped(*p - p0s[k]);
+                    report.max_displacement = report.max_displacement.max(d.norm_squared());
+                }
                 if !ok {
                     let i = first + k;
                     report.first_bad = Some(report.first_bad.map_or(i, |b| b.min(i)));
@@ -190,6 +193,7 @@ pub fn drift(
             report
         })
         .reduce(IntegrationReport::default, IntegrationReport::merge);
+    report.max_speed = report.max_speed.sqrt();
     report.max_displacement = report.max_displacement.sqrt();
     report
 }

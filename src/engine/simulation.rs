@@ -5,7 +5,7 @@ use super::boundary::{BumpyWall, Domain};
 use super::contact::{ContactHistory, ContactLaw, ContactModel};
 use super::forces::{ForceReport, compute_contact_forces};
 use super::integrator::{
-    Impulse, IntegrationReport, StepContext, advance_walls, bucket_impulses, drift,
+    IntegrationReport, StepContext, advance_walls, drift, index_partner_impulses,
 };
 use super::neighbours::{FLOOR, FORCE_BLOCK, NO_HISTORY, NeighbourList};
 use super::particles::{Bodies, Vec3};
@@ -22,6 +22,16 @@ pub struct PhaseTimes {
     pub pairs: f64,
     /// Gather + leapfrog integration + wall motion + checks.
     pub integrate: f64,
+}
+
+/// The largest free-sphere displacement since the last build is measured
+/// exactly at every this many steps; in between it is bounded by `max |v| dt`
+/// per step (the drift then reads no stored displacement).
+pub const EXACT_REACH_EVERY: u64 = 16;
+
+/// True when step number `step` (counted after it) measures the displacement.
+fn measures_displacement(step: u64) -> bool {
+    step.is_multiple_of(EXACT_REACH_EVERY)
 }
 
 /// Everything that evolves, plus the fixed parameters of the run.
@@ -62,10 +72,16 @@ pub struct Simulation {
     /// Time spent per phase since the start.
     #[serde(skip)]
     pub phase_times: PhaseTimes,
-    displacement: Vec<Vec3>,
-    /// Contact impulses of the current step, per drift chunk (scratch).
+    /// Free sphere positions at the last neighbour build.
+    build_position: Vec<Vec3>,
+    /// Upper bound on the displacement of any free sphere since the last
+    /// build [m]: measured every [`EXACT_REACH_EVERY`] steps, else grown by
+    /// `max |v| dt` per step.
+    free_reach: f64,
+    /// Per drift chunk, the contacts of the current step whose partner j
+    /// lies in it (scratch).
     #[serde(skip)]
-    impulses: Vec<Vec<Impulse>>,
+    incoming: Vec<Vec<[u32; 2]>>,
     #[serde(skip)]
     last_pair_seconds: f64,
     wall_shift_since_build: f64,
@@ -114,8 +130,9 @@ impl Simulation {
             peak_overlap: 0.0,
             growth_since_build: 0.0,
             phase_times: PhaseTimes::default(),
-            displacement: vec![Vec3::zeros(); n],
-            impulses: Vec::new(),
+            build_position: Vec::new(),
+            free_reach: 0.0,
+            incoming: Vec::new(),
             last_pair_seconds: 0.0,
             wall_shift_since_build: 0.0,
             needs_rebuild: true,
@@ -144,7 +161,7 @@ impl Simulation {
             return Err(format!("{name} has {len} entries for {n} spheres"));
         }
         let floor_len = if self.floor_z.is_some() { nd } else { 0 };
-        if nd > n || self.displacement.len() != nd || self.floor_history.len() != floor_len {
+        if nd > n || self.build_position.len() != nd || self.floor_history.len() != floor_len {
             return Err(format!("inconsistent free sphere count {nd} of {n}"));
         }
         if let Some(i) = self.intruders.iter().find(|&&i| i >= nd) {
@@ -197,18 +214,21 @@ impl Simulation {
     /// Rebuilds the neighbour list now (histories kept).
     pub fn rebuild_neighbours(&mut self) {
         self.neighbours.rebuild(&self.bodies, &self.domain);
-        self.displacement
-            .iter_mut()
-            .for_each(|d| *d = Vec3::zeros());
+        self.build_position.clear();
+        self.build_position
+            .extend_from_slice(&self.bodies.position[..self.bodies.n_dynamic]);
+        self.free_reach = 0.0;
         self.wall_shift_since_build = 0.0;
         self.growth_since_build = 0.0;
         self.needs_rebuild = false;
     }
 
-    /// Renumbers the free spheres in cell order (y slowest, then z, then x,
+    /// Renumbers the free spheres in cell order (z slowest, then y, then x,
     /// cells of edge `2 R_max + skin`) so that spheres close in space are close
     /// in memory; wall spheres keep their indices. Shear mixes x quickly but
-    /// y and z only by diffusion, so the order stays local for long. The
+    /// y and z only by diffusion, so the order stays local for long; with z
+    /// slowest the neighbours of a sphere lie within three z-layers of the
+    /// thin gap (`3 ny nx` cells), not three y-layers of the wide x-z plane. The
     /// permutation depends only on the positions (not on the thread count);
     /// intruder indices are remapped. Contact histories are cleared: call it
     /// when they are empty (after packing).
@@ -225,7 +245,7 @@ impl Simulation {
         let ny = cells(1);
         let key = |i: usize| {
             let p = &b.position[i];
-            (cell(p, 1, ny) * nz + cell(p, 2, nz)) * nx + cell(p, 0, nx)
+            (cell(p, 2, nz) * ny + cell(p, 1, ny)) * nx + cell(p, 0, nx)
         };
         let mut order: Vec<usize> = (0..n).collect();
         order.sort_by_key(|&i| key(i)); // stable: ties keep their order
@@ -249,7 +269,6 @@ impl Simulation {
         permute(&mut b.inv_inertia, &order);
         permute(&mut b.species, &order);
         permute(&mut b.image, &order);
-        permute(&mut self.displacement, &order);
         for i in &mut self.intruders {
             *i = new_index[*i];
         }
@@ -297,8 +316,12 @@ impl Simulation {
         if max_overlap > self.overlap_limit_d * self.diameter {
             return Err(self.overlap_instability(max_overlap, forces.max_floor_overlap));
         }
-        let reach =
-            report.max_displacement.max(self.wall_shift_since_build) + self.growth_since_build;
+        self.free_reach = if measures_displacement(self.step) {
+            report.max_displacement
+        } else {
+            self.free_reach + report.max_speed * self.dt
+        };
+        let reach = self.free_reach.max(self.wall_shift_since_build) + self.growth_since_build;
         if 2.0 * reach > self.neighbours.skin {
             self.needs_rebuild = true;
         }
@@ -321,17 +344,20 @@ impl Simulation {
         );
         self.last_pair_seconds = start.elapsed().as_secs_f64();
         self.phase_times.pairs += self.last_pair_seconds;
-        bucket_impulses(&self.neighbours, self.n_dynamic(), &mut self.impulses);
+        index_partner_impulses(&self.neighbours, self.n_dynamic(), &mut self.incoming);
         let ctx = StepContext {
             domain: &self.domain,
             gravity: self.gravity,
             dt: self.dt,
             bounds: self.bounds,
         };
+        let measure = measures_displacement(self.step + 1);
         let report = drift(
             &mut self.bodies,
-            &mut self.displacement,
-            &self.impulses,
+            &self.build_position,
+            measure,
+            &self.neighbours.contact_blocks,
+            &self.incoming,
             &ctx,
         );
         (forces, report)
