@@ -146,24 +146,30 @@ pub fn drift(
                     box_hi[a] = ctx.bounds.1[a].next_up();
                 }
             }
-            let mut report = IntegrationReport::default();
             let first = chunk * c;
+            // Kept in locals (registers), not in `report`: a loop-carried max
+            // through memory stalls on store forwarding.
+            let mut first_bad: Option<usize> = None;
+            let mut flag = |i: usize| first_bad = Some(first_bad.map_or(i, |b| b.min(i)));
             let mut impulse = |i: usize, force: Vec3, torque: Vec3| {
                 let (v, w) = (&mut vs[i - first], &mut ws[i - first]);
                 *v += force * (inv_mass[i] * ctx.dt);
                 *w += torque * (inv_inertia[i] * ctx.dt);
                 // Spins change only here: catch a non-finite (or overflowing) one.
-                if !w.norm_squared().is_finite() {
-                    report.first_bad = Some(report.first_bad.map_or(i, |b| b.min(i)));
-                }
+                !w.norm_squared().is_finite()
             };
             for c in &contacts[chunk] {
-                impulse(c.i as usize, c.force, c.moment * c.lever[0]);
+                if impulse(c.i as usize, c.force, c.moment * c.lever[0]) {
+                    flag(c.i as usize);
+                }
             }
             for &[b, k] in from_partners {
                 let c = &contacts[b as usize][k as usize];
-                impulse(c.j as usize, -c.force, c.moment * c.lever[1]);
+                if impulse(c.j as usize, -c.force, c.moment * c.lever[1]) {
+                    flag(c.j as usize);
+                }
             }
+            let mut max_v2: f64 = 0.0;
             for k in 0..ps.len() {
                 let (p, v) = (&mut ps[k], &mut vs[k]);
                 if has_gravity {
@@ -180,16 +186,27 @@ pub fn drift(
                 // sqrt per step at the end (max commutes with sqrt).
                 let v2 = v.norm_squared();
                 ok &= v2 < f64::INFINITY;
-                report.max_speed = report.max_speed.max(v2);
-                if measure_displacement {
-                    let d = ctx.domain.min_image_wrapped(*p - p0s[k]);
-                    report.max_displacement = report.max_displacement.max(d.norm_squared());
+                if v2 > max_v2 {
+                    max_v2 = v2;
                 }
                 if !ok {
-                    let i = first + k;
-                    report.first_bad = Some(report.first_bad.map_or(i, |b| b.min(i)));
+                    flag(first + k);
                 }
             }
+            let mut max_d2: f64 = 0.0;
+            if measure_displacement {
+                for (p, p0) in ps.iter().zip(p0s) {
+                    let d2 = ctx.domain.min_image_wrapped(p - p0).norm_squared();
+                    if d2 > max_d2 {
+                        max_d2 = d2;
+                    }
+                }
+            }
+            let report = IntegrationReport {
+                max_speed: max_v2,
+                max_displacement: max_d2,
+                first_bad,
+            };
             report
         })
         .reduce(IntegrationReport::default, IntegrationReport::merge);
