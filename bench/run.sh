@@ -34,7 +34,7 @@ geom() {
 }
 warmup() { case $1 in 1k) echo 0.5 ;; *) echo 0.2 ;; esac; }
 replic() { case $1 in 250k) echo 3,3 ;; *) echo 1,1 ;; esac; }
-steps() { case $1 in 1k) echo 20000 ;; 30k) echo 2000 ;; 250k) echo 300 ;; esac; }
+steps() { case $1 in 1k) echo 20000 ;; 30k) echo 2000 ;; 250k) echo 1000 ;; esac; }
 
 ours() { # size model threads
   local size=$1 model=$2 t=$3 r

@@ -3,8 +3,9 @@
 //! A checkpoint holds the resolved scenario (TOML text), the whole
 //! [`Simulation`] (bodies with wall spheres, walls, floor histories, time,
 //! step, peak overlap, intruder indices, the neighbour list with its pairs,
-//! contact histories and force slots, the displacement since the last
-//! rebuild) and the accumulated [`Diagnostics`]. Scratch buffers and
+//! history slots and pools and last contacts, the positions at the last
+//! rebuild and the reach bound), the accumulated [`Diagnostics`] and the
+//! recording's intruder trails (so a resumed path continues). Scratch buffers and
 //! wall-clock timers are left out. No random number generator state is
 //! saved: the RNG is only used for the initial packing, which a resume skips.
 //!
@@ -15,6 +16,7 @@
 
 use crate::diagnostics::Diagnostics;
 use crate::engine::Simulation;
+use crate::record::Trail;
 use serde::{Deserialize, Serialize};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -74,6 +76,8 @@ pub struct CheckpointState {
     pub scenario_toml: String,
     pub sim: Simulation,
     pub diagnostics: Diagnostics,
+    /// Intruder trajectories of the recording (empty without one).
+    pub trails: Vec<Trail>,
 }
 
 /// Borrowed form of [`CheckpointState`] for saving without copies.
@@ -82,19 +86,23 @@ struct CheckpointRef<'a> {
     scenario_toml: &'a str,
     sim: &'a Simulation,
     diagnostics: &'a Diagnostics,
+    trails: &'a [Trail],
 }
 
-/// Writes a checkpoint of `sim` and `diagnostics` atomically to `path`.
+/// Writes a checkpoint of `sim`, `diagnostics` and the recording's intruder
+/// `trails` atomically to `path`.
 pub fn save(
     path: &Path,
     scenario_toml: &str,
     sim: &Simulation,
     diagnostics: &Diagnostics,
+    trails: &[Trail],
 ) -> Result<(), CheckpointError> {
     let payload = bincode::serialize(&CheckpointRef {
         scenario_toml,
         sim,
         diagnostics,
+        trails,
     })
     .map_err(|e| CheckpointError::Encode {
         path: path.to_owned(),

@@ -214,11 +214,13 @@ impl Runner {
 
     /// Writes a checkpoint of the complete state to `path` (atomically).
     pub fn save_checkpoint(&self, path: &Path) -> Result<(), CheckpointError> {
+        let trails = self.recorder.as_ref().map_or(&[][..], Recorder::trails);
         checkpoint::save(
             path,
             &self.scenario.to_toml_string(),
             &self.sim,
             &self.diagnostics,
+            trails,
         )
     }
 
@@ -254,6 +256,7 @@ impl Runner {
                     (steps_per_frame, steps_per_points),
                 )?;
                 rec.set_time(sim.step, sim.time)?;
+                rec.restore_trails(state.trails);
                 rec.log_text(
                     "INFO",
                     &format!(

@@ -321,3 +321,65 @@ fn sigint_leaves_a_resumable_checkpoint() {
     let second = Recording::open(&resumed).unwrap();
     assert_eq!(first.store_id(), second.store_id());
 }
+
+#[test]
+fn intruder_path_continues_across_resume() {
+    let dir = tempfile::tempdir().unwrap();
+    let intruder = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/intruder.toml");
+    let run = |duration: &str, out: &Path, extra: &[&str]| {
+        let status = granular()
+            .args(["run", "--quiet", "--duration", duration])
+            .args(["--set", "packing.growth_steps=300"])
+            .args(extra)
+            .arg("--out")
+            .arg(out)
+            .arg(&intruder)
+            .output()
+            .unwrap();
+        assert_eq!(status.status.code(), Some(0), "{status:?}");
+    };
+    let whole = dir.path().join("whole.rrd");
+    run("0.1", &whole, &[]);
+    let ckpt = dir.path().join("run.checkpoint");
+    let first = dir.path().join("first.rrd");
+    let ckpt_arg = ckpt.to_str().unwrap();
+    run(
+        "0.05",
+        &first,
+        &["--checkpoint-every", "0.025", "--checkpoint", ckpt_arg],
+    );
+    assert!(
+        !checkpoint::load(&ckpt).unwrap().trails.is_empty(),
+        "the checkpoint holds the trail"
+    );
+    let second = dir.path().join("second.rrd");
+    let out = granular()
+        .args(["resume", "--quiet", "--duration", "0.03"])
+        .arg(&ckpt)
+        .arg("--out")
+        .arg(&second)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0), "{out:?}");
+    let path = granular::record::layout::INTRUDER_PATH;
+    let (w, b) = (
+        Recording::open(&whole).unwrap(),
+        Recording::open(&second).unwrap(),
+    );
+    let ke = b
+        .scalar_series(granular::record::layout::scalar::ENERGY_KINETIC.path)
+        .unwrap();
+    let last = ke.last().expect("resumed frames").0;
+    let resumed = b.line_strips_at(path, last).unwrap();
+    let points: usize = resumed.iter().map(Vec::len).sum();
+    let frames_after_resume = ke.len();
+    assert!(
+        points > frames_after_resume + 1,
+        "the path starts before the resume: {points} points, {frames_after_resume} frames"
+    );
+    assert_eq!(
+        resumed,
+        w.line_strips_at(path, last).unwrap(),
+        "resumed path at step {last} = uninterrupted path"
+    );
+}

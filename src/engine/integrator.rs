@@ -202,12 +202,11 @@ pub fn drift(
                     }
                 }
             }
-            let report = IntegrationReport {
+            IntegrationReport {
                 max_speed: max_v2,
                 max_displacement: max_d2,
                 first_bad,
-            };
-            report
+            }
         })
         .reduce(IntegrationReport::default, IntegrationReport::merge);
     report.max_speed = report.max_speed.sqrt();

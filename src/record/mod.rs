@@ -33,7 +33,7 @@ use rerun::external::re_chunk_store::external::re_chunk::ChunkBuilder;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
-use trail::Trail;
+pub use trail::Trail;
 
 /// Annotation class ids (match [`crate::engine::particles::species`]).
 pub const CLASSES: [(u16, &str, [u8; 3]); 5] = [
@@ -408,6 +408,16 @@ impl Recorder {
             trail.push(*p);
         }
         Ok(())
+    }
+
+    /// The intruder trajectories so far (for checkpoints).
+    pub fn trails(&self) -> &[Trail] {
+        &self.trails
+    }
+
+    /// Continues the trajectories of a checkpointed run.
+    pub fn restore_trails(&mut self, trails: Vec<Trail>) {
+        self.trails = trails;
     }
 
     /// Logs the trajectories so far ([`layout::INTRUDER_PATH`]): all strips of

@@ -11,7 +11,7 @@
 //! current position is always the end of the last strip.
 
 /// Cell bounds and periodicity, as the trail needs them.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CellBounds {
     /// Lower corner [m].
     pub lo: [f64; 3],
@@ -40,8 +40,9 @@ impl CellBounds {
     }
 }
 
-/// One intruder's trajectory so far.
-#[derive(Clone, Debug)]
+/// One intruder's trajectory so far (saved in checkpoints, so a resumed
+/// recording continues the path).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Trail {
     cell: CellBounds,
     max_points: usize,
