@@ -37,16 +37,29 @@ pub fn sphere_kinematics(
     let li = ri - 0.5 * alpha;
     let lj = rj - 0.5 * alpha;
     let v_rel = (vi + wi.cross(&(n * li))) - (vj - wj.cross(&(n * lj)));
-    let vn = v_rel.dot(&n);
-    let kin = ContactKinematics {
-        normal: n,
-        overlap: alpha,
+    let kin = kinematics(n, alpha, v_rel, reduced_mass, dt);
+    Some((kin, [li, lj]))
+}
+
+/// Kinematics from the unit normal, the overlap and the relative velocity
+/// at the contact point (split into `d(alpha)/dt = v . n` and the tangential rest).
+#[inline]
+fn kinematics(
+    normal: Vec3,
+    overlap: f64,
+    v_rel: Vec3,
+    reduced_mass: f64,
+    dt: f64,
+) -> ContactKinematics {
+    let vn = v_rel.dot(&normal);
+    ContactKinematics {
+        normal,
+        overlap,
         overlap_rate: vn,
-        tangential_velocity: v_rel - n * vn,
+        tangential_velocity: v_rel - normal * vn,
         reduced_mass,
         dt,
-    };
-    Some((kin, [li, lj]))
+    }
 }
 
 /// The contact record of a law's result: force and `n x F_t` on i.
@@ -327,15 +340,7 @@ fn floor_contact<L: ContactLaw>(
     let nrm = Vec3::new(0.0, 0.0, -1.0);
     let lever = ri - 0.5 * alpha;
     let v_rel = b.velocity[i] + b.angular_velocity[i].cross(&(nrm * lever));
-    let vn = v_rel.dot(&nrm);
-    let kin = ContactKinematics {
-        normal: nrm,
-        overlap: alpha,
-        overlap_rate: vn,
-        tangential_velocity: v_rel - nrm * vn,
-        reduced_mass: 1.0 / b.inv_mass[i],
-        dt: s.dt,
-    };
+    let kin = kinematics(nrm, alpha, v_rel, 1.0 / b.inv_mass[i], s.dt);
     let f = s.law.contact_force(&kin, history);
     contacts.push(contact_record((i as u32, FLOOR, 0), &kin, &f, [lever, 0.0]));
     alpha
