@@ -121,6 +121,7 @@ struct BlockSlices<'a> {
     /// Floor histories of the blocks' spheres (empty without a floor).
     floor_history: &'a mut [ContactHistory],
     contacts: &'a mut [Vec<Contact>],
+    partners: &'a mut [Vec<[u32; 2]>],
 }
 
 /// Evaluates every listed pair and floor contact: updates the histories and
@@ -141,8 +142,10 @@ pub fn compute_contact_forces<L: ContactLaw>(
         row_start,
         pools,
         contact_blocks,
+        contact_partners,
         ..
     } = list;
+    contact_partners.resize_with(contact_blocks.len(), Vec::new);
     let shared = Shared {
         law,
         bodies,
@@ -161,6 +164,7 @@ pub fn compute_contact_forces<L: ContactLaw>(
         pools,
         floor_history,
         contacts: contact_blocks,
+        partners: contact_partners,
     };
     split_blocks(&shared, slices)
 }
@@ -181,12 +185,14 @@ fn split_blocks<L: ContactLaw>(s: &Shared<L>, b: BlockSlices) -> ForceReport {
     let (p0, p1) = b.pools.split_at_mut(mid);
     let (f0, f1) = b.floor_history.split_at_mut(floor_split);
     let (c0, c1) = b.contacts.split_at_mut(mid);
+    let (q0, q1) = b.partners.split_at_mut(mid);
     let lower = BlockSlices {
         block: b.block,
         slot: s0,
         pools: p0,
         floor_history: f0,
         contacts: c0,
+        partners: q0,
     };
     let upper = BlockSlices {
         block: b.block + mid,
@@ -194,6 +200,7 @@ fn split_blocks<L: ContactLaw>(s: &Shared<L>, b: BlockSlices) -> ForceReport {
         pools: p1,
         floor_history: f1,
         contacts: c1,
+        partners: q1,
     };
     let (a, c) = rayon::join(|| split_blocks(s, lower), || split_blocks(s, upper));
     ForceReport::merge(a, c)
@@ -251,6 +258,9 @@ fn block_forces<L: ContactLaw>(s: &Shared<L>, b: BlockSlices) -> ForceReport {
     let base = s.row_start[lo] as usize;
     let contacts = &mut b.contacts[0];
     contacts.clear();
+    let free_partners = &mut b.partners[0];
+    free_partners.clear();
+    let n_free = bodies.n_dynamic;
     let pool = &mut b.pools[0];
     let mut report = ForceReport::default();
     for i in lo..hi {
@@ -267,6 +277,9 @@ fn block_forces<L: ContactLaw>(s: &Shared<L>, b: BlockSlices) -> ForceReport {
             if (dist2 < rsum * rsum) | (slots[m] != NO_HISTORY) {
                 let ids = (i, j, r0 + m);
                 let overlap = pair_contact(s, pool, &mut slots[m], contacts, ids, d);
+                if overlap > 0.0 && j < n_free {
+                    free_partners.push([(contacts.len() - 1) as u32, j as u32]);
+                }
                 report.max_pair_overlap = report.max_pair_overlap.max(overlap);
             }
         }

@@ -13,20 +13,32 @@ use rayon::prelude::*;
 
 /// For each drift chunk, the `(block, index)` references of the last force
 /// evaluation's contacts (in contact order) whose free partner j lies in it.
+/// Parallel over groups of chunks, each scanning the compact partner lists of
+/// all blocks: the lists do not depend on the grouping.
 pub fn index_partner_impulses(
     list: &NeighbourList,
     n_dynamic: usize,
     incoming: &mut Vec<Vec<[u32; 2]>>,
 ) {
-    incoming.resize_with(n_dynamic.div_ceil(SPHERE_CHUNK), Vec::new);
-    incoming.iter_mut().for_each(Vec::clear);
-    for (b, block) in list.contact_blocks.iter().enumerate() {
-        for (k, c) in block.iter().enumerate() {
-            if (c.j as usize) < n_dynamic {
-                incoming[c.j as usize / SPHERE_CHUNK].push([b as u32, k as u32]);
+    let n_chunks = n_dynamic.div_ceil(SPHERE_CHUNK);
+    incoming.resize_with(n_chunks, Vec::new);
+    let per_task = n_chunks.div_ceil(rayon::current_num_threads()).max(1);
+    let partners = &list.contact_partners;
+    incoming
+        .par_chunks_mut(per_task)
+        .enumerate()
+        .for_each(|(t, group)| {
+            group.iter_mut().for_each(Vec::clear);
+            let first = t * per_task;
+            for (b, block) in partners.iter().enumerate() {
+                for &[k, j] in block {
+                    let c = j as usize / SPHERE_CHUNK;
+                    if let Some(list) = c.checked_sub(first).and_then(|c| group.get_mut(c)) {
+                        list.push([b as u32, k]);
+                    }
+                }
             }
-        }
-    }
+        });
 }
 
 /// Moves the wall spheres (`n_dynamic..`) with their imposed velocity,

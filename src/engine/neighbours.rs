@@ -96,6 +96,10 @@ pub struct NeighbourList {
     /// [`FORCE_BLOCK`] free spheres, in pair order (floor contacts after
     /// each sphere's pairs).
     pub contact_blocks: Vec<Vec<Contact>>,
+    /// Per block, `[index in the block, j]` of its contacts whose partner j
+    /// is a free sphere (scratch of the force pass, read by the drift).
+    #[serde(skip)]
+    pub contact_partners: Vec<Vec<[u32; 2]>>,
     /// Number of rebuilds so far.
     pub rebuilds: u64,
     // Scratch buffers reused between rebuilds (not saved in checkpoints).
