@@ -62,8 +62,8 @@ pub fn sample_intruder(sim: &Simulation, i: usize) -> IntruderSample {
         s.angles_deg
             .push(if theta < 0.0 { theta + 360.0 } else { theta });
     };
-    // Pairs where the intruder is i first, then those where it is j (the
-    // order of the former row / incoming-index sums).
+    // Contacts where the intruder is i first, then those where it is j (the
+    // order in which the drift applies their impulses).
     for o in nl.contacts().filter(|o| o.i as usize == i) {
         let j = o.j as usize;
         add(o.force, sim.domain.min_image(b.position[j] - b.position[i]));
