@@ -52,6 +52,27 @@ fn analyze_writes_results_with_the_same_recording_id() {
         paths.iter().any(|p| p == "/analysis/secondary_flow/dwt/D1"),
         "{paths:?}"
     );
+    let scalogram = a
+        .entities()
+        .into_iter()
+        .find(|e| e.path == "/analysis/secondary_flow/morlet_scalogram")
+        .expect("the Morlet scalogram is in the recording");
+    assert!(
+        scalogram.archetypes.iter().any(|x| x == "Tensor"),
+        "{:?}",
+        scalogram.archetypes
+    );
+    let bp = a
+        .blueprint()
+        .expect("the analysis recording has a blueprint");
+    assert!(
+        bp.views
+            .iter()
+            .any(|(class, _, origin)| class == "TensorView"
+                && origin == "/analysis/secondary_flow/morlet_scalogram"),
+        "{:?}",
+        bp.views
+    );
     let numbers = std::fs::read_to_string(dir.join("intruder.analysis.toml")).unwrap();
     assert!(numbers.contains("rms_y_over_d"), "{numbers}");
 

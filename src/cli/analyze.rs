@@ -163,6 +163,16 @@ fn write_results(
             )
             .map_err(rerr)?;
         }
+        if !s.scales.is_empty() {
+            let shape = [s.scales.len(), s.scalogram.len() / s.scales.len()];
+            rec.log_matrix(
+                &format!("{a}/secondary_flow/morlet_scalogram"),
+                shape,
+                &s.scalogram,
+                ["scale", "x"],
+            )
+            .map_err(rerr)?;
+        }
     }
     rec.log_text(
         "INFO",

@@ -44,6 +44,8 @@ pub enum EntityKind {
     Scalars,
     /// BarChart.
     BarChart,
+    /// Tensor (e.g. a wavelet scalogram), shown in a tensor view.
+    Tensor,
     /// TextDocument.
     TextDocument,
     /// TextLog.
@@ -312,6 +314,17 @@ fn layout_tree(input: &BlueprintInput<'_>, tree: &mut Tree) -> Node {
         .cloned()
         .collect();
     bar_group(tree, "Histograms", other);
+    let tensors = of_kind(EntityKind::Tensor, "/");
+    if !tensors.is_empty() {
+        let views: Vec<Node> = tensors
+            .iter()
+            .map(|p| {
+                let title = p.rsplit('/').next().unwrap_or(p).replace('_', " ");
+                tree.view("TensorView", &title, p, vec!["$origin".into()])
+            })
+            .collect();
+        bar_tabs.push(tree.container(ContainerKind::Grid, Some("Scalograms"), views, &[]));
+    }
 
     let right_parts: Vec<Node> = [tree.tabs(series_tabs), tree.tabs(bar_tabs)]
         .into_iter()

@@ -496,6 +496,28 @@ impl Recorder {
         self.push_row(entity, &chart, EntityKind::BarChart)
     }
 
+    /// A 2-D array of f64 at the current time (a Tensor with named axes),
+    /// e.g. a scalogram `|W(s, x)|` of `shape = [scales, positions]`, row-major.
+    pub fn log_matrix(
+        &mut self,
+        entity: &str,
+        shape: [usize; 2],
+        values: &[f64],
+        axis_names: [&str; 2],
+    ) -> Result<(), RecordError> {
+        if shape[0] * shape[1] != values.len() {
+            return Err(RecordError::Usage(
+                "log_matrix: shape does not match the values",
+            ));
+        }
+        let data = rerun::datatypes::TensorData::new(
+            vec![shape[0] as u64, shape[1] as u64],
+            rerun::datatypes::TensorBuffer::F64(values.to_vec().into()),
+        )
+        .with_dim_names(axis_names);
+        self.push_row(entity, &rerun::Tensor::new(data), EntityKind::Tensor)
+    }
+
     /// One scalar sample at the current time (buffered; see
     /// [`RecorderOptions::batch_frames`]). The first sample of an entity
     /// also logs its static SeriesLines name ([`layout::scalar`]).
