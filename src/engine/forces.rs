@@ -206,53 +206,12 @@ fn split_blocks<L: ContactLaw>(s: &Shared<L>, b: BlockSlices) -> ForceReport {
     ForceReport::merge(a, c)
 }
 
-/// Minimum image for positions wrapped into the cell, branch-free: per
-/// axis, `d -= L` if `d > L/2`, `d += L` if `d < -L/2` (`L/2 = inf` on a
-/// non-periodic axis). Equals `Domain::min_image_wrapped` for wrapped positions.
-#[derive(Clone, Copy, Debug)]
-struct WrappedImage {
-    length: Vec3,
-    half: Vec3,
-}
-
-impl WrappedImage {
-    fn new(domain: &Domain) -> Self {
-        let mut half = Vec3::repeat(f64::INFINITY);
-        let mut length = Vec3::zeros();
-        for a in 0..3 {
-            if domain.periodic[a] {
-                length[a] = domain.lengths[a];
-                half[a] = 0.5 * domain.lengths[a];
-            }
-        }
-        Self { length, half }
-    }
-
-    #[inline(always)]
-    fn apply(&self, mut d: Vec3) -> Vec3 {
-        for a in 0..3 {
-            let up = if d[a] < -self.half[a] {
-                self.length[a]
-            } else {
-                0.0
-            };
-            let down = if d[a] > self.half[a] {
-                self.length[a]
-            } else {
-                0.0
-            };
-            d[a] += up - down;
-        }
-        d
-    }
-}
-
 /// The force pass of one block of free spheres. The loop over pairs only
 /// tests distances; touching pairs and ending contacts go to [`pair_contact`].
 fn block_forces<L: ContactLaw>(s: &Shared<L>, b: BlockSlices) -> ForceReport {
     let bodies = s.bodies;
     let (pos, radius) = (&bodies.position[..], &bodies.radius[..]);
-    let image = WrappedImage::new(&s.domain);
+    let image = s.domain.wrapped_image();
     let lo = b.block * FORCE_BLOCK;
     let hi = (lo + FORCE_BLOCK).min(bodies.n_dynamic);
     let base = s.row_start[lo] as usize;

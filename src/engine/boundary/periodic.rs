@@ -39,6 +39,12 @@ impl Domain {
         d
     }
 
+    /// The branch-free minimum image of this cell, for hot loops over
+    /// separations of wrapped positions.
+    pub fn wrapped_image(&self) -> WrappedImage {
+        WrappedImage::new(self)
+    }
+
     /// Minimum-image separation vector (`r_j - r_i` reduced on periodic axes).
     #[inline]
     pub fn min_image(&self, mut d: Vec3) -> Vec3 {
@@ -91,5 +97,47 @@ impl Domain {
     /// Cell volume [m^3].
     pub fn volume(&self) -> f64 {
         self.lengths.x * self.lengths.y * self.lengths.z
+    }
+}
+
+/// Minimum image for positions wrapped into the cell, branch-free: per
+/// axis, `d -= L` if `d > L/2`, `d += L` if `d < -L/2` (`L/2 = inf` on a
+/// non-periodic axis). Equals [`Domain::min_image_wrapped`] for wrapped positions
+/// (without its fallback for unwrapped ones); built by [`Domain::wrapped_image`].
+#[derive(Clone, Copy, Debug)]
+pub struct WrappedImage {
+    length: Vec3,
+    half: Vec3,
+}
+
+impl WrappedImage {
+    fn new(domain: &Domain) -> Self {
+        let mut half = Vec3::repeat(f64::INFINITY);
+        let mut length = Vec3::zeros();
+        for a in 0..3 {
+            if domain.periodic[a] {
+                length[a] = domain.lengths[a];
+                half[a] = 0.5 * domain.lengths[a];
+            }
+        }
+        Self { length, half }
+    }
+
+    #[inline(always)]
+    pub fn apply(&self, mut d: Vec3) -> Vec3 {
+        for a in 0..3 {
+            let up = if d[a] < -self.half[a] {
+                self.length[a]
+            } else {
+                0.0
+            };
+            let down = if d[a] > self.half[a] {
+                self.length[a]
+            } else {
+                0.0
+            };
+            d[a] += up - down;
+        }
+        d
     }
 }
