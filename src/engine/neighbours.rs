@@ -336,14 +336,6 @@ impl NeighbourList {
             .filter(|c| c.j != FLOOR)
     }
 
-    /// Floor contacts of the last force evaluation, in sphere order.
-    pub fn floor_contacts(&self) -> impl Iterator<Item = &Contact> + '_ {
-        self.contact_blocks
-            .iter()
-            .flatten()
-            .filter(|c| c.j == FLOOR)
-    }
-
     /// The contact of listed pair `k` in the last force evaluation, if it touched.
     pub fn contact_of_pair(&self, k: usize) -> Option<&Contact> {
         self.contacts().find(|c| c.pair as usize == k)
@@ -353,11 +345,6 @@ impl NeighbourList {
     pub fn history_of_pair(&self, i: usize, k: usize) -> Option<&ContactHistory> {
         let slot = *self.slot.get(k)?;
         (slot != NO_HISTORY).then(|| &self.pools[i / FORCE_BLOCK].slots[slot as usize])
-    }
-
-    /// History of pair `(i, j)` (`None`: not listed or no history).
-    pub fn history_of(&self, i: usize, j: usize) -> Option<&ContactHistory> {
-        self.history_of_pair(i, self.find(i, j)?)
     }
 
     /// Pairs `(i, j)` with a contact history, in list order.
