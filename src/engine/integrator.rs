@@ -72,8 +72,8 @@ pub struct IntegrationReport {
     /// Largest speed of a free sphere after the step [m/s].
     pub max_speed: f64,
     /// Largest displacement of a free sphere since the last neighbour build
-    /// [m], when the step was asked to measure it (else 0).
-    pub max_displacement: f64,
+    /// [m], when the step was asked to measure it.
+    pub max_displacement: Option<f64>,
     /// Lowest index of a sphere with a non-finite state or outside the bounds.
     pub first_bad: Option<usize>,
 }
@@ -82,7 +82,10 @@ impl IntegrationReport {
     fn merge(a: Self, b: Self) -> Self {
         Self {
             max_speed: a.max_speed.max(b.max_speed),
-            max_displacement: a.max_displacement.max(b.max_displacement),
+            max_displacement: match (a.max_displacement, b.max_displacement) {
+                (Some(x), Some(y)) => Some(x.max(y)),
+                (x, y) => x.or(y),
+            },
             first_bad: match (a.first_bad, b.first_bad) {
                 (Some(x), Some(y)) => Some(x.min(y)),
                 (x, None) => x,
@@ -205,14 +208,16 @@ pub fn drift(
                     flag(first + k);
                 }
             }
-            let mut max_d2: f64 = 0.0;
+            let mut max_d2: Option<f64> = None;
             if measure_displacement {
+                let mut m: f64 = 0.0;
                 for (p, p0) in ps.iter().zip(p0s) {
                     let d2 = ctx.domain.min_image_wrapped(p - p0).norm_squared();
-                    if d2 > max_d2 {
-                        max_d2 = d2;
+                    if d2 > m {
+                        m = d2;
                     }
                 }
+                max_d2 = Some(m);
             }
             IntegrationReport {
                 max_speed: max_v2,
@@ -222,7 +227,7 @@ pub fn drift(
         })
         .reduce(IntegrationReport::default, IntegrationReport::merge);
     report.max_speed = report.max_speed.sqrt();
-    report.max_displacement = report.max_displacement.sqrt();
+    report.max_displacement = report.max_displacement.map(f64::sqrt);
     report
 }
 

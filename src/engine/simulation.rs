@@ -29,11 +29,6 @@ pub struct PhaseTimes {
 /// per step (the drift then reads no stored displacement).
 pub const EXACT_REACH_EVERY: u64 = 16;
 
-/// True when step number `step` (counted after it) measures the displacement.
-fn measures_displacement(step: u64) -> bool {
-    step.is_multiple_of(EXACT_REACH_EVERY)
-}
-
 /// Everything that evolves, plus the fixed parameters of the run.
 /// Serialisable for checkpoints; wall-clock timers are not saved.
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
@@ -198,7 +193,7 @@ impl Simulation {
             && nl.contact_blocks.iter().flatten().all(|c| {
                 (c.i as usize) < nd
                     && ((c.j as usize) < n || c.j == FLOOR)
-                    && (c.pair as usize) <= pairs
+                    && (c.j == FLOOR || (c.pair as usize) < pairs)
             });
         if !ok {
             return Err("inconsistent neighbour list".into());
@@ -316,11 +311,9 @@ impl Simulation {
         if max_overlap > self.overlap_limit_d * self.diameter {
             return Err(self.overlap_instability(max_overlap, forces.max_floor_overlap));
         }
-        self.free_reach = if measures_displacement(self.step) {
-            report.max_displacement
-        } else {
-            self.free_reach + report.max_speed * self.dt
-        };
+        self.free_reach = report
+            .max_displacement
+            .unwrap_or(self.free_reach + report.max_speed * self.dt);
         let reach = self.free_reach.max(self.wall_shift_since_build) + self.growth_since_build;
         if 2.0 * reach > self.neighbours.skin {
             self.needs_rebuild = true;
@@ -351,7 +344,8 @@ impl Simulation {
             dt: self.dt,
             bounds: self.bounds,
         };
-        let measure = measures_displacement(self.step + 1);
+        // Measured when the step number reached by this step is a multiple.
+        let measure = (self.step + 1).is_multiple_of(EXACT_REACH_EVERY);
         let report = drift(
             &mut self.bodies,
             &self.build_position,
