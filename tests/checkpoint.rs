@@ -195,6 +195,18 @@ fn granular() -> std::process::Command {
     std::process::Command::new(env!("CARGO_BIN_EXE_granular"))
 }
 
+/// `granular resume --quiet --duration D CKPT --out OUT`; asserts exit 0.
+fn resume_cli(ckpt: &Path, duration: &str, out: &Path) {
+    let status = granular()
+        .args(["resume", "--quiet", "--duration", duration])
+        .arg(ckpt)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap();
+    assert_eq!(status.status.code(), Some(0), "{status:?}");
+}
+
 fn couette_path() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/couette.toml")
 }
@@ -231,14 +243,7 @@ fn cli_run_with_checkpoints_then_resume_keeps_the_recording_id() {
     let at = state.sim.step;
 
     let resumed = dir.path().join("second.rrd");
-    let out = granular()
-        .args(["resume", "--quiet", "--duration", "0.03"])
-        .arg(&ckpt)
-        .arg("--out")
-        .arg(&resumed)
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(0), "{out:?}");
+    resume_cli(&ckpt, "0.03", &resumed);
     let a = Recording::open(&rrd).unwrap();
     let b = Recording::open(&resumed).unwrap();
     assert_eq!(a.store_id(), b.store_id());
@@ -310,14 +315,7 @@ fn sigint_leaves_a_resumable_checkpoint() {
     assert!(state.sim.step > 0);
 
     let resumed = dir.path().join("resumed.rrd");
-    let out = granular()
-        .args(["resume", "--quiet", "--duration", "0.02"])
-        .arg(&ckpt)
-        .arg("--out")
-        .arg(&resumed)
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(0), "{out:?}");
+    resume_cli(&ckpt, "0.02", &resumed);
     let second = Recording::open(&resumed).unwrap();
     assert_eq!(first.store_id(), second.store_id());
 }
@@ -353,14 +351,7 @@ fn intruder_path_continues_across_resume() {
         "the checkpoint holds the trail"
     );
     let second = dir.path().join("second.rrd");
-    let out = granular()
-        .args(["resume", "--quiet", "--duration", "0.03"])
-        .arg(&ckpt)
-        .arg("--out")
-        .arg(&second)
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(0), "{out:?}");
+    resume_cli(&ckpt, "0.03", &second);
     let path = granular::record::layout::INTRUDER_PATH;
     let (w, b) = (
         Recording::open(&whole).unwrap(),
