@@ -4,7 +4,7 @@
 //! `cargo run --release --example annulus_rise -- [duration_s] [--set key=value]...`
 
 use granular::config::Scenario;
-use granular::diagnostics::observer::bed_height;
+use granular::diagnostics::observers::bed::bed_height;
 use granular::runner::Runner;
 use std::path::Path;
 

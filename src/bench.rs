@@ -6,9 +6,10 @@
 //! LAMMPS `fix ave/chunk` so both codes are compared with one script.
 
 use crate::config::{Derived, Scenario};
-use crate::engine::boundary::{BumpyWall, Domain};
+use crate::engine::boundary::{Boundaries, BumpyWall, Domain, Floor};
 use crate::engine::particles::{Bodies, Vec3, species};
-use crate::engine::{Instability, SetupError, Simulation, build};
+use crate::engine::{Instability, Simulation};
+use crate::scenarios::{SetupError, build};
 use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -69,7 +70,7 @@ pub struct BenchReport {
     pub pairs: usize,
     pub contacts: usize,
     /// Seconds of the timed steps per phase.
-    pub phases: crate::engine::simulation::PhaseTimes,
+    pub phases: crate::engine::counters::StepCounters,
 }
 
 impl std::fmt::Display for BenchReport {
@@ -95,17 +96,10 @@ impl std::fmt::Display for BenchReport {
         writeln!(f, "rebuilds_timed       {}", self.rebuilds_timed)?;
         writeln!(f, "pairs_listed         {}", self.pairs)?;
         writeln!(f, "contacts             {}", self.contacts)?;
-        let p = &self.phases;
-        let pc = |x: f64| 100.0 * x / self.seconds.max(1e-300);
+        let [(n, pn), (p, pp), (i, pi)] = self.phases.shares();
         writeln!(
             f,
-            "phases_s             neigh {:.4} ({:.1} %)  pair {:.4} ({:.1} %)  integrate {:.4} ({:.1} %)",
-            p.neighbours,
-            pc(p.neighbours),
-            p.pairs,
-            pc(p.pairs),
-            p.integrate,
-            pc(p.integrate)
+            "phases_s             neigh {n:.4} ({pn:.1} %)  pair {p:.4} ({pp:.1} %)  integrate {i:.4} ({pi:.1} %)"
         )?;
         write!(f, "state_hash           {:016x}", self.state_hash)
     }
@@ -135,7 +129,7 @@ pub fn run(s: &Scenario, opt: &BenchOptions) -> Result<BenchReport, BenchError> 
     });
     let mut blocks = String::new();
     let rebuilds0 = sim.neighbours.rebuilds;
-    let phases0 = sim.phase_times;
+    sim.counters.reset();
     let mut seconds = 0.0;
     let cpu0 = thread_cpu_seconds();
     for k in 1..=opt.steps {
@@ -176,11 +170,7 @@ pub fn run(s: &Scenario, opt: &BenchOptions) -> Result<BenchReport, BenchError> 
         peak_rss_kib: peak_rss_kib(),
         state_hash: state_hash(&sim),
         rebuilds_timed: sim.neighbours.rebuilds - rebuilds0,
-        phases: crate::engine::simulation::PhaseTimes {
-            neighbours: sim.phase_times.neighbours - phases0.neighbours,
-            pairs: sim.phase_times.pairs - phases0.pairs,
-            integrate: sim.phase_times.integrate - phases0.integrate,
-        },
+        phases: sim.counters,
         pairs: sim.neighbours.len(),
         contacts: sim.neighbours.contacts().count(),
     })
@@ -252,7 +242,7 @@ pub fn state_hash(sim: &Simulation) -> u64 {
 /// copy. Contact histories start empty; the neighbour list is rebuilt.
 pub fn replicate(sim: &Simulation, n: [usize; 2]) -> Simulation {
     let src = &sim.bodies;
-    let l = sim.domain.lengths;
+    let l = sim.boundaries.domain.lengths;
     let shifts: Vec<Vec3> = (0..n[1])
         .flat_map(|kz| (0..n[0]).map(move |kx| Vec3::new(kx as f64 * l.x, 0.0, kz as f64 * l.z)))
         .collect();
@@ -279,7 +269,7 @@ pub fn replicate(sim: &Simulation, n: [usize; 2]) -> Simulation {
     }
     b.n_dynamic = b.len();
     let mut walls = Vec::new();
-    for w in &sim.walls {
+    for w in &sim.boundaries.walls {
         let start = b.len();
         for &s in &shifts {
             for k in w.spheres.clone() {
@@ -294,20 +284,15 @@ pub fn replicate(sim: &Simulation, n: [usize; 2]) -> Simulation {
     debug_assert!(b.species[b.n_dynamic..].iter().all(|&s| s == species::WALL));
     let domain = Domain {
         lengths: Vec3::new(l.x * n[0] as f64, l.y, l.z * n[1] as f64),
-        ..sim.domain
+        ..sim.boundaries.domain
     };
-    let mut out = Simulation::new(
-        b,
+    let floor = sim.boundaries.floor_z().map(|z| Floor::new(z, b.n_dynamic));
+    let boundaries = Boundaries {
         domain,
         walls,
-        sim.floor_z,
-        sim.gravity,
-        sim.model,
-        sim.dt,
-        sim.neighbours.skin,
-        sim.diameter,
-    );
-    out.overlap_limit_d = sim.overlap_limit_d;
+        floor,
+    };
+    let mut out = Simulation::new(b, boundaries, sim.model, sim.params);
     out.intruders = intruders;
     out.sort_free_spheres_by_cell();
     out.time = sim.time;
@@ -328,10 +313,10 @@ pub fn write_lammps_data(
     }
     let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
     let b = &sim.bodies;
-    let lo = sim.domain.lo;
-    let hi = sim.domain.lo + sim.domain.lengths;
+    let lo = sim.boundaries.domain.lo;
+    let hi = sim.boundaries.domain.lo + sim.boundaries.domain.lengths;
     let mut kind = vec![1u8; b.len()];
-    for (w, t) in sim.walls.iter().zip([2u8, 3]) {
+    for (w, t) in sim.boundaries.walls.iter().zip([2u8, 3]) {
         kind[w.spheres.clone()].iter_mut().for_each(|k| *k = t);
     }
     writeln!(

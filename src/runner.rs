@@ -3,14 +3,14 @@
 
 use crate::checkpoint::{self, CheckpointError};
 use crate::config::{Derived, Scenario};
-use crate::diagnostics::{
-    Diagnostics, DiagnosticsContext, FrameReport, NormalisedProfiles, RunReport, zone_profiles,
-};
+use crate::diagnostics::observers::gap_profiles::half_gap_velocity;
+use crate::diagnostics::{Diagnostics, DiagnosticsContext, FrameReport, RunReport};
 use crate::engine::boundary::WallSide;
 use crate::engine::particles::species;
-use crate::engine::{Instability, SetupError, Simulation, build};
+use crate::engine::{Instability, Simulation};
 use crate::record::layout::{self, scalar};
 use crate::record::{CellBounds, RecordError, Recorder, RecorderOptions, UpAxis};
+use crate::scenarios::{self, ScenarioFamily, SetupError};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -49,6 +49,8 @@ pub struct RunSummary {
     /// Largest overlap / d reached.
     pub peak_overlap_d: f64,
     pub neighbour_rebuilds: u64,
+    /// Why the run stopped before `run.duration` (`run.stop_when`), if it did.
+    pub stop_reason: Option<String>,
 }
 
 impl std::fmt::Display for RunSummary {
@@ -70,7 +72,11 @@ impl std::fmt::Display for RunSummary {
             self.particle_steps_per_second
         )?;
         writeln!(f, "largest overlap / d  {:.5}", self.peak_overlap_d)?;
-        write!(f, "neighbour rebuilds   {}", self.neighbour_rebuilds)
+        write!(f, "neighbour rebuilds   {}", self.neighbour_rebuilds)?;
+        match &self.stop_reason {
+            Some(why) => write!(f, "\nstopped              {why}"),
+            None => Ok(()),
+        }
     }
 }
 
@@ -92,6 +98,8 @@ pub struct RunOptions {
 /// A scenario being run, with its optional recording.
 pub struct Runner {
     pub scenario: Scenario,
+    /// The scenario's family (from `scenario.kind`).
+    pub family: &'static dyn ScenarioFamily,
     pub derived: Derived,
     pub sim: Simulation,
     recorder: Option<Recorder>,
@@ -106,6 +114,8 @@ pub struct Runner {
     steps_run: u64,
     /// (steps run, wall time) at the previous frame, for the performance series.
     last_frame_clock: (u64, f64),
+    /// Set when `run.stop_when` has happened.
+    stop_reason: Option<String>,
 }
 
 /// Recording id: name, seed and a hash of the resolved scenario, so the same
@@ -135,7 +145,8 @@ impl Runner {
             Some(path) => Some(open_recorder(&scenario, path, 0)?),
             None => None,
         };
-        let setup = match build(&scenario) {
+        let family = scenarios::family(scenario.kind);
+        let setup = match family.build(&scenario) {
             Ok(setup) => setup,
             Err(e) => {
                 if let (Some(rec), Some(path)) = (recorder.take(), out) {
@@ -163,16 +174,13 @@ impl Runner {
                     sim.n_dynamic(),
                     sim.bodies.len() - sim.n_dynamic(),
                     derived.dt,
-                    derived.shear_rate,
+                    family.scales(&scenario, &derived).shear_rate,
                     setup.packing.steps,
                     setup.packing.residual_overlap_d
                 ),
             )?;
         }
-        let diagnostics = Diagnostics::new(
-            DiagnosticsContext::new(&scenario, &derived, &setup.simulation),
-            &setup.simulation,
-        );
+        let diagnostics = new_diagnostics(&scenario, &derived, &setup.simulation);
         let mut runner = Self::assemble(
             scenario,
             derived,
@@ -197,6 +205,7 @@ impl Runner {
         (steps_per_frame, steps_per_points): (u64, u64),
     ) -> Self {
         Self {
+            family: scenarios::family(scenario.kind),
             scenario,
             derived,
             sim,
@@ -209,6 +218,7 @@ impl Runner {
             wall_time: 0.0,
             steps_run: 0,
             last_frame_clock: (0, 0.0),
+            stop_reason: None,
         }
     }
 
@@ -296,7 +306,9 @@ impl Runner {
     /// logged to `/log` and flushed before it is returned.
     pub fn step(&mut self) -> Result<(), RunError> {
         let start = Instant::now();
+        self.family.before_step(&mut self.sim);
         let result = self.sim.step();
+        self.family.after_step(&mut self.sim);
         self.wall_time += start.elapsed().as_secs_f64();
         self.steps_run += 1;
         if let Err(e) = result {
@@ -305,8 +317,16 @@ impl Runner {
         }
         if self.sim.step.is_multiple_of(self.steps_per_frame) {
             self.record_frame()?;
+            if self.stop_reason.is_none() {
+                self.stop_reason = self.family.stop_reason(&self.scenario, &self.diagnostics);
+            }
         }
         Ok(())
+    }
+
+    /// Why the run stopped early (`run.stop_when`), once it has happened.
+    pub fn stop_reason(&self) -> Option<&str> {
+        self.stop_reason.as_deref()
     }
 
     /// Runs `duration` simulated seconds; `on_frame(sim)` is called after each
@@ -358,6 +378,9 @@ impl Runner {
                     ),
                 );
                 return Err(RunError::Interrupted(Box::new(summary)));
+            }
+            if self.stop_reason.is_some() {
+                break;
             }
         }
         let summary = self.summary();
@@ -417,40 +440,45 @@ impl Runner {
             } else {
                 0.0
             },
-            peak_overlap_d: self.sim.peak_overlap / self.sim.diameter,
+            peak_overlap_d: self.sim.peak_overlap / self.sim.params.diameter,
             neighbour_rebuilds: self.sim.neighbours.rebuilds,
+            stop_reason: self.stop_reason.clone(),
         }
     }
 
     /// Mean x-velocity / U of the lower and upper halves of the gap.
     pub fn half_gap_velocities(&self) -> (f64, f64) {
-        let p = self.velocity_profile(2);
-        (p[0], p[1])
-    }
-
-    /// Mass-weighted mean x-velocity / U in `zones` equal y-zones of the gap.
-    fn velocity_profile(&self, zones: usize) -> Vec<f64> {
-        let h = self.derived.lengths[1];
-        let p = zone_profiles(&self.sim, zones, 0.0, h);
-        let u =
-            0.5 * (self.scenario.walls.upper_velocity - self.scenario.walls.lower_velocity).abs();
-        let u = if u > 0.0 { u } else { 1.0 };
-        p.mean_velocity_x.iter().map(|v| v / u).collect()
+        half_gap_velocity(&self.sim, &self.diagnostics.ctx)
     }
 
     /// End-of-run report (long-term profiles, headline numbers).
     pub fn report(&self) -> RunReport {
-        self.diagnostics.report(&self.scenario, &self.sim)
+        let mut report = self.diagnostics.report(&self.scenario, &self.sim);
+        report.stop_reason = self.stop_reason.clone();
+        report
     }
 
+    /// Diagnoses a frame and records it: the points (at points cadence),
+    /// every observer's part, and the run's health series.
     fn record_frame(&mut self) -> Result<(), RunError> {
         let frame = self.diagnostics.observe(&self.sim);
-        if self.recorder.is_none() {
-            self.last_frame = Some(frame);
-            return Ok(());
+        let performance = self.frame_performance();
+        if let Some(rec) = &mut self.recorder {
+            let sim = &self.sim;
+            rec.set_time(sim.step, sim.time)?;
+            if sim.step.is_multiple_of(self.steps_per_points) {
+                log_points(rec, sim)?;
+            }
+            self.diagnostics.log(&frame, rec)?;
+            log_health(rec, sim, performance)?;
         }
-        let points_frame = self.sim.step.is_multiple_of(self.steps_per_points);
-        let (lower_half, upper_half) = self.half_gap_velocities();
+        self.last_frame = Some(frame);
+        Ok(())
+    }
+
+    /// Particle-steps per wall-clock second since the last frame (None when
+    /// reproducible or no step ran).
+    fn frame_performance(&mut self) -> Option<f64> {
         let performance = (!self.options.reproducible && self.steps_run > self.last_frame_clock.0)
             .then(|| {
                 let steps = (self.steps_run - self.last_frame_clock.0) as f64;
@@ -459,128 +487,60 @@ impl Runner {
             })
             .flatten();
         self.last_frame_clock = (self.steps_run, self.wall_time);
-        let long_term = self.diagnostics.long_term_profiles();
-        let long_term_species = self.diagnostics.long_term_species();
+        performance
+    }
+}
 
-        let Some(rec) = &mut self.recorder else {
-            return Ok(());
+/// The diagnostics of the scenario's family plan.
+fn new_diagnostics(scenario: &Scenario, derived: &Derived, sim: &Simulation) -> Diagnostics {
+    let family = scenarios::family(scenario.kind);
+    let scales = family.scales(scenario, derived);
+    let ctx = DiagnosticsContext::new(scenario, derived, sim, scales);
+    Diagnostics::new(ctx, &family.plan(), sim)
+}
+
+/// Free spheres, wall spheres and the intruder paths.
+fn log_points(rec: &mut Recorder, sim: &Simulation) -> Result<(), RecordError> {
+    let b = &sim.bodies;
+    let f = |v: &crate::engine::Vec3| [v.x as f32, v.y as f32, v.z as f32];
+    let n = sim.n_dynamic();
+    let pos: Vec<[f32; 3]> = b.position[..n].iter().map(f).collect();
+    let radii: Vec<f32> = b.radius[..n].iter().map(|r| *r as f32).collect();
+    rec.log_particles(&pos, &radii, &b.species[..n])?;
+    for wall in &sim.boundaries.walls {
+        let name = match wall.side {
+            WallSide::Lower => layout::WALL_LOWER,
+            WallSide::Upper => layout::WALL_UPPER,
         };
-        let sim = &self.sim;
-        let b = &sim.bodies;
-        rec.set_time(sim.step, sim.time)?;
-        let f = |v: &crate::engine::Vec3| [v.x as f32, v.y as f32, v.z as f32];
-        let centres: Vec<[f64; 3]> = sim
-            .intruders
-            .iter()
-            .map(|&i| [b.position[i].x, b.position[i].y, b.position[i].z])
-            .collect();
-        if !centres.is_empty() {
-            rec.track_intruders(&centres)?;
-            let forces: Vec<[f64; 3]> = frame
-                .intruders
-                .iter()
-                .map(|i| {
-                    [
-                        i.sample.net_force.x,
-                        i.sample.net_force.y,
-                        i.sample.net_force.z,
-                    ]
-                })
-                .collect();
-            rec.log_intruder_forces(&centres, &forces)?;
-        }
-        if points_frame {
-            let n = sim.n_dynamic();
-            let pos: Vec<[f32; 3]> = b.position[..n].iter().map(f).collect();
-            let radii: Vec<f32> = b.radius[..n].iter().map(|r| *r as f32).collect();
-            rec.log_particles(&pos, &radii, &b.species[..n])?;
-            for wall in &sim.walls {
-                let name = match wall.side {
-                    WallSide::Lower => layout::WALL_LOWER,
-                    WallSide::Upper => layout::WALL_UPPER,
-                };
-                let r = wall.spheres.clone();
-                let pos: Vec<[f32; 3]> = b.position[r.clone()].iter().map(f).collect();
-                let radii: Vec<f32> = b.radius[r.clone()].iter().map(|r| *r as f32).collect();
-                let ids = vec![species::WALL; r.len()];
-                rec.log_spheres(name, &pos, &radii, &ids)?;
-            }
-            if !centres.is_empty() {
-                rec.log_intruder_path()?;
-            }
-        }
+        let r = wall.spheres.clone();
+        let pos: Vec<[f32; 3]> = b.position[r.clone()].iter().map(f).collect();
+        let radii: Vec<f32> = b.radius[r.clone()].iter().map(|r| *r as f32).collect();
+        let ids = vec![species::WALL; r.len()];
+        rec.log_spheres(name, &pos, &radii, &ids)?;
+    }
+    if !sim.intruders.is_empty() {
+        rec.log_intruder_path()?;
+    }
+    Ok(())
+}
 
-        rec.log_scalar(scalar::ENERGY_KINETIC.path, frame.energies.kinetic)?;
-        rec.log_scalar(scalar::ENERGY_ROTATIONAL.path, frame.energies.rotational)?;
-        rec.log_scalar(scalar::TEMPERATURE_MEAN.path, frame.mean_temperature)?;
-        if let Some(i) = frame.intruders.first() {
-            rec.log_scalar(scalar::INTRUDER_Y.path, i.sample.position.y)?;
-            if !sim.walls.is_empty() {
-                rec.log_scalar(scalar::INTRUDER_Y_STAR.path, i.y_star)?;
-            }
-            rec.log_scalar(scalar::INTRUDER_V_Y.path, i.sample.velocity.y)?;
-            rec.log_scalar(scalar::INTRUDER_F_Y.path, i.sample.net_force.y)?;
-            rec.log_scalar(scalar::INTRUDER_CONTACTS.path, i.sample.contacts as f64)?;
-        }
-        for (wall, (normal, shear)) in sim.walls.iter().zip(&frame.walls_normalised) {
-            let (n_path, s_path) = match wall.side {
-                WallSide::Lower => (
-                    scalar::WALL_NORMAL_STRESS_LOWER.path,
-                    scalar::WALL_SHEAR_STRESS_LOWER.path,
-                ),
-                WallSide::Upper => (
-                    scalar::WALL_NORMAL_STRESS_UPPER.path,
-                    scalar::WALL_SHEAR_STRESS_UPPER.path,
-                ),
-            };
-            rec.log_scalar(n_path, *normal)?;
-            rec.log_scalar(s_path, *shear)?;
-        }
-        if sim.walls.len() == 2 {
-            rec.log_scalar(scalar::WALL_SLIP_LOWER.path, frame.slip_lower)?;
-            rec.log_scalar(scalar::WALL_SLIP_UPPER.path, frame.slip_upper)?;
-        }
-        rec.log_scalar(
-            scalar::OVERLAP_MAX_OVER_D.path,
-            sim.last_max_overlap / sim.diameter,
-        )?;
-        rec.log_scalar(
-            scalar::NEIGHBOUR_REBUILDS.path,
-            sim.neighbours.rebuilds as f64,
-        )?;
-        rec.log_scalar(scalar::VELOCITY_LOWER_HALF.path, lower_half)?;
-        rec.log_scalar(scalar::VELOCITY_UPPER_HALF.path, upper_half)?;
-        if let Some(rate) = performance {
-            rec.log_scalar(scalar::PARTICLE_STEPS_PER_SECOND.path, rate)?;
-        }
-        log_profiles(rec, "", &frame.normalised)?;
-        if let Some(lt) = &long_term {
-            log_profiles(rec, layout::PROFILES_LONG_TERM, lt)?;
-        }
-        for (name, p) in &frame.species {
-            log_profiles(rec, name, p)?;
-        }
-        if long_term.is_some() {
-            for (name, p) in &long_term_species {
-                log_profiles(rec, &format!("{}/{name}", layout::PROFILES_LONG_TERM), p)?;
-            }
-        }
-        if let Some(vy) = self.diagnostics.long_term_vy_of_x() {
-            let lx_d = sim.domain.lengths.x / sim.diameter;
-            rec.log_histogram(layout::SECONDARY_VY_OF_X, &vy, (0.0, lx_d))?;
-        }
-        if let Some(stats) = self.diagnostics.intruder_stats.first() {
-            rec.log_histogram(
-                layout::HISTOGRAM_COLLISION_ANGLE,
-                &stats.angle_histogram,
-                (0.0, 360.0),
-            )?;
-            let (up, low) = stats.contacts_per_frame();
-            rec.log_histogram(layout::HISTOGRAM_CONTACTS_UPPER, &up, (0.0, 1.0))?;
-            rec.log_histogram(layout::HISTOGRAM_CONTACTS_LOWER, &low, (0.0, 1.0))?;
-        }
-        self.last_frame = Some(frame);
-        Ok(())
+/// Largest overlap, neighbour rebuilds and (unless reproducible) the speed.
+fn log_health(
+    rec: &mut Recorder,
+    sim: &Simulation,
+    performance: Option<f64>,
+) -> Result<(), RecordError> {
+    rec.log_scalar(
+        scalar::OVERLAP_MAX_OVER_D.path,
+        sim.last_max_overlap / sim.params.diameter,
+    )?;
+    rec.log_scalar(
+        scalar::NEIGHBOUR_REBUILDS.path,
+        sim.neighbours.rebuilds as f64,
+    )?;
+    match performance {
+        Some(rate) => rec.log_scalar(scalar::PARTICLE_STEPS_PER_SECOND.path, rate),
+        None => Ok(()),
     }
 }
 
@@ -599,10 +559,9 @@ fn cadence(scenario: &Scenario, derived: &Derived) -> (u64, u64) {
 /// Creates the recording of `scenario` at `path`; `segment` as in [`RecorderOptions::segment`].
 fn open_recorder(scenario: &Scenario, path: &Path, segment: u64) -> Result<Recorder, RecordError> {
     let mut opts = RecorderOptions::new(recording_id(scenario));
-    opts.up = if scenario.walls.floor {
-        UpAxis::Z
-    } else {
-        UpAxis::Y
+    opts.up = match scenarios::family(scenario.kind).plan().up_axis {
+        2 => UpAxis::Z,
+        _ => UpAxis::Y,
     };
     opts.segment = segment;
     Recorder::create_with(path, opts)
@@ -616,26 +575,27 @@ fn log_statics(
     sim: &Simulation,
     (steps_per_frame, steps_per_points): (u64, u64),
 ) -> Result<(), RecordError> {
-    let mut table = derived.table();
+    let scales = scenarios::family(scenario.kind).scales(scenario, derived);
+    let mut table = derived.table(scales.shear_rate);
     table.push(("free_spheres", sim.n_dynamic() as f64));
     table.push(("wall_spheres", (sim.bodies.len() - sim.n_dynamic()) as f64));
     table.push(("steps_per_frame", steps_per_frame as f64));
     table.push(("steps_per_points_frame", steps_per_points as f64));
-    let ctx = DiagnosticsContext::new(scenario, derived, sim);
+    let ctx = DiagnosticsContext::new(scenario, derived, sim, scales);
     table.push(("velocity_scale_m_per_s", ctx.velocity_scale));
     table.push(("force_scale_n", ctx.force_scale()));
     rec.log_scenario(&scenario.to_toml_string(), &table)?;
-    let lo = sim.domain.lo;
-    let hi = sim.domain.lo + sim.domain.lengths;
+    let lo = sim.boundaries.domain.lo;
+    let hi = sim.boundaries.domain.lo + sim.boundaries.domain.lengths;
     rec.log_cell(
         CellBounds {
             lo: [lo.x, lo.y, lo.z],
             hi: [hi.x, hi.y, hi.z],
-            periodic: sim.domain.periodic,
+            periodic: sim.boundaries.domain.periodic,
         },
         derived.diameter,
     )?;
-    if let Some(z) = sim.floor_z {
+    if let Some(z) = sim.boundaries.floor_z() {
         rec.log_floor(z)?;
     }
     let h = derived.lengths[1];
@@ -646,24 +606,4 @@ fn log_statics(
             .collect::<Vec<_>>(),
     );
     Ok(())
-}
-
-/// The five SPEC §5 profiles under `/profiles/<prefix>/<quantity>`.
-fn log_profiles(
-    rec: &mut Recorder,
-    prefix: &str,
-    p: &NormalisedProfiles,
-) -> Result<(), RecordError> {
-    let path = |q: &str| {
-        if prefix.is_empty() {
-            q.to_string()
-        } else {
-            format!("{prefix}/{q}")
-        }
-    };
-    rec.log_profile(&path(layout::profile::VELOCITY), &p.velocity)?;
-    rec.log_profile(&path(layout::profile::TEMPERATURE), &p.temperature)?;
-    rec.log_profile(&path(layout::profile::SOLIDS_FRACTION), &p.solids_fraction)?;
-    rec.log_profile(&path(layout::profile::PYY_KINETIC), &p.pyy_kinetic)?;
-    rec.log_profile(&path(layout::profile::PYY_COLLISIONAL), &p.pyy_collisional)
 }

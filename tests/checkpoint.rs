@@ -66,7 +66,7 @@ fn resume_matches_uninterrupted(s: Scenario) -> Runner {
         "contacts exist"
     );
     assert_eq!(
-        resumed.diagnostics.intruder_stats.len(),
+        resumed.diagnostics.intruder_stats().len(),
         resumed.sim.intruders.len()
     );
     assert_eq!(resumed.sim.time.to_bits(), whole.sim.time.to_bits());
@@ -122,7 +122,7 @@ fn intruder_resume_is_bit_identical_with_diagnostics() {
     assert_eq!(s.intruder.len(), 1);
     let whole = resume_matches_uninterrupted(s);
     assert_eq!(whole.sim.intruders.len(), 1);
-    assert!(!whole.diagnostics.intruder_stats[0].series.is_empty());
+    assert!(!whole.diagnostics.intruder_stats()[0].series.is_empty());
     assert_eq!(whole.report().intruders.len(), 1);
 }
 

@@ -2,10 +2,10 @@
 
 mod common;
 use common::*;
-use granular::engine::Simulation;
-use granular::engine::boundary::Domain;
+use granular::engine::boundary::{Boundaries, Domain, Floor};
 use granular::engine::contact::{ContactHistory, ContactModel, WaltonTangential};
 use granular::engine::particles::{Bodies, Vec3, species};
+use granular::engine::{Simulation, StepParameters};
 use std::f64::consts::PI;
 
 const MU: f64 = 0.3;
@@ -160,22 +160,19 @@ fn oblique_impact_in_gross_sliding() {
                 species::FLOW,
             );
             b.velocity[i] = Vec3::new(v_t, 0.0, -v_n);
-            let mut sim = Simulation::new(
-                b,
-                floor_domain(),
-                vec![],
-                Some(0.0),
-                Vec3::zeros(),
-                model,
-                dt,
-                0.1 * D,
-                D,
-            );
-            sim.overlap_limit_d = 0.5;
+            let boundaries = Boundaries {
+                floor: Some(Floor::new(0.0, b.n_dynamic)),
+                ..Boundaries::periodic_cell(floor_domain())
+            };
+            let params = StepParameters {
+                overlap_limit_d: 0.5,
+                ..StepParameters::new(dt, D)
+            };
+            let mut sim = Simulation::new(b, boundaries, model, params);
             let mut touched = false;
             for _ in 0..100_000 {
                 sim.step().unwrap();
-                let h = sim.floor_history[0];
+                let h = sim.boundaries.floor.as_ref().unwrap().history[0];
                 if h.alpha_max > 0.0 {
                     touched = true;
                 } else if touched {

@@ -1,7 +1,8 @@
 //! The same scenario and seed give bit-identical states on 1 and 2 threads, and twice.
 
 use granular::config::Scenario;
-use granular::engine::{Simulation, build};
+use granular::engine::Simulation;
+use granular::scenarios::build;
 use std::path::Path;
 
 fn short_couette(seed: u64, threads: usize) -> Simulation {

@@ -92,7 +92,7 @@ fn rigid_translation_gives_zero_temperature_and_the_imposed_velocity() {
     for i in 0..sim.n_dynamic() {
         sim.bodies.velocity[i] = v;
     }
-    let l = sim.domain.lengths.y;
+    let l = sim.boundaries.domain.lengths.y;
     let zones = Zones {
         y0: 0.0,
         y1: l,
@@ -120,7 +120,7 @@ fn maxwellian_gas_gives_kinetic_pressure_n_m_t() {
         let g = |rng: &mut rand_chacha::ChaCha8Rng| standard_normal_pair(rng).0 * sigma;
         sim.bodies.velocity[i] = Vec3::new(g(&mut rng), g(&mut rng), g(&mut rng));
     }
-    let l = sim.domain.lengths.y;
+    let l = sim.boundaries.domain.lengths.y;
     let zones = Zones {
         y0: 0.0,
         y1: l,

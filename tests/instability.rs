@@ -48,7 +48,7 @@ fn a_time_step_far_too_large_is_diagnosed() {
         ContactModel::walton(K1, 0.9, 2.0 / 7.0 * K1, 0.1),
         dt,
     );
-    sim.overlap_limit_d = 0.05;
+    sim.params.overlap_limit_d = 0.05;
     let err = (0..1000)
         .find_map(|_| sim.step().err())
         .expect("must become unstable");

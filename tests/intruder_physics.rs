@@ -37,7 +37,7 @@ fn large_intruder_migrates_from_the_wall_toward_the_centre() {
     );
     // It has moved off the wall: the lowest strips were left behind.
     assert!(
-        runner.diagnostics.intruder_stats[0].samples[1..]
+        runner.diagnostics.intruder_stats()[0].samples[1..]
             .iter()
             .sum::<f64>()
             > 0.0

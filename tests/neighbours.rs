@@ -4,10 +4,11 @@
 mod common;
 use common::*;
 use granular::config::Scenario;
-use granular::engine::boundary::Domain;
+use granular::engine::boundary::{Boundaries, Domain};
 use granular::engine::contact::ContactModel;
 use granular::engine::particles::{Bodies, Vec3, species};
-use granular::engine::{Simulation, build};
+use granular::engine::{Simulation, StepParameters};
+use granular::scenarios::build;
 use std::collections::BTreeSet;
 use std::path::Path;
 
@@ -17,7 +18,10 @@ fn brute_force_contacts(sim: &Simulation) -> BTreeSet<(u32, u32)> {
     let mut set = BTreeSet::new();
     for i in 0..b.n_dynamic {
         for j in i + 1..b.len() {
-            let d = sim.domain.min_image(b.position[j] - b.position[i]);
+            let d = sim
+                .boundaries
+                .domain
+                .min_image(b.position[j] - b.position[i]);
             if d.norm() < b.radius[i] + b.radius[j] {
                 set.insert((i as u32, j as u32));
             }
@@ -99,18 +103,17 @@ fn drifting_collision(x0: f64, skin: f64) -> (Vec3, Vec3, Vec3, u64) {
     b.velocity[i] = Vec3::new(30.0 + 0.3, 0.25, 0.0);
     b.velocity[j] = Vec3::new(30.0 - 0.3, -0.25, 0.0);
     let dt = std::f64::consts::PI * (0.5 * flow_mass() / K1).sqrt() / 400.0;
+    let params = StepParameters {
+        skin,
+        overlap_limit_d: 0.5,
+        ..StepParameters::new(dt, D)
+    };
     let mut sim = Simulation::new(
         b,
-        domain,
-        vec![],
-        None,
-        Vec3::zeros(),
+        Boundaries::periodic_cell(domain),
         ContactModel::walton(K1, 0.9, 2.0 / 7.0 * K1, 0.3),
-        dt,
-        skin,
-        D,
+        params,
     );
-    sim.overlap_limit_d = 0.5;
     let c = collide(&mut sim, 100_000);
     assert!(c.peak_overlap > 0.0);
     let wraps = sim.bodies.image[0][0].unsigned_abs() as u64;

@@ -7,7 +7,7 @@
 
 use granular::bench::state_hash;
 use granular::config::Scenario;
-use granular::engine::build;
+use granular::scenarios::build;
 use std::path::Path;
 
 const OVERRIDES: [&str; 2] = ["packing.growth_steps=300", "packing.relax_steps=300"];

@@ -579,12 +579,13 @@ fn bench(a: BenchArgs) -> Result<(), CliError> {
 fn print_check(s: &Scenario) {
     let d = Derived::new(s);
     println!("scenario {}: valid", s.name);
-    for (name, value) in d.table() {
+    let shear_rate = crate::scenarios::family(s.kind).scales(s, &d).shear_rate;
+    for (name, value) in d.table(shear_rate) {
         println!("  {name:32} {value:.6e}");
     }
     let m = s.material.density * std::f64::consts::PI / 6.0 * s.material.diameter.powi(3);
     println!("  {:32} {:.6e}", "flow_particle_mass_kg", m);
-    match crate::engine::build(s) {
+    match crate::scenarios::build(s) {
         Ok(setup) => {
             let sim = &setup.simulation;
             println!("  {:32} {}", "free_spheres", sim.n_dynamic());

@@ -59,8 +59,6 @@ pub struct Derived {
     pub contact_time: f64,
     /// Cell lengths Lx, H, Lz [m].
     pub lengths: [f64; 3],
-    /// Shear rate `|U_upper - U_lower| / H` [1/s].
-    pub shear_rate: f64,
     /// Impact speed used for the overlap estimate (Hertz v_max, else the wall speed difference) [m/s].
     pub v_impact: f64,
     /// Peak overlap of a flow pair at `v_impact`: `v sqrt(m*/K1)` [m].
@@ -115,7 +113,6 @@ impl Derived {
             dt: tau / s.contact.steps_per_collision,
             contact_time,
             lengths: [g.length_x_d * d, h, g.depth_z_d * d],
-            shear_rate: if s.walls.bumpy { v_wall / h } else { 0.0 },
             v_impact,
             expected_overlap_pair: v_impact * (reduced / k1).sqrt(),
             expected_overlap_wall: v_impact * (flow_mass / k1).sqrt(),
@@ -124,8 +121,9 @@ impl Derived {
         }
     }
 
-    /// Name/value pairs for reports and the recording.
-    pub fn table(&self) -> Vec<(&'static str, f64)> {
+    /// Name/value pairs for reports and the recording, with the family's
+    /// normalisation shear rate.
+    pub fn table(&self, shear_rate: f64) -> Vec<(&'static str, f64)> {
         vec![
             ("diameter_m", self.diameter),
             ("flow_mass_kg", self.flow_mass),
@@ -139,7 +137,7 @@ impl Derived {
             ("lx_m", self.lengths[0]),
             ("h_m", self.lengths[1]),
             ("lz_m", self.lengths[2]),
-            ("shear_rate_per_s", self.shear_rate),
+            ("shear_rate_per_s", shear_rate),
             ("v_impact_m_per_s", self.v_impact),
             (
                 "expected_overlap_pair_over_d",

@@ -177,7 +177,7 @@ fn default_periodic() -> Vec<String> {
 }
 
 fn default_skin() -> f64 {
-    0.1
+    crate::engine::parameters::DEFAULT_SKIN_D
 }
 
 /// Arrangement of the wall spheres.
@@ -324,6 +324,39 @@ pub struct Run {
     pub msd_max_lag: usize,
     /// Strips along x for the secondary flow V_y(x); 0 = Lx / R (width R).
     pub vy_strips: usize,
+    /// Stop before `duration` when this happens (left out of the resolved
+    /// TOML when it is the default, so older recording ids stay).
+    #[serde(skip_serializing_if = "StopWhen::is_duration")]
+    pub stop_when: StopWhen,
+}
+
+/// When a run stops (besides `run.duration` and instabilities).
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum StopWhen {
+    /// At `run.duration`.
+    #[default]
+    Duration,
+    /// When the first intruder first crosses the centre plane y = H/2 (the
+    /// source's critical time T_c, SPEC §5; Couette families).
+    IntruderCrossesCentre,
+    /// When the first intruder reaches the free surface (annulus rise time).
+    IntruderReachesSurface,
+}
+
+impl StopWhen {
+    pub fn is_duration(&self) -> bool {
+        *self == Self::Duration
+    }
+
+    /// The value as written in a scenario file.
+    pub fn key(&self) -> &'static str {
+        match self {
+            Self::Duration => "duration",
+            Self::IntruderCrossesCentre => "intruder_crosses_centre",
+            Self::IntruderReachesSurface => "intruder_reaches_surface",
+        }
+    }
 }
 
 impl Default for Run {
@@ -333,11 +366,12 @@ impl Default for Run {
             frame_interval: 0.01,
             points_interval: 0.0,
             zones: 16,
-            max_overlap_d: 0.05,
+            max_overlap_d: crate::engine::parameters::DEFAULT_OVERLAP_LIMIT_D,
             average_from: 3.0,
             msd_interval: 0.05,
             msd_max_lag: 200,
             vy_strips: 0,
+            stop_when: StopWhen::Duration,
         }
     }
 }

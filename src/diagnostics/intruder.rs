@@ -47,7 +47,7 @@ impl IntruderSample {
 pub fn sample_intruder(sim: &Simulation, i: usize) -> IntruderSample {
     let b = &sim.bodies;
     let nl = &sim.neighbours;
-    let l = sim.domain.lengths;
+    let l = sim.boundaries.domain.lengths;
     let mut s = IntruderSample {
         position: b.position[i],
         unwrapped: b.unwrapped_position(i, &[l.x, l.y, l.z]),
@@ -66,20 +66,34 @@ pub fn sample_intruder(sim: &Simulation, i: usize) -> IntruderSample {
     // order in which the drift applies their impulses).
     for o in nl.contacts().filter(|o| o.i as usize == i) {
         let j = o.j as usize;
-        add(o.force, sim.domain.min_image(b.position[j] - b.position[i]));
+        add(
+            o.force,
+            sim.boundaries
+                .domain
+                .min_image(b.position[j] - b.position[i]),
+        );
     }
     for o in nl.contacts().filter(|o| o.j as usize == i) {
         let j = o.i as usize;
         add(
             -o.force,
-            sim.domain.min_image(b.position[j] - b.position[i]),
+            sim.boundaries
+                .domain
+                .min_image(b.position[j] - b.position[i]),
         );
     }
-    if let Some(z) = sim.floor_z
+    if let Some(z) = sim.boundaries.floor_z()
         && b.radius[i] - (b.position[i].z - z) > 0.0
     {
         // Floor contact: force along +z, no XY angle (the normal is vertical).
-        s.net_force += Vec3::new(0.0, 0.0, sim.floor_history[i].normal_force);
+        s.net_force += Vec3::new(
+            0.0,
+            0.0,
+            sim.boundaries
+                .floor
+                .as_ref()
+                .map_or(0.0, |f| f.history[i].normal_force),
+        );
         s.contacts += 1;
     }
     s

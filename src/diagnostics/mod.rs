@@ -1,13 +1,21 @@
-//! Diagnostics computed inside the run (SPEC §5): zone profiles, stresses,
-//! energies, walls, intruder, MSD, secondary flow, long-term averages.
+//! Diagnostics computed inside the run (SPEC §5): the measurements (zone
+//! profiles, stresses, energies, walls, intruder, MSD, secondary flow) and
+//! the observers a family's plan builds from them.
 
+pub mod context;
 pub mod energy;
 pub mod intruder;
 pub mod msd;
+pub mod normalised;
 pub mod observer;
+pub mod observers;
+pub mod plan;
 pub mod profiles;
 pub mod secondary;
 pub mod walls;
 
-pub use observer::{Diagnostics, DiagnosticsContext, FrameReport, NormalisedProfiles, RunReport};
+pub use context::DiagnosticsContext;
+pub use normalised::NormalisedProfiles;
+pub use observer::{Diagnostics, FrameReport, Observer, RunReport};
+pub use plan::{DiagnosticsPlan, ObserverKind, Scales};
 pub use profiles::{ZoneProfiles, Zones, zone_profiles, zone_profiles_of};

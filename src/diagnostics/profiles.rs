@@ -63,7 +63,7 @@ impl Zones {
 }
 
 /// Profiles of one frame over the zones, for one selection of spheres.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct ZoneProfiles {
     /// Zone edges in y [m] (`M + 1` values).
     pub edges: Vec<f64>,
@@ -165,7 +165,7 @@ pub fn zone_profiles_of(
 
 /// Profiles of all free spheres.
 pub fn zone_profiles(sim: &Simulation, count: usize, y0: f64, y1: f64) -> ZoneProfiles {
-    let l = sim.domain.lengths;
+    let l = sim.boundaries.domain.lengths;
     let zones = Zones {
         y0,
         y1,
@@ -184,7 +184,10 @@ pub fn collisional_stress(sim: &Simulation, zones: &Zones) -> Vec<Matrix3<f64>> 
     let mut out = vec![Matrix3::zeros(); zones.count];
     for o in nl.contacts() {
         let (i, j) = (o.i as usize, o.j as usize);
-        let d = sim.domain.min_image(b.position[j] - b.position[i]);
+        let d = sim
+            .boundaries
+            .domain
+            .min_image(b.position[j] - b.position[i]);
         let n = d / d.norm();
         let contact_y = b.position[i].y + n.y * (b.radius[i] - 0.5 * o.overlap);
         if let Some(k) = zones.index(contact_y) {

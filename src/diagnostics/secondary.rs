@@ -6,8 +6,8 @@ use crate::engine::Simulation;
 /// Mean `v_y` of the free spheres in `strips` equal strips along x [m/s].
 pub fn vy_of_x(sim: &Simulation, strips: usize) -> Vec<f64> {
     let b = &sim.bodies;
-    let lx = sim.domain.lengths.x;
-    let x0 = sim.domain.lo.x;
+    let lx = sim.boundaries.domain.lengths.x;
+    let x0 = sim.boundaries.domain.lo.x;
     let mut sum = vec![0.0; strips];
     let mut n = vec![0usize; strips];
     for i in 0..b.n_dynamic {
@@ -43,8 +43,8 @@ pub fn velocity_map(
     rows: usize,
 ) -> VelocityMap {
     let b = &sim.bodies;
-    let lo = sim.domain.lo;
-    let l = sim.domain.lengths;
+    let lo = sim.boundaries.domain.lo;
+    let l = sim.boundaries.domain.lengths;
     let mut sum_a = vec![0.0; rows * cols];
     let mut sum_b = vec![0.0; rows * cols];
     let mut n = vec![0usize; rows * cols];

@@ -17,9 +17,10 @@ pub struct WallStress {
 
 /// Forces on each bumpy wall from the last force evaluation, per wall area `Lx Lz`.
 pub fn wall_stresses(sim: &Simulation) -> Vec<WallStress> {
-    let area = sim.domain.lengths.x * sim.domain.lengths.z;
+    let area = sim.boundaries.domain.lengths.x * sim.boundaries.domain.lengths.z;
     let nl = &sim.neighbours;
-    sim.walls
+    sim.boundaries
+        .walls
         .iter()
         .map(|wall| {
             let mut force = Vec3::zeros();

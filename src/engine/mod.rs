@@ -3,16 +3,19 @@
 
 pub mod boundary;
 pub mod contact;
+pub mod counters;
 pub mod forces;
 pub mod integrator;
 pub mod neighbours;
 pub mod packing;
+pub mod parameters;
 pub mod particles;
-pub mod setup;
 pub mod simulation;
 pub mod stability;
 
+pub use boundary::Boundaries;
+pub use parameters::StepParameters;
 pub use particles::{Bodies, Vec3};
-pub use setup::{Setup, SetupError, build};
+
 pub use simulation::Simulation;
 pub use stability::Instability;

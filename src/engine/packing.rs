@@ -131,8 +131,8 @@ pub fn grow_radii(
 ) -> Result<PackingReport, Instability> {
     let n = sim.n_dynamic();
     let saved_model = sim.model;
-    let saved_gravity = sim.gravity;
-    let saved_limit = sim.overlap_limit_d;
+    let saved_gravity = sim.params.gravity;
+    let saved_limit = sim.params.overlap_limit_d;
     let saved_wall_velocity: Vec<Vec3> = sim
         .bodies
         .wall_range()
@@ -155,8 +155,8 @@ pub fn grow_radii(
         0.0,
         true,
     );
-    sim.gravity = Vec3::zeros();
-    sim.overlap_limit_d = f64::INFINITY;
+    sim.params.gravity = Vec3::zeros();
+    sim.params.overlap_limit_d = f64::INFINITY;
     for k in sim.bodies.wall_range() {
         sim.bodies.velocity[k] = Vec3::zeros();
     }
@@ -195,7 +195,7 @@ pub fn grow_radii(
             sim.step()?;
             damp(sim, 0.99);
             steps += 1;
-            if sim.last_max_overlap < 1e-3 * sim.diameter && steps % 50 == 0 {
+            if sim.last_max_overlap < 1e-3 * sim.params.diameter && steps % 50 == 0 {
                 break;
             }
         }
@@ -204,8 +204,8 @@ pub fn grow_radii(
 
     // Restore the run's parameters and reset every dynamic variable.
     sim.model = saved_model;
-    sim.gravity = saved_gravity;
-    sim.overlap_limit_d = saved_limit;
+    sim.params.gravity = saved_gravity;
+    sim.params.overlap_limit_d = saved_limit;
     for (k, v) in sim.bodies.wall_range().zip(saved_wall_velocity) {
         sim.bodies.velocity[k] = v;
     }
@@ -215,7 +215,7 @@ pub fn grow_radii(
     }
     set_radii(sim, 1.0);
     result?;
-    let residual_overlap_d = sim.last_max_overlap / sim.diameter;
+    let residual_overlap_d = sim.last_max_overlap / sim.params.diameter;
     for i in 0..n {
         sim.bodies.velocity[i] = Vec3::zeros();
         sim.bodies.angular_velocity[i] = Vec3::zeros();

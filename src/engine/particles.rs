@@ -26,6 +26,23 @@ pub mod species {
             _ => "unknown",
         }
     }
+
+    /// Species id of each flow species of diameters `diameters`, in order:
+    /// one species is `FLOW`; of several, the smallest is `SMALL`, the
+    /// largest `LARGE`, any other `FLOW`.
+    pub fn roles(diameters: &[f64]) -> Vec<u16> {
+        let d_min = diameters.iter().copied().fold(f64::INFINITY, f64::min);
+        let d_max = diameters.iter().copied().fold(0.0, f64::max);
+        diameters
+            .iter()
+            .map(|&d| match diameters.len() {
+                1 => FLOW,
+                _ if d == d_min => SMALL,
+                _ if d == d_max => LARGE,
+                _ => FLOW,
+            })
+            .collect()
+    }
 }
 
 /// All spheres of a simulation.

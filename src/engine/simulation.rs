@@ -1,28 +1,17 @@
 //! The simulation state and its time step: neighbour upkeep, pair forces,
 //! leapfrog integration, moving walls, stability checks.
 
-use super::boundary::{BumpyWall, Domain};
+use super::boundary::Boundaries;
 use super::contact::{ContactHistory, ContactLaw, ContactModel};
+use super::counters::{Laps, StepCounters};
 use super::forces::{ForceReport, compute_contact_forces};
 use super::integrator::{
     IntegrationReport, StepContext, advance_walls, drift, index_partner_impulses,
 };
 use super::neighbours::{FLOOR, FORCE_BLOCK, NO_HISTORY, NeighbourList};
+use super::parameters::StepParameters;
 use super::particles::{Bodies, Vec3};
 use super::stability::{Instability, arr};
-use std::time::Instant;
-
-/// Wall-clock seconds spent in each phase of [`Simulation::step`] (the
-/// breakdown LAMMPS prints as Pair / Neigh / Modify).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct PhaseTimes {
-    /// Neighbour-list rebuilds.
-    pub neighbours: f64,
-    /// Pair force pass.
-    pub pairs: f64,
-    /// Gather + leapfrog integration + wall motion + checks.
-    pub integrate: f64,
-}
 
 /// The largest free-sphere displacement since the last build is measured
 /// exactly at every this many steps; in between it is bounded by `max |v| dt`
@@ -34,26 +23,14 @@ pub const EXACT_REACH_EVERY: u64 = 16;
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Simulation {
     pub bodies: Bodies,
-    pub domain: Domain,
-    pub walls: Vec<BumpyWall>,
-    /// Height of the floor plane, if there is one [m].
-    pub floor_z: Option<f64>,
-    /// Floor contact history of each free sphere (empty without a floor).
-    pub floor_history: Vec<ContactHistory>,
-    /// Gravity [m/s^2].
-    pub gravity: Vec3,
+    pub boundaries: Boundaries,
     pub model: ContactModel,
+    pub params: StepParameters,
     pub neighbours: NeighbourList,
-    /// Time step [s].
-    pub dt: f64,
     /// Simulated time [s].
     pub time: f64,
     /// Steps taken.
     pub step: u64,
-    /// Reference (flow) diameter d for overlap ratios [m].
-    pub diameter: f64,
-    /// Largest overlap / d that stops the run.
-    pub overlap_limit_d: f64,
     /// Allowed region on non-periodic axes.
     pub bounds: (Vec3, Vec3),
     /// Indices of intruders (free spheres).
@@ -64,9 +41,9 @@ pub struct Simulation {
     pub peak_overlap: f64,
     /// Extra reach from radius growth since the last build (packing) [m].
     pub growth_since_build: f64,
-    /// Time spent per phase since the start.
+    /// Time spent per stage since the start (or a reset).
     #[serde(skip)]
-    pub phase_times: PhaseTimes,
+    pub counters: StepCounters,
     /// Free sphere positions at the last neighbour build.
     build_position: Vec<Vec3>,
     /// Upper bound on the displacement of any free sphere since the last
@@ -77,58 +54,43 @@ pub struct Simulation {
     /// lies in it (scratch).
     #[serde(skip)]
     incoming: Vec<Vec<[u32; 2]>>,
-    #[serde(skip)]
-    last_pair_seconds: f64,
     wall_shift_since_build: f64,
     needs_rebuild: bool,
 }
 
 impl Simulation {
     /// A simulation from its parts; builds the neighbour list.
-    #[allow(clippy::too_many_arguments)]
     pub fn new(
         bodies: Bodies,
-        domain: Domain,
-        walls: Vec<BumpyWall>,
-        floor_z: Option<f64>,
-        gravity: Vec3,
+        boundaries: Boundaries,
         model: ContactModel,
-        dt: f64,
-        skin: f64,
-        diameter: f64,
+        params: StepParameters,
     ) -> Self {
-        let n = bodies.n_dynamic;
-        let margin = diameter;
+        let domain = &boundaries.domain;
+        let margin = params.diameter;
         let lo = domain.lo - Vec3::repeat(margin);
         let mut hi = domain.lo + domain.lengths + Vec3::repeat(margin);
-        if floor_z.is_some() {
+        if boundaries.floor.is_some() {
             // Open top: a sphere may fly above the cell under gravity.
             hi.z = domain.lo.z + 10.0 * domain.lengths.z;
         }
         let mut sim = Self {
             bodies,
-            domain,
-            walls,
-            floor_z,
-            floor_history: vec![ContactHistory::default(); if floor_z.is_some() { n } else { 0 }],
-            gravity,
+            boundaries,
             model,
-            neighbours: NeighbourList::new(skin),
-            dt,
+            neighbours: NeighbourList::new(params.skin),
+            params,
             time: 0.0,
             step: 0,
-            diameter,
-            overlap_limit_d: 0.05,
             bounds: (lo, hi),
             intruders: Vec::new(),
             last_max_overlap: 0.0,
             peak_overlap: 0.0,
             growth_since_build: 0.0,
-            phase_times: PhaseTimes::default(),
+            counters: StepCounters::default(),
             build_position: Vec::new(),
             free_reach: 0.0,
             incoming: Vec::new(),
-            last_pair_seconds: 0.0,
             wall_shift_since_build: 0.0,
             needs_rebuild: true,
         };
@@ -155,14 +117,19 @@ impl Simulation {
         if let Some((name, len)) = lens.iter().find(|(_, len)| *len != n) {
             return Err(format!("{name} has {len} entries for {n} spheres"));
         }
-        let floor_len = if self.floor_z.is_some() { nd } else { 0 };
-        if nd > n || self.build_position.len() != nd || self.floor_history.len() != floor_len {
+        let floor_ok = self
+            .boundaries
+            .floor
+            .as_ref()
+            .is_none_or(|f| f.history.len() == nd);
+        if nd > n || self.build_position.len() != nd || !floor_ok {
             return Err(format!("inconsistent free sphere count {nd} of {n}"));
         }
         if let Some(i) = self.intruders.iter().find(|&&i| i >= nd) {
             return Err(format!("intruder index {i} beyond {nd} free spheres"));
         }
         if self
+            .boundaries
             .walls
             .iter()
             .any(|w| w.spheres.end > n || w.spheres.start < nd)
@@ -208,7 +175,8 @@ impl Simulation {
 
     /// Rebuilds the neighbour list now (histories kept).
     pub fn rebuild_neighbours(&mut self) {
-        self.neighbours.rebuild(&self.bodies, &self.domain);
+        self.neighbours
+            .rebuild(&self.bodies, &self.boundaries.domain);
         self.build_position.clear();
         self.build_position
             .extend_from_slice(&self.bodies.position[..self.bodies.n_dynamic]);
@@ -231,10 +199,11 @@ impl Simulation {
         let n = self.n_dynamic();
         let b = &self.bodies;
         let width = 2.0 * b.max_radius() + self.neighbours.skin;
-        let cells = |a: usize| ((self.domain.lengths[a] / width).floor() as usize).max(1);
+        let domain = &self.boundaries.domain;
+        let cells = |a: usize| ((domain.lengths[a] / width).floor() as usize).max(1);
         let (nx, nz) = (cells(0), cells(2));
         let cell = |p: &Vec3, a: usize, m: usize| -> usize {
-            let k = (p[a] - self.domain.lo[a]) / width;
+            let k = (p[a] - domain.lo[a]) / width;
             if k <= 0.0 { 0 } else { (k as usize).min(m - 1) }
         };
         let ny = cells(1);
@@ -267,9 +236,7 @@ impl Simulation {
         for i in &mut self.intruders {
             *i = new_index[*i];
         }
-        self.floor_history
-            .iter_mut()
-            .for_each(|h| *h = ContactHistory::default());
+        self.clear_floor_history();
         let rebuilds = self.neighbours.rebuilds;
         self.neighbours = NeighbourList::new(self.neighbours.skin);
         self.rebuild_neighbours();
@@ -279,27 +246,30 @@ impl Simulation {
     /// Clears every contact history (after packing).
     pub fn clear_contact_history(&mut self) {
         self.neighbours.clear_histories();
-        self.floor_history
-            .iter_mut()
-            .for_each(|h| *h = ContactHistory::default());
+        self.clear_floor_history();
+    }
+
+    fn clear_floor_history(&mut self) {
+        if let Some(f) = &mut self.boundaries.floor {
+            f.history.fill(ContactHistory::default());
+        }
     }
 
     /// Advances one time step.
     pub fn step(&mut self) -> Result<(), Instability> {
-        let t0 = Instant::now();
+        let mut laps = Laps::start();
         if self.needs_rebuild {
             self.rebuild_neighbours();
         }
-        let t1 = Instant::now();
+        laps.lap(&mut self.counters.neighbours);
         let (forces, report) = match self.model {
-            ContactModel::Walton(law) => self.forces_and_motion(&law, t1),
-            ContactModel::Linear(law) => self.forces_and_motion(&law, t1),
+            ContactModel::Walton(law) => self.forces_and_motion(&law, &mut laps),
+            ContactModel::Linear(law) => self.forces_and_motion(&law, &mut laps),
         };
         self.advance_walls();
-        let t3 = Instant::now();
-        self.phase_times.neighbours += (t1 - t0).as_secs_f64();
-        self.phase_times.integrate += (t3 - t1).as_secs_f64() - self.last_pair_seconds;
-        self.time += self.dt;
+        laps.lap(&mut self.counters.integrate);
+        self.counters.steps += 1;
+        self.time += self.params.dt;
         self.step += 1;
 
         let max_overlap = forces.max_pair_overlap.max(forces.max_floor_overlap);
@@ -308,12 +278,12 @@ impl Simulation {
         if let Some(i) = report.first_bad {
             return Err(self.bad_sphere(i));
         }
-        if max_overlap > self.overlap_limit_d * self.diameter {
+        if max_overlap > self.params.overlap_limit_d * self.params.diameter {
             return Err(self.overlap_instability(max_overlap, forces.max_floor_overlap));
         }
         self.free_reach = report
             .max_displacement
-            .unwrap_or(self.free_reach + report.max_speed * self.dt);
+            .unwrap_or(self.free_reach + report.max_speed * self.params.dt);
         let reach = self.free_reach.max(self.wall_shift_since_build) + self.growth_since_build;
         if 2.0 * reach > self.neighbours.skin {
             self.needs_rebuild = true;
@@ -324,24 +294,27 @@ impl Simulation {
     fn forces_and_motion<L: ContactLaw>(
         &mut self,
         law: &L,
-        start: Instant,
+        laps: &mut Laps,
     ) -> (ForceReport, IntegrationReport) {
+        let (floor_z, floor_history) = match &mut self.boundaries.floor {
+            Some(f) => (Some(f.z), &mut f.history[..]),
+            None => (None, &mut [][..]),
+        };
         let forces = compute_contact_forces(
             law,
             &self.bodies,
-            &self.domain,
+            &self.boundaries.domain,
             &mut self.neighbours,
-            self.floor_z,
-            &mut self.floor_history,
-            self.dt,
+            floor_z,
+            floor_history,
+            self.params.dt,
         );
-        self.last_pair_seconds = start.elapsed().as_secs_f64();
-        self.phase_times.pairs += self.last_pair_seconds;
+        laps.lap(&mut self.counters.pairs);
         index_partner_impulses(&self.neighbours, self.n_dynamic(), &mut self.incoming);
         let ctx = StepContext {
-            domain: &self.domain,
-            gravity: self.gravity,
-            dt: self.dt,
+            domain: &self.boundaries.domain,
+            gravity: self.params.gravity,
+            dt: self.params.dt,
             bounds: self.bounds,
         };
         // Measured when the step number reached by this step is a multiple.
@@ -359,8 +332,9 @@ impl Simulation {
 
     /// Moves wall spheres with their imposed velocity, wrapping on periodic axes.
     fn advance_walls(&mut self) {
-        let fastest = advance_walls(&mut self.bodies, &self.domain, self.dt);
-        self.wall_shift_since_build += fastest * self.dt;
+        let dt = self.params.dt;
+        let fastest = advance_walls(&mut self.bodies, &self.boundaries.domain, dt);
+        self.wall_shift_since_build += fastest * dt;
     }
 
     fn bad_sphere(&self, i: usize) -> Instability {
@@ -382,7 +356,7 @@ impl Simulation {
                 time: self.time,
                 i,
                 position: arr(&p),
-                dt: self.dt,
+                dt: self.params.dt,
                 steps_per_collision,
             }
         }
@@ -392,14 +366,14 @@ impl Simulation {
     /// approximated by the undamped `pi sqrt(m / (2 K1))`.
     fn steps_per_collision(&self) -> f64 {
         let m = self.bodies.mass.first().copied().unwrap_or(1.0);
-        std::f64::consts::PI * (m / (2.0 * self.model.k1())).sqrt() / self.dt
+        std::f64::consts::PI * (m / (2.0 * self.model.k1())).sqrt() / self.params.dt
     }
 
     fn overlap_instability(&self, max_overlap: f64, floor_overlap: f64) -> Instability {
         let (i, j) = if floor_overlap >= max_overlap {
             let i = (0..self.n_dynamic())
                 .find(|&i| {
-                    self.floor_z.is_some_and(|z| {
+                    self.boundaries.floor_z().is_some_and(|z| {
                         self.bodies.radius[i] - (self.bodies.position[i].z - z) >= max_overlap
                     })
                 })
@@ -411,21 +385,22 @@ impl Simulation {
                 .find(|c| c.overlap >= max_overlap)
                 .map_or((0, 0), |c| (c.i as usize, c.j as usize))
         };
-        let limit = self.overlap_limit_d * self.diameter;
+        let (d, limit_d) = (self.params.diameter, self.params.overlap_limit_d);
+        let limit = limit_d * d;
         Instability::Overlap {
             step: self.step,
             time: self.time,
             i,
             j,
-            overlap_d: max_overlap / self.diameter,
-            limit_d: self.overlap_limit_d,
+            overlap_d: max_overlap / d,
+            limit_d,
             suggested_k1: self.model.k1() * (max_overlap / (0.5 * limit)).powi(2),
         }
     }
 
     /// Runs for `duration` seconds of simulated time.
     pub fn run_for(&mut self, duration: f64) -> Result<(), Instability> {
-        let steps = (duration / self.dt).round() as u64;
+        let steps = (duration / self.params.dt).round() as u64;
         for _ in 0..steps {
             self.step()?;
         }
@@ -461,7 +436,7 @@ impl Simulation {
             .contacts()
             .map(|c| 0.5 * k1 * c.overlap * c.overlap)
             .sum();
-        let floor: f64 = match self.floor_z {
+        let floor: f64 = match self.boundaries.floor_z() {
             Some(z) => (0..self.n_dynamic())
                 .map(|i| {
                     let a = self.bodies.radius[i] - (self.bodies.position[i].z - z);

@@ -582,7 +582,9 @@ mod tests {
             .iter()
             .filter(|(c, _, m)| c == "TimeSeries" && m.iter().any(|p| p.contains("intruder")))
             .count();
-        assert_eq!(intruder_plots, 5);
+        // Intruder tab: Y, Y*, V_y, F_y, contacts; Rise tab: height with the
+        // bed, height / bed, intruders at the surface.
+        assert_eq!(intruder_plots, 8);
         let wall_plots = found
             .iter()
             .filter(|(c, _, m)| c == "TimeSeries" && m.iter().any(|p| p.contains("/walls/")))

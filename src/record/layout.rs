@@ -109,6 +109,24 @@ pub fn species_profile(species: &str, quantity: &str) -> String {
 /// abscissa x / d); read back by `granular analyze`.
 pub const SECONDARY_VY_OF_X: &str = "/profiles/long_term/vy_of_x";
 
+/// Root of the profile BarCharts over height z (annulus; abscissa: layer centre z [m]):
+/// `/height_profiles/<quantity>`, `/height_profiles/long_term/<quantity>`, with
+/// quantities `solids_fraction`, `velocity` (u_x / U) and `temperature` (T / (d gamma_dot)^2).
+pub const HEIGHT_PROFILES: &str = "/height_profiles";
+
+/// Entity path of a height profile (`quantity_path` as for [`profile_path`]).
+pub fn height_profile(quantity_path: &str) -> String {
+    format!("{HEIGHT_PROFILES}/{}", quantity_path.trim_matches('/'))
+}
+
+/// Root of the long-term velocity maps (Tensors with named axes).
+pub const MAPS: &str = "/maps";
+/// Long-term mean-removed v_y / U on the YZ grid of cells of about d (annulus),
+/// rows z (bottom first), columns y.
+pub const MAP_YZ_VY: &str = "/maps/yz/v_y";
+/// Long-term v_z / U on the same grid.
+pub const MAP_YZ_VZ: &str = "/maps/yz/v_z";
+
 /// Root of the results written by `granular analyze`.
 pub const ANALYSIS: &str = "/analysis";
 
@@ -159,6 +177,10 @@ const fn series(
 pub mod scalar {
     use super::{ScalarSeries, series};
 
+    /// Blueprint tab of the annulus series (bed and intruder heights, rise).
+    pub const GROUP_RISE: &str = "Rise";
+    /// Blueprint tab of the binary-mixture series.
+    pub const GROUP_SEGREGATION: &str = "Segregation";
     /// Blueprint tab of the intruder series.
     pub const GROUP_INTRUDER: &str = "Intruder";
     /// Blueprint tab of the energy and temperature series.
@@ -169,8 +191,10 @@ pub mod scalar {
     pub const GROUP_FLOW: &str = "Flow";
     /// Blueprint tab of run-health series (overlap, neighbour list, speed).
     pub const GROUP_RUN: &str = "Run";
-    /// Tabs in display order (unknown groups follow).
-    pub const GROUPS: [&str; 5] = [
+    /// Tabs in display order (unknown groups follow): a family's own first.
+    pub const GROUPS: [&str; 7] = [
+        GROUP_RISE,
+        GROUP_SEGREGATION,
         GROUP_INTRUDER,
         GROUP_ENERGY,
         GROUP_WALLS,
@@ -286,6 +310,36 @@ pub mod scalar {
         GROUP_RUN,
         "Neighbour rebuilds",
     );
+    pub const BED_HEIGHT: ScalarSeries = series(
+        "/scalars/bed/height",
+        "bed height (95th percentile of flow-sphere z + d/2) [m]",
+        GROUP_RISE,
+        "Bed and intruder height [m]",
+    );
+    pub const INTRUDER_HEIGHT: ScalarSeries = series(
+        "/scalars/intruder/height",
+        "intruder height z [m]",
+        GROUP_RISE,
+        "Bed and intruder height [m]",
+    );
+    pub const INTRUDER_HEIGHT_OVER_BED: ScalarSeries = series(
+        "/scalars/intruder/height_over_bed",
+        "intruder height / bed height",
+        GROUP_RISE,
+        "Intruder height / bed height",
+    );
+    pub const INTRUDERS_SURFACED: ScalarSeries = series(
+        "/scalars/intruder/surfaced",
+        "intruders that have reached the free surface",
+        GROUP_RISE,
+        "Intruders at the surface",
+    );
+    pub const SEGREGATION_INDEX: ScalarSeries = series(
+        "/scalars/segregation/index",
+        "segregation index 2 (<|y - H/2|>_small - <|y - H/2|>_large) / H",
+        GROUP_SEGREGATION,
+        "Segregation index",
+    );
     /// Wall-clock derived: left out of reproducible recordings.
     pub const PARTICLE_STEPS_PER_SECOND: ScalarSeries = series(
         "/scalars/performance/particle_steps_per_second",
@@ -295,7 +349,12 @@ pub mod scalar {
     );
 
     /// Every documented scalar series.
-    pub const ALL: [ScalarSeries; 19] = [
+    pub const ALL: [ScalarSeries; 24] = [
+        BED_HEIGHT,
+        INTRUDER_HEIGHT,
+        INTRUDER_HEIGHT_OVER_BED,
+        INTRUDERS_SURFACED,
+        SEGREGATION_INDEX,
         ENERGY_KINETIC,
         ENERGY_ROTATIONAL,
         TEMPERATURE_MEAN,
@@ -332,6 +391,8 @@ pub mod scalar {
             .trim_start_matches(super::SCALARS)
             .trim_start_matches('/');
         match rel.split('/').next() {
+            Some("bed") => GROUP_RISE,
+            Some("segregation") => GROUP_SEGREGATION,
             Some("intruder") => GROUP_INTRUDER,
             Some("energy" | "temperature") => GROUP_ENERGY,
             Some("walls") => GROUP_WALLS,

@@ -1,17 +1,25 @@
 //! Zero-gravity granular Couette cell (SPEC §1, §7.1-7.3): bumpy walls at
 //! y = 0 and y = H moving at -U and +U, periodic in x and z, optional intruders.
 
-use super::{DiagnosticsPlan, require};
-use crate::config::{ConfigError, Scenario};
+use super::setup::{self, Setup, SetupError};
+use super::{ScenarioFamily, require, wall_scales};
+use crate::config::{ConfigError, Derived, Scenario, StopWhen};
+use crate::diagnostics::{DiagnosticsPlan, ObserverKind, Scales};
 
-pub const PLAN: DiagnosticsPlan = DiagnosticsPlan {
-    intruder_strips: true,
-    species_profiles: false,
-    rise: false,
-    velocity_map_axes: (0, 1),
-};
+/// The Couette family.
+pub struct Couette;
 
-pub fn check(s: &Scenario) -> Result<(), ConfigError> {
+/// Profiles, walls with slip, intruders with strips, V_y(x), MSD.
+pub const OBSERVERS: &[ObserverKind] = &[
+    ObserverKind::GapProfiles,
+    ObserverKind::Walls { slip: true },
+    ObserverKind::Intruders { strips: true },
+    ObserverKind::SecondaryFlow,
+    ObserverKind::Msd,
+];
+
+/// The requirements of a cell sheared between two bumpy walls, periodic in x and z.
+pub fn check_sheared_cell(s: &Scenario) -> Result<(), ConfigError> {
     require(
         s.walls.bumpy,
         "walls.bumpy",
@@ -31,5 +39,42 @@ pub fn check(s: &Scenario) -> Result<(), ConfigError> {
         format!("{:?}", s.geometry.periodic),
         "a Couette cell is periodic in x and z",
     )?;
-    Ok(())
+    require(
+        s.walls.lower_velocity != 0.0 || s.walls.upper_velocity != 0.0,
+        "walls.upper_velocity",
+        s.walls.upper_velocity,
+        "a Couette cell needs a moving wall (U sets the velocity scale u/U)",
+    )
+}
+
+/// The two-wall cell, filled and packed.
+pub fn build_sheared_cell(s: &Scenario) -> Result<Setup, SetupError> {
+    let d = Derived::new(s);
+    let cell = setup::with_bumpy_walls(setup::periodic_cell(s, &d), s, &d);
+    setup::fill_and_pack(s, d, cell)
+}
+
+impl ScenarioFamily for Couette {
+    fn check(&self, s: &Scenario) -> Result<(), ConfigError> {
+        check_sheared_cell(s)
+    }
+
+    fn build(&self, s: &Scenario) -> Result<Setup, SetupError> {
+        build_sheared_cell(s)
+    }
+
+    fn scales(&self, s: &Scenario, d: &Derived) -> Scales {
+        wall_scales(s, d)
+    }
+
+    fn plan(&self) -> DiagnosticsPlan {
+        DiagnosticsPlan {
+            observers: OBSERVERS,
+            up_axis: 1,
+        }
+    }
+
+    fn stop_conditions(&self) -> &'static [StopWhen] {
+        &[StopWhen::Duration, StopWhen::IntruderCrossesCentre]
+    }
 }

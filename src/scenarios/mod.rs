@@ -1,43 +1,152 @@
-//! Scenario modules (SPEC §1, §7): what each family of scenario requires of
-//! the common schema, and which diagnostics matter for it. One file each.
+//! Scenario families (SPEC §1, §7), the driver layer: as a MercuryDPM
+//! driver owns its case, a family owns what its scenarios require of the
+//! common schema, how its cell is built, its scales, the diagnostics it
+//! records, its stop conditions and its summary metrics. One file each;
+//! [`family`] is the only place that matches on [`ScenarioKind`].
 
 pub mod annulus;
 pub mod binary;
 pub mod couette;
 pub mod periodic_box;
+pub mod setup;
 
-use crate::config::{ConfigError, Scenario, ScenarioKind};
+pub use setup::{Setup, SetupError};
 
-/// Which of the diagnostics a scenario family records.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct DiagnosticsPlan {
-    /// Intruder contacts per strip, collision angles, T_c.
-    pub intruder_strips: bool,
-    /// Profiles per species.
-    pub species_profiles: bool,
-    /// Intruder height and rise time over the bed.
-    pub rise: bool,
-    /// Axes (columns, rows) of the mean-removed velocity map: XY or YZ.
-    pub velocity_map_axes: (usize, usize),
-}
+use crate::config::{ConfigError, Derived, Scenario, ScenarioKind, StopWhen};
+use crate::diagnostics::{Diagnostics, DiagnosticsPlan, RunReport, Scales};
+use crate::engine::Simulation;
 
-/// Checks the family-specific requirements of a scenario.
-pub fn check(s: &Scenario) -> Result<(), ConfigError> {
-    match s.kind {
-        ScenarioKind::Couette => couette::check(s),
-        ScenarioKind::Binary => binary::check(s),
-        ScenarioKind::Annulus => annulus::check(s),
-        ScenarioKind::Box => periodic_box::check(s),
+/// One scenario family.
+pub trait ScenarioFamily: Sync {
+    /// Checks what the family requires of the common schema.
+    fn check(&self, s: &Scenario) -> Result<(), ConfigError>;
+
+    /// Builds and packs the cell from the setup steps of [`setup`].
+    fn build(&self, s: &Scenario) -> Result<Setup, SetupError>;
+
+    /// Velocity, shear-rate and gap scales of the normalisations (SPEC §5).
+    fn scales(&self, s: &Scenario, d: &Derived) -> Scales;
+
+    /// The diagnostics the family records.
+    fn plan(&self) -> DiagnosticsPlan;
+
+    /// The stop conditions (`run.stop_when`) the family supports.
+    fn stop_conditions(&self) -> &'static [StopWhen] {
+        &[StopWhen::Duration]
+    }
+
+    /// Called before every step.
+    fn before_step(&self, _sim: &mut Simulation) {}
+
+    /// Called after every step.
+    fn after_step(&self, _sim: &mut Simulation) {}
+
+    /// Why the run stops now, if `run.stop_when` has happened.
+    fn stop_reason(&self, s: &Scenario, diagnostics: &Diagnostics) -> Option<String> {
+        stop_reason(s.run.stop_when, diagnostics)
+    }
+
+    /// Named summary metrics of a finished run (keys as in `summary.toml`),
+    /// for studies.
+    fn metrics(&self, report: &RunReport) -> Vec<(String, f64)> {
+        common_metrics(report)
     }
 }
 
-/// The diagnostics of a scenario family.
-pub fn plan(kind: ScenarioKind) -> DiagnosticsPlan {
+/// The family of `kind`.
+pub fn family(kind: ScenarioKind) -> &'static dyn ScenarioFamily {
     match kind {
-        ScenarioKind::Couette => couette::PLAN,
-        ScenarioKind::Binary => binary::PLAN,
-        ScenarioKind::Annulus => annulus::PLAN,
-        ScenarioKind::Box => periodic_box::PLAN,
+        ScenarioKind::Couette => &couette::Couette,
+        ScenarioKind::Binary => &binary::Binary,
+        ScenarioKind::Annulus => &annulus::Annulus,
+        ScenarioKind::Box => &periodic_box::PeriodicBox,
+    }
+}
+
+/// Checks the family-specific requirements of a scenario, and that its
+/// family supports `run.stop_when`.
+pub fn check(s: &Scenario) -> Result<(), ConfigError> {
+    let f = family(s.kind);
+    f.check(s)?;
+    let allowed = f.stop_conditions();
+    let name = |w: &StopWhen| format!("\"{}\"", w.key());
+    require(
+        allowed.contains(&s.run.stop_when),
+        "run.stop_when",
+        name(&s.run.stop_when),
+        &format!(
+            "this family (kind = {:?}) supports {}",
+            s.kind,
+            allowed.iter().map(name).collect::<Vec<_>>().join(", ")
+        ),
+    )?;
+    require(
+        s.run.stop_when.is_duration() || !s.intruder.is_empty(),
+        "run.stop_when",
+        name(&s.run.stop_when),
+        "needs an [[intruder]]",
+    )
+}
+
+/// Builds and packs a scenario with its family, at t = 0.
+pub fn build(s: &Scenario) -> Result<Setup, SetupError> {
+    family(s.kind).build(s)
+}
+
+/// The stop reason of `when` from the diagnostics so far.
+pub fn stop_reason(when: StopWhen, diagnostics: &Diagnostics) -> Option<String> {
+    match when {
+        StopWhen::Duration => None,
+        StopWhen::IntruderCrossesCentre => diagnostics
+            .intruder_stats()
+            .first()
+            .and_then(|st| st.critical_time)
+            .map(|t| format!("intruder 0 crossed the centre plane at t = {t:.4} s (T_c)")),
+        StopWhen::IntruderReachesSurface => diagnostics
+            .first_rise_time()
+            .map(|t| format!("intruder 0 reached the free surface at t = {t:.4} s")),
+    }
+}
+
+/// The metrics every family reports: slips, mean temperature, and per
+/// intruder `intruder.<k>.critical_time`, rise time and RMS figures.
+pub fn common_metrics(r: &RunReport) -> Vec<(String, f64)> {
+    let mut m = vec![
+        ("simulated_time".to_string(), r.simulated_time),
+        ("slip_lower".into(), r.slip_lower),
+        ("slip_upper".into(), r.slip_upper),
+        ("mean_temperature".into(), r.mean_temperature),
+    ];
+    for (k, i) in r.intruders.iter().enumerate() {
+        let key = |q: &str| format!("intruder.{k}.{q}");
+        m.push((key("final_y_star"), i.final_y_star));
+        m.push((key("rms_vy_over_u"), i.rms_vy_over_u));
+        m.push((
+            key("rms_fy_nonzero_normalised"),
+            i.rms_fy_nonzero_normalised,
+        ));
+        if let Some(t) = i.critical_time {
+            m.push((key("crossing_time"), t));
+        }
+        if let Some(t) = i.rise_time {
+            m.push((key("rise_time"), t));
+        }
+    }
+    m
+}
+
+/// The scales of a cell sheared between two bumpy walls: U the faster wall
+/// speed, `gamma_dot = |U_upper - U_lower| / H`, H the gap.
+pub fn wall_scales(s: &Scenario, d: &Derived) -> Scales {
+    let v_wall = (s.walls.upper_velocity - s.walls.lower_velocity).abs();
+    Scales {
+        velocity: s
+            .walls
+            .lower_velocity
+            .abs()
+            .max(s.walls.upper_velocity.abs()),
+        shear_rate: v_wall / d.lengths[1],
+        gap: d.lengths[1],
     }
 }
 

@@ -1,10 +1,10 @@
 //! Shared builders for the physics tests.
 #![allow(dead_code)]
 
-use granular::engine::Simulation;
-use granular::engine::boundary::Domain;
+use granular::engine::boundary::{Boundaries, Domain};
 use granular::engine::contact::ContactModel;
 use granular::engine::particles::{Bodies, Vec3, species};
+use granular::engine::{Simulation, StepParameters};
 
 /// Flow particle of SPEC §2: d = 0.02 m, rho = 2700 kg/m^3.
 pub const D: f64 = 0.02;
@@ -26,19 +26,11 @@ pub fn open_box(size: f64) -> Domain {
 
 /// Simulation of the given bodies in `domain`, no gravity, skin 0.1 d.
 pub fn simulation(bodies: Bodies, domain: Domain, model: ContactModel, dt: f64) -> Simulation {
-    let mut sim = Simulation::new(
-        bodies,
-        domain,
-        vec![],
-        None,
-        Vec3::zeros(),
-        model,
-        dt,
-        0.1 * D,
-        D,
-    );
-    sim.overlap_limit_d = 0.5;
-    sim
+    let params = StepParameters {
+        overlap_limit_d: 0.5,
+        ..StepParameters::new(dt, D)
+    };
+    Simulation::new(bodies, Boundaries::periodic_cell(domain), model, params)
 }
 
 /// Two identical free spheres on the x axis, just apart, approaching at relative speed `v0`.

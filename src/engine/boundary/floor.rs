@@ -4,7 +4,7 @@
 use crate::engine::contact::ContactHistory;
 
 /// Flat floor; one contact history per free sphere.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Floor {
     /// Height of the floor plane [m].
     pub z: f64,

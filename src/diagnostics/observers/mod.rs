@@ -1,0 +1,93 @@
+//! The observers a diagnostics plan is built from, one file each, and
+//! [`AnyObserver`], the serialisable enum the run holds them in (static
+//! dispatch; frames are rare, but checkpoints need the concrete types).
+
+pub mod bed;
+pub mod gap_profiles;
+pub mod intruders;
+pub mod msd;
+pub mod secondary_flow;
+pub mod species;
+pub mod walls;
+
+use super::context::DiagnosticsContext;
+use super::intruder::IntruderStats;
+use super::observer::{FrameReport, Observer, RunReport};
+use super::plan::ObserverKind;
+use crate::engine::Simulation;
+use crate::record::{RecordError, Recorder};
+
+/// One observer of any kind.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub enum AnyObserver {
+    GapProfiles(gap_profiles::GapProfiles),
+    Walls(walls::Walls),
+    Intruders(intruders::Intruders),
+    SecondaryFlow(secondary_flow::SecondaryFlow),
+    Msd(msd::Msd),
+    Species(species::SpeciesProfiles),
+    Bed(bed::Bed),
+}
+
+impl AnyObserver {
+    /// A fresh observer of `kind` for the run of `sim`.
+    pub fn new(kind: ObserverKind, ctx: &DiagnosticsContext, sim: &Simulation) -> Self {
+        match kind {
+            ObserverKind::GapProfiles => Self::GapProfiles(Default::default()),
+            ObserverKind::Walls { slip } => Self::Walls(walls::Walls::new(slip, sim)),
+            ObserverKind::Intruders { strips } => {
+                Self::Intruders(intruders::Intruders::new(strips, ctx, sim))
+            }
+            ObserverKind::SecondaryFlow => Self::SecondaryFlow(Default::default()),
+            ObserverKind::Msd => Self::Msd(msd::Msd::new(ctx, sim)),
+            ObserverKind::Species => Self::Species(Default::default()),
+            ObserverKind::Bed => Self::Bed(bed::Bed::new(ctx, sim)),
+        }
+    }
+
+    /// The intruder statistics of an intruder observer.
+    pub fn intruder_stats(&self) -> Option<&[IntruderStats]> {
+        match self {
+            Self::Intruders(o) => Some(&o.stats),
+            _ => None,
+        }
+    }
+}
+
+/// `$body` with `$o` bound to the observer inside `$any`, whatever its kind.
+macro_rules! each_kind {
+    ($any:expr, $o:ident => $body:expr) => {
+        match $any {
+            AnyObserver::GapProfiles($o) => $body,
+            AnyObserver::Walls($o) => $body,
+            AnyObserver::Intruders($o) => $body,
+            AnyObserver::SecondaryFlow($o) => $body,
+            AnyObserver::Msd($o) => $body,
+            AnyObserver::Species($o) => $body,
+            AnyObserver::Bed($o) => $body,
+        }
+    };
+}
+
+impl Observer for AnyObserver {
+    fn observe(&mut self, sim: &Simulation, ctx: &DiagnosticsContext, frame: &mut FrameReport) {
+        each_kind!(self, o => o.observe(sim, ctx, frame))
+    }
+
+    fn accumulate(&mut self, frame: &FrameReport) {
+        each_kind!(self, o => o.accumulate(frame))
+    }
+
+    fn log(
+        &self,
+        frame: &FrameReport,
+        ctx: &DiagnosticsContext,
+        rec: &mut Recorder,
+    ) -> Result<(), RecordError> {
+        each_kind!(self, o => o.log(frame, ctx, rec))
+    }
+
+    fn report(&self, sim: &Simulation, ctx: &DiagnosticsContext, report: &mut RunReport) {
+        each_kind!(self, o => o.report(sim, ctx, report))
+    }
+}
