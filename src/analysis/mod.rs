@@ -29,6 +29,7 @@ pub mod msd;
 pub mod pipeline;
 pub mod spectrum;
 pub mod stats;
+pub mod steady_state;
 pub mod synthetic;
 
 pub use error::{AnalysisError, Result};
