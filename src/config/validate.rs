@@ -1,6 +1,6 @@
 //! Range checks on a parsed scenario; every error names the key, the value and what is allowed.
 
-use super::{ConfigError, Derived, IntruderStart, Scenario};
+use super::{ConfigError, Derived, Intruder, IntruderStart, Scenario};
 
 /// Largest solids fraction the radius-growth packing reaches reliably.
 pub const MAX_SOLIDS_FRACTION: f64 = 0.58;
@@ -30,8 +30,27 @@ fn non_negative(key: &str, v: f64) -> Result<f64, ConfigError> {
 }
 
 impl Scenario {
-    /// Checks every value against its allowed range.
+    /// Checks every value against its allowed range, table by table, in the
+    /// order of the scenario file (the first failing check is reported).
     pub fn validate(&self) -> Result<(), ConfigError> {
+        self.validate_name()?;
+        self.validate_material()?;
+        self.validate_contact()?;
+        self.validate_geometry()?;
+        self.validate_walls()?;
+        self.validate_family_geometry()?;
+        self.validate_gravity()?;
+        self.validate_packing()?;
+        let largest_species_d = self.validate_species()?;
+        let largest_d = self.validate_intruders(largest_species_d)?;
+        self.validate_periodic_lengths(largest_d)?;
+        self.validate_run()?;
+        crate::scenarios::check(self)?;
+        self.validate_frame_interval()
+    }
+
+    /// `name`: non-empty, letters, digits, `_` or `-` (it names output files).
+    fn validate_name(&self) -> Result<(), ConfigError> {
         if self.name.is_empty()
             || !self
                 .name
@@ -44,6 +63,11 @@ impl Scenario {
                 "must be non-empty, letters, digits, '_' or '-'",
             ));
         }
+        Ok(())
+    }
+
+    /// `[material]`: diameter, density, restitution in (0, 1], friction.
+    fn validate_material(&self) -> Result<(), ConfigError> {
         let m = &self.material;
         positive("material.diameter", m.diameter)?;
         positive("material.density", m.density)?;
@@ -55,7 +79,12 @@ impl Scenario {
             ));
         }
         non_negative("material.friction", m.friction)?;
+        Ok(())
+    }
 
+    /// `[contact]` and `[contact.hertz]`: stiffness (or Hertz constants),
+    /// tangential ratio, unloading slope, steps per collision.
+    fn validate_contact(&self) -> Result<(), ConfigError> {
         let c = &self.contact;
         match &c.hertz {
             Some(h) => {
@@ -84,7 +113,11 @@ impl Scenario {
                 "must be >= 5 (fewer steps per collision make the integration unstable; 30 is the default)",
             ));
         }
+        Ok(())
+    }
 
+    /// `[geometry]`: cell lengths, skin and the names of the periodic axes.
+    fn validate_geometry(&self) -> Result<(), ConfigError> {
         let g = &self.geometry;
         positive("geometry.length_x_d", g.length_x_d)?;
         positive("geometry.gap_y_d", g.gap_y_d)?;
@@ -99,31 +132,29 @@ impl Scenario {
                 ));
             }
         }
-        let periodic_y = g.periodic.iter().any(|a| a == "y");
-        let periodic_z = g.periodic.iter().any(|a| a == "z");
+        Ok(())
+    }
 
+    /// `[walls]`: wall sphere size and wall velocities.
+    fn validate_walls(&self) -> Result<(), ConfigError> {
         let w = &self.walls;
         positive("walls.sphere_diameter_d", w.sphere_diameter_d)?;
         finite("walls.lower_velocity", w.lower_velocity)?;
         finite("walls.upper_velocity", w.upper_velocity)?;
-        if w.bumpy && periodic_y {
-            return Err(ConfigError::invalid(
-                "walls.bumpy",
-                true,
-                "bumpy walls lie in planes normal to y; y cannot also be periodic",
-            ));
-        }
-        if w.floor && periodic_z {
-            return Err(ConfigError::invalid(
-                "walls.floor",
-                true,
-                "the floor is the plane z = 0; z cannot also be periodic",
-            ));
-        }
+        Ok(())
+    }
+
+    /// `gravity`: three finite components.
+    fn validate_gravity(&self) -> Result<(), ConfigError> {
         for (k, v) in self.gravity.iter().enumerate() {
             finite(&format!("gravity[{k}]"), *v)?;
         }
+        Ok(())
+    }
 
+    /// `[packing]`: solids fraction up to [`MAX_SOLIDS_FRACTION`], initial
+    /// radius fraction in (0, 1], bed height.
+    fn validate_packing(&self) -> Result<(), ConfigError> {
         let p = &self.packing;
         let nu = positive("packing.solids_fraction", p.solids_fraction)?;
         if nu > MAX_SOLIDS_FRACTION {
@@ -144,7 +175,12 @@ impl Scenario {
             ));
         }
         non_negative("packing.bed_height_d", p.bed_height_d)?;
+        Ok(())
+    }
 
+    /// `[[species]]`: sizes, densities and volume shares adding up to 1.
+    /// Returns the largest diameter [d], at least the flow particle's 1.
+    fn validate_species(&self) -> Result<f64, ConfigError> {
         let mut share_sum = 0.0;
         let mut largest_d = 1.0_f64;
         for (k, sp) in self.species.iter().enumerate() {
@@ -164,57 +200,54 @@ impl Scenario {
                 "the shares must add up to 1",
             ));
         }
+        Ok(largest_d)
+    }
 
-        let derived = Derived::new(self);
-        let gap_d = g.gap_y_d;
+    /// `[[intruder]]`, each in turn; returns `largest_d` raised to the
+    /// largest intruder size ratio.
+    fn validate_intruders(&self, largest_d: f64) -> Result<f64, ConfigError> {
+        let mut largest_d = largest_d;
         for (k, intruder) in self.intruder.iter().enumerate() {
-            let key = |f: &str| format!("intruder[{k}].{f}");
-            let phi = positive(&key("size_ratio"), intruder.size_ratio)?;
-            largest_d = largest_d.max(phi);
-            match (intruder.density_ratio, intruder.mass_ratio) {
-                (Some(_), Some(_)) => {
-                    return Err(ConfigError::invalid(
-                        &key("mass_ratio"),
-                        "set",
-                        "give density_ratio or mass_ratio, not both",
-                    ));
-                }
-                (Some(r), None) => {
-                    positive(&key("density_ratio"), r)?;
-                }
-                (None, Some(r)) => {
-                    positive(&key("mass_ratio"), r)?;
-                }
-                (None, None) => {}
-            }
-            if w.bumpy {
-                let wall_r_d = 0.5 * w.sphere_diameter_d;
-                if phi + 2.0 * wall_r_d >= gap_d {
-                    return Err(ConfigError::invalid(
-                        &key("size_ratio"),
-                        phi,
-                        &format!(
-                            "an intruder of {phi} d does not fit in a gap of {gap_d} d between wall spheres of {} d",
-                            w.sphere_diameter_d
-                        ),
-                    ));
-                }
-            }
-            if let Some(pos) = intruder.position_d {
-                for (a, v) in pos.iter().enumerate() {
-                    finite(&format!("intruder[{k}].position_d[{a}]"), *v)?;
-                }
-            }
-            if intruder.start == IntruderStart::Floor && !w.floor {
+            largest_d = largest_d.max(self.validate_intruder(k, intruder)?);
+        }
+        Ok(largest_d)
+    }
+
+    /// `intruder[k]`: size ratio, density or mass ratio (not both), start
+    /// position; returns the size ratio.
+    fn validate_intruder(&self, k: usize, intruder: &Intruder) -> Result<f64, ConfigError> {
+        let key = |f: &str| format!("intruder[{k}].{f}");
+        let phi = positive(&key("size_ratio"), intruder.size_ratio)?;
+        match (intruder.density_ratio, intruder.mass_ratio) {
+            (Some(_), Some(_)) => {
                 return Err(ConfigError::invalid(
-                    &key("start"),
-                    "\"floor\"",
-                    "needs walls.floor = true",
+                    &key("mass_ratio"),
+                    "set",
+                    "give density_ratio or mass_ratio, not both",
                 ));
             }
+            (Some(r), None) => {
+                positive(&key("density_ratio"), r)?;
+            }
+            (None, Some(r)) => {
+                positive(&key("mass_ratio"), r)?;
+            }
+            (None, None) => {}
         }
+        self.validate_family_intruder_fits(k, phi)?;
+        if let Some(pos) = intruder.position_d {
+            for (a, v) in pos.iter().enumerate() {
+                finite(&format!("intruder[{k}].position_d[{a}]"), *v)?;
+            }
+        }
+        self.validate_family_intruder_start(k, intruder)?;
+        Ok(phi)
+    }
 
-        // Minimum image needs every periodic length >= 2 x the largest neighbour cutoff.
+    /// Minimum image needs every periodic length >= 2 x the largest
+    /// neighbour cutoff (`largest_d` + `geometry.skin_d`).
+    fn validate_periodic_lengths(&self, largest_d: f64) -> Result<(), ConfigError> {
+        let g = &self.geometry;
         let cutoff_d = largest_d + g.skin_d;
         for (axis, len) in [("x", g.length_x_d), ("y", g.gap_y_d), ("z", g.depth_z_d)] {
             if g.periodic.iter().any(|a| a == axis) && len < 2.0 * cutoff_d {
@@ -235,7 +268,11 @@ impl Scenario {
                 ));
             }
         }
+        Ok(())
+    }
 
+    /// `[run]`: duration, output intervals, overlap limit, averaging, MSD and zones.
+    fn validate_run(&self) -> Result<(), ConfigError> {
         let r = &self.run;
         positive("run.duration", r.duration)?;
         positive("run.frame_interval", r.frame_interval)?;
@@ -249,7 +286,13 @@ impl Scenario {
         if r.zones == 0 {
             return Err(ConfigError::invalid("run.zones", 0, "must be >= 1"));
         }
-        crate::scenarios::check(self)?;
+        Ok(())
+    }
+
+    /// `run.frame_interval` must be at least the time step `dt = tau / steps_per_collision`.
+    fn validate_frame_interval(&self) -> Result<(), ConfigError> {
+        let derived = Derived::new(self);
+        let r = &self.run;
         if r.frame_interval < derived.dt {
             return Err(ConfigError::invalid(
                 "run.frame_interval",
@@ -258,6 +301,70 @@ impl Scenario {
                     "must be >= the time step dt = {:.3e} s (dt follows from material.diameter, material.density, contact.k1 and contact.steps_per_collision)",
                     derived.dt
                 ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Checks that depend on the scenario family (bumpy walls, floor); each is
+/// called at its place in the check order of [`Scenario::validate`].
+impl Scenario {
+    /// Bumpy walls lie in planes normal to y, the floor is z = 0: those
+    /// axes cannot also be periodic.
+    fn validate_family_geometry(&self) -> Result<(), ConfigError> {
+        let w = &self.walls;
+        let periodic_y = self.geometry.periodic.iter().any(|a| a == "y");
+        let periodic_z = self.geometry.periodic.iter().any(|a| a == "z");
+        if w.bumpy && periodic_y {
+            return Err(ConfigError::invalid(
+                "walls.bumpy",
+                true,
+                "bumpy walls lie in planes normal to y; y cannot also be periodic",
+            ));
+        }
+        if w.floor && periodic_z {
+            return Err(ConfigError::invalid(
+                "walls.floor",
+                true,
+                "the floor is the plane z = 0; z cannot also be periodic",
+            ));
+        }
+        Ok(())
+    }
+
+    /// Between bumpy walls, an intruder of `phi` d must fit in the gap
+    /// between the wall spheres: `phi + 2 r_wall < gap`.
+    fn validate_family_intruder_fits(&self, k: usize, phi: f64) -> Result<(), ConfigError> {
+        let w = &self.walls;
+        let gap_d = self.geometry.gap_y_d;
+        if w.bumpy {
+            let wall_r_d = 0.5 * w.sphere_diameter_d;
+            if phi + 2.0 * wall_r_d >= gap_d {
+                return Err(ConfigError::invalid(
+                    &format!("intruder[{k}].size_ratio"),
+                    phi,
+                    &format!(
+                        "an intruder of {phi} d does not fit in a gap of {gap_d} d between wall spheres of {} d",
+                        w.sphere_diameter_d
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// An intruder starting on the floor needs `walls.floor = true`.
+    fn validate_family_intruder_start(
+        &self,
+        k: usize,
+        intruder: &Intruder,
+    ) -> Result<(), ConfigError> {
+        if intruder.start == IntruderStart::Floor && !self.walls.floor {
+            return Err(ConfigError::invalid(
+                &format!("intruder[{k}].start"),
+                "\"floor\"",
+                "needs walls.floor = true",
             ));
         }
         Ok(())
