@@ -162,22 +162,83 @@ impl Tree {
 /// Plots of a tab: (title, entities).
 type Plots = Vec<(String, Vec<String>)>;
 
-/// The layout tree for `input`.
+/// The layout tree for `input`: the left column beside the right one
+/// (time series above bar charts), as in the module doc.
 fn layout_tree(input: &BlueprintInput<'_>, tree: &mut Tree) -> Node {
-    let of_kind = |kind: EntityKind, prefix: &str| -> Vec<String> {
-        input
-            .entities
-            .iter()
-            .filter(|(path, k)| **k == kind && path.starts_with(prefix))
-            .map(|(path, _)| path.clone())
-            .collect()
+    let left = left_column(input, tree);
+    let series = series_tabs(input, tree);
+    let bars = bar_tabs(input, tree);
+    let right_parts: Vec<Node> = [tree.tabs(series), tree.tabs(bars)]
+        .into_iter()
+        .flatten()
+        .collect();
+    let right = match right_parts.len() {
+        0 => None,
+        1 => right_parts.into_iter().next(),
+        _ => Some(tree.container(ContainerKind::Vertical, None, right_parts, &[1.0, 1.0])),
     };
+    match right {
+        Some(right) => tree.container(
+            ContainerKind::Horizontal,
+            None,
+            vec![left, right],
+            &[1.0, 1.2],
+        ),
+        None => tree.container(ContainerKind::Horizontal, None, vec![left], &[]),
+    }
+}
 
-    // Left: the 3-D view above the texts.
-    let mut world = tree.view("3D", "Flow", layout::WORLD, vec!["$origin/**".into()]);
-    if let (Node::View { eye, .. }, Some(cell)) = (&mut world, input.cell) {
+/// The logged entities of `kind` whose paths start with `prefix`, in path order.
+fn entities_of(input: &BlueprintInput<'_>, kind: EntityKind, prefix: &str) -> Vec<String> {
+    input
+        .entities
+        .iter()
+        .filter(|(path, k)| **k == kind && path.starts_with(prefix))
+        .map(|(path, _)| path.clone())
+        .collect()
+}
+
+/// A 3-D view of `/world` with the camera of [`eye_for`] when the cell is known.
+fn view_3d(input: &BlueprintInput<'_>, tree: &mut Tree, name: &str, contents: Vec<String>) -> Node {
+    let mut view = tree.view("3D", name, layout::WORLD, contents);
+    if let (Node::View { eye, .. }, Some(cell)) = (&mut view, input.cell) {
         *eye = Some(Box::new(eye_for(cell, input.up)));
     }
+    view
+}
+
+/// Left: the 3-D view above the texts; with intruders, a second 3-D view
+/// of the cell with only the walls and the intruder path and force, which
+/// the flow spheres would hide.
+fn left_column(input: &BlueprintInput<'_>, tree: &mut Tree) -> Node {
+    let world = view_3d(input, tree, "Flow", vec!["$origin/**".into()]);
+    let texts = text_views(input, tree);
+    let mut scenes = vec![world];
+    let mut shares = vec![3.0];
+    if input.entities.contains_key(layout::INTRUDER_PATH) {
+        let contents = [
+            layout::CELL.to_owned(),
+            layout::FLOOR.to_owned(),
+            format!("{}/**", layout::WORLD_WALLS),
+            format!("{}/**", layout::WORLD_INTRUDER),
+        ]
+        .into();
+        scenes.push(view_3d(input, tree, "Intruder path", contents));
+        shares = vec![2.0, 2.0];
+    }
+    if let Some(texts) = tree.tabs(texts) {
+        scenes.push(texts);
+        shares.push(1.0);
+    }
+    if scenes.len() == 1 {
+        scenes.remove(0)
+    } else {
+        tree.container(ContainerKind::Vertical, None, scenes, &shares)
+    }
+}
+
+/// The views of `/log`, `/scenario` and `/scenario/derived`, those logged.
+fn text_views(input: &BlueprintInput<'_>, tree: &mut Tree) -> Vec<Node> {
     let mut texts = Vec::new();
     if input.entities.get(layout::LOG) == Some(&EntityKind::TextLog) {
         texts.push(tree.view("TextLog", "Log", layout::LOG, vec!["$origin".into()]));
@@ -190,38 +251,14 @@ fn layout_tree(input: &BlueprintInput<'_>, tree: &mut Tree) -> Node {
             texts.push(tree.view("TextDocument", name, path, vec!["$origin".into()]));
         }
     }
-    // With intruders, a second 3-D view of the cell with only the walls and
-    // the intruder path and force, which the flow spheres would hide.
-    let mut scenes = vec![world];
-    let mut shares = vec![3.0];
-    if input.entities.contains_key(layout::INTRUDER_PATH) {
-        let contents = [
-            layout::CELL.to_owned(),
-            layout::FLOOR.to_owned(),
-            format!("{}/**", layout::WORLD_WALLS),
-            format!("{}/**", layout::WORLD_INTRUDER),
-        ]
-        .into();
-        let mut path_view = tree.view("3D", "Intruder path", layout::WORLD, contents);
-        if let (Node::View { eye, .. }, Some(cell)) = (&mut path_view, input.cell) {
-            *eye = Some(Box::new(eye_for(cell, input.up)));
-        }
-        scenes.push(path_view);
-        shares = vec![2.0, 2.0];
-    }
-    if let Some(texts) = tree.tabs(texts) {
-        scenes.push(texts);
-        shares.push(1.0);
-    }
-    let left = if scenes.len() == 1 {
-        scenes.remove(0)
-    } else {
-        tree.container(ContainerKind::Vertical, None, scenes, &shares)
-    };
+    texts
+}
 
-    // Right, top: time series, one tab per group.
+/// The logged scalar series by group (in [`scalar::GROUPS`] order, unknown
+/// groups last), each group's series gathered by plot title.
+fn scalar_groups(input: &BlueprintInput<'_>) -> BTreeMap<usize, (String, Plots)> {
     let mut groups: BTreeMap<usize, (String, Plots)> = BTreeMap::new();
-    for path in of_kind(EntityKind::Scalars, layout::SCALARS) {
+    for path in entities_of(input, EntityKind::Scalars, layout::SCALARS) {
         let group = scalar::group_of(&path);
         let order = scalar::GROUPS
             .iter()
@@ -240,9 +277,14 @@ fn layout_tree(input: &BlueprintInput<'_>, tree: &mut Tree) -> Node {
             None => plots.push((plot, vec![path])),
         }
     }
+    groups
+}
+
+/// Right, top: time series, one grid tab per group; documented series in
+/// the order of the layout table, then the others.
+fn series_tabs(input: &BlueprintInput<'_>, tree: &mut Tree) -> Vec<Node> {
     let mut series_tabs = Vec::new();
-    for (_, (group, mut plots)) in groups {
-        // Documented series in the order of the layout table, then the others.
+    for (_, (group, mut plots)) in scalar_groups(input) {
         plots.sort_by_key(|(_, members)| {
             scalar::ALL
                 .iter()
@@ -255,47 +297,39 @@ fn layout_tree(input: &BlueprintInput<'_>, tree: &mut Tree) -> Node {
             .collect();
         series_tabs.push(tree.container(ContainerKind::Grid, Some(&group), views, &[]));
     }
+    series_tabs
+}
 
-    // Right, bottom: bar charts.
-    let bars = of_kind(EntityKind::BarChart, "/");
-    let mut bar_tabs = Vec::new();
+/// Right, bottom: a grid tab per bar-chart group (see [`bar_groups`]), then
+/// the scalograms.
+fn bar_tabs(input: &BlueprintInput<'_>, tree: &mut Tree) -> Vec<Node> {
+    let bars = entities_of(input, EntityKind::BarChart, "/");
+    let mut bar_tabs: Vec<Node> = bar_groups(&bars)
+        .into_iter()
+        .filter_map(|(name, members)| bar_grid(tree, &name, members))
+        .collect();
+    bar_tabs.extend(scalogram_grid(input, tree));
+    bar_tabs
+}
+
+/// The bar charts by tab: profiles, long-term profiles, per-species
+/// profiles (by species name) and the others (histograms).
+fn bar_groups(bars: &[String]) -> Vec<(String, Vec<String>)> {
     let profile_prefix = format!("{}/", layout::PROFILES);
     let long_term_prefix = format!("{}/{}/", layout::PROFILES, layout::PROFILES_LONG_TERM);
-    let rank = |path: &str| {
-        let q = path.rsplit('/').next().unwrap_or_default();
-        layout::profile::ALL
-            .iter()
-            .position(|a| *a == q)
-            .unwrap_or(layout::profile::ALL.len())
+    let select = |keep: &dyn Fn(&String) -> bool| -> Vec<String> {
+        bars.iter().filter(|p| keep(p)).cloned().collect()
     };
-    let mut bar_group = |tree: &mut Tree, name: &str, mut members: Vec<String>| {
-        if members.is_empty() {
-            return;
-        }
-        members.sort_by_key(|p| (rank(p), p.clone()));
-        let views: Vec<Node> = members
-            .iter()
-            .map(|p| {
-                let q = p.rsplit('/').next().unwrap_or(p);
-                let title =
-                    layout::profile::title(q).map_or_else(|| q.replace('_', " "), str::to_owned);
-                tree.view("BarChart", &title, p, vec!["$origin".into()])
-            })
-            .collect();
-        bar_tabs.push(tree.container(ContainerKind::Grid, Some(name), views, &[]));
-    };
-    let short: Vec<String> = bars
-        .iter()
-        .filter(|p| p.starts_with(&profile_prefix) && p.matches('/').count() == 2)
-        .cloned()
-        .collect();
-    bar_group(tree, "Profiles", short);
-    let long: Vec<String> = bars
-        .iter()
-        .filter(|p| p.starts_with(&long_term_prefix))
-        .cloned()
-        .collect();
-    bar_group(tree, "Long-term profiles", long);
+    let mut groups = vec![
+        (
+            "Profiles".to_owned(),
+            select(&|p| p.starts_with(&profile_prefix) && p.matches('/').count() == 2),
+        ),
+        (
+            "Long-term profiles".to_owned(),
+            select(&|p| p.starts_with(&long_term_prefix)),
+        ),
+    ];
     let mut species: BTreeMap<String, Vec<String>> = BTreeMap::new();
     for p in bars
         .iter()
@@ -305,45 +339,59 @@ fn layout_tree(input: &BlueprintInput<'_>, tree: &mut Tree) -> Node {
         let name = p.split('/').nth(2).unwrap_or_default().to_owned();
         species.entry(name).or_default().push(p.clone());
     }
-    for (name, members) in species {
-        bar_group(tree, &format!("{name} profiles"), members);
-    }
-    let other: Vec<String> = bars
-        .iter()
-        .filter(|p| !p.starts_with(&profile_prefix))
-        .cloned()
-        .collect();
-    bar_group(tree, "Histograms", other);
-    let tensors = of_kind(EntityKind::Tensor, "/");
-    if !tensors.is_empty() {
-        let views: Vec<Node> = tensors
-            .iter()
-            .map(|p| {
-                let title = p.rsplit('/').next().unwrap_or(p).replace('_', " ");
-                tree.view("TensorView", &title, p, vec!["$origin".into()])
-            })
-            .collect();
-        bar_tabs.push(tree.container(ContainerKind::Grid, Some("Scalograms"), views, &[]));
-    }
+    groups.extend(
+        species
+            .into_iter()
+            .map(|(name, members)| (format!("{name} profiles"), members)),
+    );
+    groups.push((
+        "Histograms".to_owned(),
+        select(&|p| !p.starts_with(&profile_prefix)),
+    ));
+    groups
+}
 
-    let right_parts: Vec<Node> = [tree.tabs(series_tabs), tree.tabs(bar_tabs)]
-        .into_iter()
-        .flatten()
-        .collect();
-    let right = match right_parts.len() {
-        0 => None,
-        1 => right_parts.into_iter().next(),
-        _ => Some(tree.container(ContainerKind::Vertical, None, right_parts, &[1.0, 1.0])),
-    };
-    match right {
-        Some(right) => tree.container(
-            ContainerKind::Horizontal,
-            None,
-            vec![left, right],
-            &[1.0, 1.2],
-        ),
-        None => tree.container(ContainerKind::Horizontal, None, vec![left], &[]),
+/// Position of a profile quantity in [`layout::profile::ALL`] (unknown last).
+fn profile_rank(path: &str) -> usize {
+    let q = path.rsplit('/').next().unwrap_or_default();
+    layout::profile::ALL
+        .iter()
+        .position(|a| *a == q)
+        .unwrap_or(layout::profile::ALL.len())
+}
+
+/// A grid of bar charts named `name`, in profile order; `None` when empty.
+fn bar_grid(tree: &mut Tree, name: &str, mut members: Vec<String>) -> Option<Node> {
+    if members.is_empty() {
+        return None;
     }
+    members.sort_by_key(|p| (profile_rank(p), p.clone()));
+    let views: Vec<Node> = members
+        .iter()
+        .map(|p| {
+            let q = p.rsplit('/').next().unwrap_or(p);
+            let title =
+                layout::profile::title(q).map_or_else(|| q.replace('_', " "), str::to_owned);
+            tree.view("BarChart", &title, p, vec!["$origin".into()])
+        })
+        .collect();
+    Some(tree.container(ContainerKind::Grid, Some(name), views, &[]))
+}
+
+/// A grid of the logged tensors (scalograms); `None` when there are none.
+fn scalogram_grid(input: &BlueprintInput<'_>, tree: &mut Tree) -> Option<Node> {
+    let tensors = entities_of(input, EntityKind::Tensor, "/");
+    if tensors.is_empty() {
+        return None;
+    }
+    let views: Vec<Node> = tensors
+        .iter()
+        .map(|p| {
+            let title = p.rsplit('/').next().unwrap_or(p).replace('_', " ");
+            tree.view("TensorView", &title, p, vec!["$origin".into()])
+        })
+        .collect();
+    Some(tree.container(ContainerKind::Grid, Some("Scalograms"), views, &[]))
 }
 
 /// A camera looking at the whole cell: along -z at the shear plane (y up),
