@@ -40,66 +40,84 @@ pub struct ScenarioArgs {
     pub overrides: Vec<String>,
 }
 
+/// Options `run` and `resume` share; their help text differs by command
+/// and is given by each (`mut_arg`).
+#[derive(clap::Args, Debug, Clone)]
+pub struct SessionArgs {
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+/// Arguments of `granular run`.
+#[derive(clap::Args, Debug, Clone)]
+#[command(
+    mut_arg("out", |a| a.help("Recording file (default recordings/<name>.rrd)")),
+    mut_arg("duration", |a| a.help("Simulated duration [s] (overrides run.duration)"))
+)]
+pub struct RunArgs {
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    #[command(flatten)]
+    pub session: SessionArgs,
+    /// Do not write a recording (benchmarking).
+    #[arg(long)]
+    pub no_record: bool,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Keep wall-clock figures (performance series, wall time) out of the
+    /// recording, so identical runs give identical data.
+    #[arg(long)]
+    pub reproducible: bool,
+    /// Run report (TOML); default next to the recording, `<name>.summary.toml`.
+    #[arg(long)]
+    pub summary: Option<PathBuf>,
+    /// Write a checkpoint every S simulated seconds (and when interrupted).
+    #[arg(long, value_name = "S")]
+    pub checkpoint_every: Option<f64>,
+    /// Checkpoint file (default recordings/<name>.checkpoint); given alone,
+    /// a checkpoint is written only when the run is interrupted.
+    #[arg(long, value_name = "FILE")]
+    pub checkpoint: Option<PathBuf>,
+}
+
+/// Arguments of `granular resume`.
+#[derive(clap::Args, Debug, Clone)]
+#[command(
+    mut_arg("out", |a| a.help(
+        "Recording file (default recordings/<name>.from<step>.rrd); it has the same recording id as the original, so the viewer merges both",
+    )),
+    mut_arg("duration", |a| a.help(
+        "Simulated seconds to run (default: to the scenario's run.duration)",
+    ))
+)]
+pub struct ResumeArgs {
+    /// Checkpoint file.
+    pub checkpoint: PathBuf,
+    #[command(flatten)]
+    pub session: SessionArgs,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+    /// As for `run`.
+    #[arg(long)]
+    pub reproducible: bool,
+    /// Keep writing checkpoints (to the same file) every S simulated seconds.
+    #[arg(long, value_name = "S")]
+    pub checkpoint_every: Option<f64>,
+}
+
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// Run a scenario and write a recording.
-    Run {
-        #[command(flatten)]
-        scenario: ScenarioArgs,
-        /// Recording file (default recordings/<name>.rrd).
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Simulated duration [s] (overrides run.duration).
-        #[arg(long)]
-        duration: Option<f64>,
-        /// Worker threads (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// Do not write a recording (benchmarking).
-        #[arg(long)]
-        no_record: bool,
-        /// No progress bar.
-        #[arg(long)]
-        quiet: bool,
-        /// Keep wall-clock figures (performance series, wall time) out of the
-        /// recording, so identical runs give identical data.
-        #[arg(long)]
-        reproducible: bool,
-        /// Run report (TOML); default next to the recording, `<name>.summary.toml`.
-        #[arg(long)]
-        summary: Option<PathBuf>,
-        /// Write a checkpoint every S simulated seconds (and when interrupted).
-        #[arg(long, value_name = "S")]
-        checkpoint_every: Option<f64>,
-        /// Checkpoint file (default recordings/<name>.checkpoint); given alone,
-        /// a checkpoint is written only when the run is interrupted.
-        #[arg(long, value_name = "FILE")]
-        checkpoint: Option<PathBuf>,
-    },
+    Run(RunArgs),
     /// Continue a run from a checkpoint (see `run --checkpoint-every`).
-    Resume {
-        /// Checkpoint file.
-        checkpoint: PathBuf,
-        /// Recording file (default recordings/<name>.from<step>.rrd); it has
-        /// the same recording id as the original, so the viewer merges both.
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Simulated seconds to run (default: to the scenario's run.duration).
-        #[arg(long)]
-        duration: Option<f64>,
-        /// Worker threads (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// No progress bar.
-        #[arg(long)]
-        quiet: bool,
-        /// As for `run`.
-        #[arg(long)]
-        reproducible: bool,
-        /// Keep writing checkpoints (to the same file) every S simulated seconds.
-        #[arg(long, value_name = "S")]
-        checkpoint_every: Option<f64>,
-    },
+    Resume(ResumeArgs),
     /// Analyse a recording (SPEC §6): spectra and Hurst exponent of the intruder Y(t),
     /// histograms, RMS, MSD; wavelength, DWT and CWT of V_y(x). Writes the results
     /// to a recording with the same recording id and to a TOML file.
@@ -196,118 +214,142 @@ impl CliError {
 /// Runs the parsed command line.
 pub fn execute(cli: Cli) -> Result<(), CliError> {
     match cli.command {
-        Command::Check { scenario } => {
-            let s = Scenario::load(&scenario.scenario, &scenario.overrides)?;
-            print_check(&s);
-            Ok(())
-        }
+        Command::Check { scenario } => check(&scenario),
         Command::Inspect { file } => inspect(&file),
         Command::Analyze { file, out } => analyze::analyze(&file, out.as_deref()),
         Command::Bench(args) => bench(args),
-        Command::Run {
-            scenario,
-            out,
-            duration,
-            threads,
-            no_record,
-            quiet,
-            reproducible,
-            summary,
-            checkpoint_every,
-            checkpoint,
-        } => {
-            let mut overrides = scenario.overrides.clone();
-            if let Some(d) = duration {
-                overrides.push(format!("run.duration={d:?}"));
-            }
-            let s = Scenario::load(&scenario.scenario, &overrides)?;
-            let pool = thread_pool(threads)?;
-            check_every(checkpoint_every)?;
-            let checkpoint = (checkpoint.is_some() || checkpoint_every.is_some()).then(|| {
-                checkpoint.unwrap_or_else(|| {
-                    Path::new("recordings").join(format!("{}.checkpoint", s.name))
-                })
-            });
-            let out = if no_record {
-                None
-            } else {
-                Some(out.unwrap_or_else(|| Path::new("recordings").join(format!("{}.rrd", s.name))))
-            };
-            let stop = stop_on_signals()?;
-            let options = RunOptions {
-                reproducible,
-                stop: Some(stop),
-                checkpoint_every: checkpoint_every.zip(checkpoint.clone()),
-            };
-            let summary =
-                summary.or_else(|| out.as_ref().map(|o| o.with_extension("summary.toml")));
-            pool.install(|| {
-                eprintln!("granular: packing {} ...", s.name);
-                let runner = Runner::with_options(s, out.as_deref(), options)?;
-                let steps = runner.remaining_steps();
-                run(
-                    runner,
-                    steps,
-                    out.as_deref(),
-                    summary.as_deref(),
-                    quiet,
-                    checkpoint.as_deref(),
-                )
-            })
-        }
-        Command::Resume {
-            checkpoint,
-            out,
-            duration,
-            threads,
-            quiet,
-            reproducible,
-            checkpoint_every,
-        } => {
-            let pool = thread_pool(threads)?;
-            check_every(checkpoint_every)?;
-            if let Some(d) = duration.filter(|d| !(d.is_finite() && *d >= 0.0)) {
-                return Err(CliError::BadArgument(format!(
-                    "--duration {d}: expected a non-negative number of seconds"
-                )));
-            }
-            let stop = stop_on_signals()?;
-            let options = RunOptions {
-                reproducible,
-                stop: Some(stop),
-                checkpoint_every: checkpoint_every.map(|e| (e, checkpoint.clone())),
-            };
-            pool.install(|| {
-                // Read the checkpoint before creating the recording (a bad one leaves no file).
-                let state = crate::checkpoint::load(&checkpoint).map_err(RunError::from)?;
-                let name = Scenario::from_toml_str(&state.scenario_toml, "checkpoint", &[])
-                    .map(|s| s.name)
-                    .unwrap_or_else(|_| "resumed".into());
-                let out = out.unwrap_or_else(|| {
-                    Path::new("recordings").join(format!("{name}.from{}.rrd", state.sim.step))
-                });
-                drop(state);
-                let runner = Runner::resume(&checkpoint, Some(&out), options)?;
-                let steps = match duration {
-                    Some(d) => (d / runner.derived.dt).round() as u64,
-                    None => runner.remaining_steps(),
-                };
-                eprintln!(
-                    "granular: resuming {} at step {} (t = {:.4} s) for {steps} steps",
-                    runner.scenario.name, runner.sim.step, runner.sim.time
-                );
-                let summary = out.with_extension("summary.toml");
-                run(
-                    runner,
-                    steps,
-                    Some(&out),
-                    Some(&summary),
-                    quiet,
-                    Some(&checkpoint),
-                )
-            })
-        }
+        Command::Run(args) => run_scenario(args),
+        Command::Resume(args) => resume(args),
     }
+}
+
+/// `granular check SCENARIO`: validates and prints the derived quantities.
+fn check(scenario: &ScenarioArgs) -> Result<(), CliError> {
+    let s = Scenario::load(&scenario.scenario, &scenario.overrides)?;
+    print_check(&s);
+    Ok(())
+}
+
+/// `granular run SCENARIO`: packs, runs to `run.duration` and records.
+fn run_scenario(args: RunArgs) -> Result<(), CliError> {
+    let RunArgs {
+        scenario,
+        session,
+        no_record,
+        quiet,
+        reproducible,
+        summary,
+        checkpoint_every,
+        checkpoint,
+    } = args;
+    let mut overrides = scenario.overrides.clone();
+    if let Some(d) = session.duration {
+        overrides.push(format!("run.duration={d:?}"));
+    }
+    let s = Scenario::load(&scenario.scenario, &overrides)?;
+    let pool = session_pool(session.threads, checkpoint_every)?;
+    let checkpoint = (checkpoint.is_some() || checkpoint_every.is_some()).then(|| {
+        checkpoint.unwrap_or_else(|| Path::new("recordings").join(format!("{}.checkpoint", s.name)))
+    });
+    let out = if no_record {
+        None
+    } else {
+        Some(
+            session
+                .out
+                .unwrap_or_else(|| Path::new("recordings").join(format!("{}.rrd", s.name))),
+        )
+    };
+    let options = run_options(reproducible, checkpoint_every.zip(checkpoint.clone()))?;
+    let summary = summary.or_else(|| out.as_ref().map(|o| o.with_extension("summary.toml")));
+    pool.install(|| {
+        eprintln!("granular: packing {} ...", s.name);
+        let runner = Runner::with_options(s, out.as_deref(), options)?;
+        let steps = runner.remaining_steps();
+        run(
+            runner,
+            steps,
+            out.as_deref(),
+            summary.as_deref(),
+            quiet,
+            checkpoint.as_deref(),
+        )
+    })
+}
+
+/// `granular resume CHECKPOINT`: continues a run in a new recording with
+/// the same recording id.
+fn resume(args: ResumeArgs) -> Result<(), CliError> {
+    let ResumeArgs {
+        checkpoint,
+        session,
+        quiet,
+        reproducible,
+        checkpoint_every,
+    } = args;
+    let pool = session_pool(session.threads, checkpoint_every)?;
+    if let Some(d) = session.duration.filter(|d| !(d.is_finite() && *d >= 0.0)) {
+        return Err(CliError::BadArgument(format!(
+            "--duration {d}: expected a non-negative number of seconds"
+        )));
+    }
+    let options = run_options(
+        reproducible,
+        checkpoint_every.map(|e| (e, checkpoint.clone())),
+    )?;
+    pool.install(|| {
+        // Read the checkpoint before creating the recording (a bad one leaves no file).
+        let state = crate::checkpoint::load(&checkpoint).map_err(RunError::from)?;
+        let name = Scenario::from_toml_str(&state.scenario_toml, "checkpoint", &[])
+            .map(|s| s.name)
+            .unwrap_or_else(|_| "resumed".into());
+        let out = session.out.unwrap_or_else(|| {
+            Path::new("recordings").join(format!("{name}.from{}.rrd", state.sim.step))
+        });
+        drop(state);
+        let runner = Runner::resume(&checkpoint, Some(&out), options)?;
+        let steps = match session.duration {
+            Some(d) => (d / runner.derived.dt).round() as u64,
+            None => runner.remaining_steps(),
+        };
+        eprintln!(
+            "granular: resuming {} at step {} (t = {:.4} s) for {steps} steps",
+            runner.scenario.name, runner.sim.step, runner.sim.time
+        );
+        let summary = out.with_extension("summary.toml");
+        run(
+            runner,
+            steps,
+            Some(&out),
+            Some(&summary),
+            quiet,
+            Some(&checkpoint),
+        )
+    })
+}
+
+/// The worker pool of `run` and `resume`, after checking `--checkpoint-every`.
+fn session_pool(
+    threads: Option<usize>,
+    checkpoint_every: Option<f64>,
+) -> Result<rayon::ThreadPool, CliError> {
+    let pool = thread_pool(threads)?;
+    check_every(checkpoint_every)?;
+    Ok(pool)
+}
+
+/// Run options that stop on SIGINT/SIGTERM and write checkpoints every
+/// `checkpoint_every` = (seconds, file).
+fn run_options(
+    reproducible: bool,
+    checkpoint_every: Option<(f64, PathBuf)>,
+) -> Result<RunOptions, CliError> {
+    let stop = stop_on_signals()?;
+    Ok(RunOptions {
+        reproducible,
+        stop: Some(stop),
+        checkpoint_every,
+    })
 }
 
 /// A rayon pool of `threads` workers (default: all cores).
@@ -549,11 +591,7 @@ fn bench(a: BenchArgs) -> Result<(), CliError> {
     if reps.len() != 2 || reps.contains(&0) {
         return Err(bad());
     }
-    let threads = a.threads.unwrap_or(0);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| CliError::BadArgument(format!("--threads {threads}: {e}")))?;
+    let pool = thread_pool(a.threads)?;
     let opt = crate::bench::BenchOptions {
         warmup: a.warmup,
         replicate: [reps[0], reps[1]],
