@@ -3,7 +3,10 @@
 //! written as TOML numbers.
 
 use super::CliError;
-use crate::analysis::pipeline::{AnalysisInput, AnalysisResults, IntruderSeries, analyse};
+use crate::analysis::pipeline::{
+    AnalysisInput, AnalysisResults, HistogramResult, IntruderResults, IntruderSeries,
+    SecondaryFlowResults, analyse,
+};
 use crate::record::layout::{self, scalar};
 use crate::record::reader::Recording;
 use crate::record::{Recorder, RecorderOptions};
@@ -91,6 +94,11 @@ pub fn read_input(rec: &Recording) -> Result<(AnalysisInput, i64), CliError> {
     ))
 }
 
+/// A recording failure of `granular analyze`.
+fn record_error(e: crate::record::RecordError) -> CliError {
+    CliError::Run(crate::runner::RunError::Record(e))
+}
+
 /// Writes the results as BarCharts under `/analysis` at `step`.
 fn write_results(
     out: &Path,
@@ -100,79 +108,13 @@ fn write_results(
 ) -> Result<(), CliError> {
     let mut rec = Recorder::create_with(out, RecorderOptions::new(recording_id.to_string()))
         .map_err(crate::runner::RunError::from)?;
-    let rerr = |e| CliError::Run(crate::runner::RunError::Record(e));
-    rec.set_time(step.max(0) as u64, 0.0).map_err(rerr)?;
-    let a = layout::ANALYSIS;
+    rec.set_time(step.max(0) as u64, 0.0)
+        .map_err(record_error)?;
     if let Some(i) = &r.intruder {
-        if let Some(s) = &i.spectrum {
-            let log_power: Vec<f64> = s
-                .power
-                .iter()
-                .skip(1)
-                .map(|p| p.max(1e-300).log10())
-                .collect();
-            let f_max = s.frequency.last().copied().unwrap_or(1.0);
-            rec.log_histogram(
-                &format!("{a}/intruder/log10_power_spectrum"),
-                &log_power,
-                (s.frequency[1], f_max),
-            )
-            .map_err(rerr)?;
-        }
-        let counts = |h: &crate::analysis::pipeline::HistogramResult| {
-            h.counts.iter().map(|&c| c as f64).collect::<Vec<_>>()
-        };
-        rec.log_histogram(
-            &format!("{a}/intruder/y_star_histogram"),
-            &counts(&i.y_star_histogram),
-            (0.0, 1.0),
-        )
-        .map_err(rerr)?;
-        rec.log_histogram(
-            &format!("{a}/intruder/v_y_histogram"),
-            &counts(&i.v_y_histogram),
-            (-1.0, 1.0),
-        )
-        .map_err(rerr)?;
-        rec.log_histogram(
-            &format!("{a}/intruder/msd_y"),
-            &i.msd_y,
-            (0.0, i.msd_y.len() as f64),
-        )
-        .map_err(rerr)?;
+        write_intruder(&mut rec, i)?;
     }
     if let Some(s) = &r.secondary_flow {
-        let len = s.autocorrelation.len() as f64 * s.spacing_d;
-        rec.log_histogram(
-            &format!("{a}/secondary_flow/autocorrelation"),
-            &s.autocorrelation,
-            (0.0, len),
-        )
-        .map_err(rerr)?;
-        for (j, (ap, de)) in s.approximations.iter().zip(&s.details).enumerate() {
-            rec.log_histogram(
-                &format!("{a}/secondary_flow/dwt/A{}", j + 1),
-                ap,
-                (0.0, len),
-            )
-            .map_err(rerr)?;
-            rec.log_histogram(
-                &format!("{a}/secondary_flow/dwt/D{}", j + 1),
-                de,
-                (0.0, len),
-            )
-            .map_err(rerr)?;
-        }
-        if !s.scales.is_empty() {
-            let shape = [s.scales.len(), s.scalogram.len() / s.scales.len()];
-            rec.log_matrix(
-                &format!("{a}/secondary_flow/morlet_scalogram"),
-                shape,
-                &s.scalogram,
-                ["scale", "x"],
-            )
-            .map_err(rerr)?;
-        }
+        write_secondary_flow(&mut rec, s)?;
     }
     rec.log_text(
         "INFO",
@@ -181,8 +123,86 @@ fn write_results(
             toml::to_string(&Headline::of(r)).unwrap_or_default()
         ),
     )
-    .map_err(rerr)?;
-    rec.finish().map_err(rerr)
+    .map_err(record_error)?;
+    rec.finish().map_err(record_error)
+}
+
+/// The intruder results: log10 power spectrum (without f = 0), histograms
+/// of Y* and V_y, MSD of Y.
+fn write_intruder(rec: &mut Recorder, i: &IntruderResults) -> Result<(), CliError> {
+    let a = layout::ANALYSIS;
+    if let Some(s) = &i.spectrum {
+        let log_power: Vec<f64> = s
+            .power
+            .iter()
+            .skip(1)
+            .map(|p| p.max(1e-300).log10())
+            .collect();
+        let f_max = s.frequency.last().copied().unwrap_or(1.0);
+        rec.log_histogram(
+            &format!("{a}/intruder/log10_power_spectrum"),
+            &log_power,
+            (s.frequency[1], f_max),
+        )
+        .map_err(record_error)?;
+    }
+    let counts = |h: &HistogramResult| h.counts.iter().map(|&c| c as f64).collect::<Vec<_>>();
+    rec.log_histogram(
+        &format!("{a}/intruder/y_star_histogram"),
+        &counts(&i.y_star_histogram),
+        (0.0, 1.0),
+    )
+    .map_err(record_error)?;
+    rec.log_histogram(
+        &format!("{a}/intruder/v_y_histogram"),
+        &counts(&i.v_y_histogram),
+        (-1.0, 1.0),
+    )
+    .map_err(record_error)?;
+    rec.log_histogram(
+        &format!("{a}/intruder/msd_y"),
+        &i.msd_y,
+        (0.0, i.msd_y.len() as f64),
+    )
+    .map_err(record_error)
+}
+
+/// The V_y(x) results: autocorrelation, DWT approximations and details
+/// `A_j`, `D_j`, and the Morlet scalogram as a (scale, x) matrix.
+fn write_secondary_flow(rec: &mut Recorder, s: &SecondaryFlowResults) -> Result<(), CliError> {
+    let a = layout::ANALYSIS;
+    let len = s.autocorrelation.len() as f64 * s.spacing_d;
+    rec.log_histogram(
+        &format!("{a}/secondary_flow/autocorrelation"),
+        &s.autocorrelation,
+        (0.0, len),
+    )
+    .map_err(record_error)?;
+    for (j, (ap, de)) in s.approximations.iter().zip(&s.details).enumerate() {
+        rec.log_histogram(
+            &format!("{a}/secondary_flow/dwt/A{}", j + 1),
+            ap,
+            (0.0, len),
+        )
+        .map_err(record_error)?;
+        rec.log_histogram(
+            &format!("{a}/secondary_flow/dwt/D{}", j + 1),
+            de,
+            (0.0, len),
+        )
+        .map_err(record_error)?;
+    }
+    if !s.scales.is_empty() {
+        let shape = [s.scales.len(), s.scalogram.len() / s.scales.len()];
+        rec.log_matrix(
+            &format!("{a}/secondary_flow/morlet_scalogram"),
+            shape,
+            &s.scalogram,
+            ["scale", "x"],
+        )
+        .map_err(record_error)?;
+    }
+    Ok(())
 }
 
 /// The headline numbers of an analysis.
