@@ -28,6 +28,11 @@ pub mod species {
     }
 }
 
+/// Mass of a sphere, `m = rho 4/3 pi R^3` [kg].
+fn sphere_mass(radius: f64, density: f64) -> f64 {
+    density * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3)
+}
+
 /// All spheres of a simulation.
 #[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct Bodies {
@@ -62,23 +67,7 @@ impl Bodies {
         density: f64,
         species: u16,
     ) -> usize {
-        assert_eq!(
-            self.n_dynamic,
-            self.len(),
-            "free spheres must precede wall spheres"
-        );
-        let mass = density * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3);
-        self.push(
-            position,
-            Vec3::zeros(),
-            radius,
-            mass,
-            1.0 / mass,
-            1.0 / (0.4 * mass * radius * radius),
-            species,
-        );
-        self.n_dynamic += 1;
-        self.n_dynamic - 1
+        self.push_dynamic_with_mass(position, radius, sphere_mass(radius, density), species)
     }
 
     /// Appends a sphere of given mass (free).
@@ -115,7 +104,7 @@ impl Bodies {
         radius: f64,
         density: f64,
     ) -> usize {
-        let mass = density * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3);
+        let mass = sphere_mass(radius, density);
         self.push(position, velocity, radius, mass, 0.0, 0.0, species::WALL);
         self.len() - 1
     }
