@@ -73,26 +73,7 @@ pub fn autocorrelation(
     normalisation: Normalisation,
     remove_mean: bool,
 ) -> Result<Vec<f64>> {
-    check_lag(series, max_lag)?;
-    let n = series.len();
-    let mean = offset(series, remove_mean);
-    let padded = (2 * n).next_power_of_two();
-    let mut buffer = vec![Complex::new(0.0, 0.0); padded];
-    for (b, &y) in buffer.iter_mut().zip(series) {
-        b.re = y - mean;
-    }
-    let mut planner = FftPlanner::new();
-    planner.plan_fft_forward(padded).process(&mut buffer);
-    for b in buffer.iter_mut() {
-        *b = Complex::new(b.norm_sqr(), 0.0);
-    }
-    planner.plan_fft_inverse(padded).process(&mut buffer);
-    let mut r: Vec<f64> = buffer[..=max_lag]
-        .iter()
-        .map(|b| b.re / padded as f64)
-        .collect();
-    normalise(&mut r, n, normalisation);
-    Ok(r)
+    correlate(series, max_lag, normalisation, remove_mean, fft_lagged_sums)
 }
 
 /// `R(tau)` for `tau = 0..=max_lag` by the direct lagged sum
@@ -103,10 +84,56 @@ pub fn autocorrelation_direct(
     normalisation: Normalisation,
     remove_mean: bool,
 ) -> Result<Vec<f64>> {
+    correlate(
+        series,
+        max_lag,
+        normalisation,
+        remove_mean,
+        direct_lagged_sums,
+    )
+}
+
+/// Checks `max_lag`, removes the mean if asked, and normalises the lagged
+/// sums `sum_t (f_t - mean)(f_{t+tau} - mean)` that `lagged_sums(series,
+/// max_lag, mean)` gives.
+fn correlate(
+    series: &[f64],
+    max_lag: usize,
+    normalisation: Normalisation,
+    remove_mean: bool,
+    lagged_sums: fn(&[f64], usize, f64) -> Vec<f64>,
+) -> Result<Vec<f64>> {
     check_lag(series, max_lag)?;
-    let n = series.len();
     let mean = offset(series, remove_mean);
-    let mut r: Vec<f64> = (0..=max_lag)
+    let mut r = lagged_sums(series, max_lag, mean);
+    normalise(&mut r, series.len(), normalisation);
+    Ok(r)
+}
+
+/// Lagged sums by Wiener–Khinchin: the inverse FFT of `|F|^2`, zero-padded
+/// to at least `2N - 1` points.
+fn fft_lagged_sums(series: &[f64], max_lag: usize, mean: f64) -> Vec<f64> {
+    let padded = (2 * series.len()).next_power_of_two();
+    let mut buffer = vec![Complex::new(0.0, 0.0); padded];
+    for (b, &y) in buffer.iter_mut().zip(series) {
+        b.re = y - mean;
+    }
+    let mut planner = FftPlanner::new();
+    planner.plan_fft_forward(padded).process(&mut buffer);
+    for b in buffer.iter_mut() {
+        *b = Complex::new(b.norm_sqr(), 0.0);
+    }
+    planner.plan_fft_inverse(padded).process(&mut buffer);
+    buffer[..=max_lag]
+        .iter()
+        .map(|b| b.re / padded as f64)
+        .collect()
+}
+
+/// Lagged sums term by term (`O(N * max_lag)`).
+fn direct_lagged_sums(series: &[f64], max_lag: usize, mean: f64) -> Vec<f64> {
+    let n = series.len();
+    (0..=max_lag)
         .map(|tau| {
             series[..n - tau]
                 .iter()
@@ -114,9 +141,7 @@ pub fn autocorrelation_direct(
                 .map(|(&a, &b)| (a - mean) * (b - mean))
                 .sum()
         })
-        .collect();
-    normalise(&mut r, n, normalisation);
-    Ok(r)
+        .collect()
 }
 
 /// The strongest periodicity of a series.
