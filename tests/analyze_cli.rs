@@ -68,7 +68,7 @@ fn analyze_writes_results_with_the_same_recording_id() {
     assert!(
         bp.views
             .iter()
-            .any(|(class, _, origin)| class == "TensorView"
+            .any(|(class, _, origin)| class == "Tensor"
                 && origin == "/analysis/secondary_flow/morlet_scalogram"),
         "{:?}",
         bp.views

@@ -17,8 +17,10 @@
 //! - right, top: one tab per scalar group (intruder, energy, walls, flow,
 //!   run), each a grid of time series; series sharing a plot title
 //!   ([`super::layout::ScalarSeries::plot`]) share a plot;
-//! - right, bottom: tabs of bar-chart grids for the profiles, the long-term
-//!   profiles, the per-species profiles and the histograms.
+//! - right, bottom: tabs of tensor and bar-chart grids: a family's own first
+//!   (velocity maps, profiles over height, per-species profiles), then the
+//!   profiles, the long-term profiles, the histograms and the scalograms.
+//!   The scalar tabs also put a family's own first (rise, segregation).
 
 use super::RecordError;
 use super::chunks::IdSource;
@@ -300,36 +302,41 @@ fn series_tabs(input: &BlueprintInput<'_>, tree: &mut Tree) -> Vec<Node> {
     series_tabs
 }
 
-/// Right, bottom: a grid tab per bar-chart group (see [`bar_groups`]), then
-/// the scalograms.
+/// Right, bottom: the velocity maps, a grid tab per bar-chart group (see
+/// [`bar_groups`]), then the scalograms.
 fn bar_tabs(input: &BlueprintInput<'_>, tree: &mut Tree) -> Vec<Node> {
     let bars = entities_of(input, EntityKind::BarChart, "/");
-    let mut bar_tabs: Vec<Node> = bar_groups(&bars)
+    let maps_prefix = format!("{}/", layout::MAPS);
+    let (maps, scalograms): (Vec<String>, Vec<String>) =
+        entities_of(input, EntityKind::Tensor, "/")
+            .into_iter()
+            .partition(|p| p.starts_with(&maps_prefix));
+    let mut bar_tabs: Vec<Node> = tensor_grid(tree, "Velocity maps", &maps)
         .into_iter()
-        .filter_map(|(name, members)| bar_grid(tree, &name, members))
         .collect();
-    bar_tabs.extend(scalogram_grid(input, tree));
+    bar_tabs.extend(
+        bar_groups(&bars)
+            .into_iter()
+            .filter_map(|(name, members)| bar_grid(tree, &name, members)),
+    );
+    bar_tabs.extend(tensor_grid(tree, "Scalograms", &scalograms));
     bar_tabs
 }
 
-/// The bar charts by tab: profiles, long-term profiles, per-species
-/// profiles (by species name) and the others (histograms).
+/// The bar charts by tab, a family's own first: profiles over height, and
+/// per-species profiles (by species name); then the gap profiles, the
+/// long-term profiles and the others (histograms).
 fn bar_groups(bars: &[String]) -> Vec<(String, Vec<String>)> {
     let profile_prefix = format!("{}/", layout::PROFILES);
     let long_term_prefix = format!("{}/{}/", layout::PROFILES, layout::PROFILES_LONG_TERM);
+    let height_prefix = format!("{}/", layout::HEIGHT_PROFILES);
     let select = |keep: &dyn Fn(&String) -> bool| -> Vec<String> {
         bars.iter().filter(|p| keep(p)).cloned().collect()
     };
-    let mut groups = vec![
-        (
-            "Profiles".to_owned(),
-            select(&|p| p.starts_with(&profile_prefix) && p.matches('/').count() == 2),
-        ),
-        (
-            "Long-term profiles".to_owned(),
-            select(&|p| p.starts_with(&long_term_prefix)),
-        ),
-    ];
+    let mut groups = vec![(
+        "Height profiles".to_owned(),
+        select(&|p| p.starts_with(&height_prefix)),
+    )];
     let mut species: BTreeMap<String, Vec<String>> = BTreeMap::new();
     for p in bars
         .iter()
@@ -345,8 +352,16 @@ fn bar_groups(bars: &[String]) -> Vec<(String, Vec<String>)> {
             .map(|(name, members)| (format!("{name} profiles"), members)),
     );
     groups.push((
+        "Profiles".to_owned(),
+        select(&|p| p.starts_with(&profile_prefix) && p.matches('/').count() == 2),
+    ));
+    groups.push((
+        "Long-term profiles".to_owned(),
+        select(&|p| p.starts_with(&long_term_prefix)),
+    ));
+    groups.push((
         "Histograms".to_owned(),
-        select(&|p| !p.starts_with(&profile_prefix)),
+        select(&|p| !p.starts_with(&profile_prefix) && !p.starts_with(&height_prefix)),
     ));
     groups
 }
@@ -378,9 +393,8 @@ fn bar_grid(tree: &mut Tree, name: &str, mut members: Vec<String>) -> Option<Nod
     Some(tree.container(ContainerKind::Grid, Some(name), views, &[]))
 }
 
-/// A grid of the logged tensors (scalograms); `None` when there are none.
-fn scalogram_grid(input: &BlueprintInput<'_>, tree: &mut Tree) -> Option<Node> {
-    let tensors = entities_of(input, EntityKind::Tensor, "/");
+/// A tab `name` of tensor views (velocity maps, scalograms); `None` when empty.
+fn tensor_grid(tree: &mut Tree, name: &str, tensors: &[String]) -> Option<Node> {
     if tensors.is_empty() {
         return None;
     }
@@ -388,10 +402,10 @@ fn scalogram_grid(input: &BlueprintInput<'_>, tree: &mut Tree) -> Option<Node> {
         .iter()
         .map(|p| {
             let title = p.rsplit('/').next().unwrap_or(p).replace('_', " ");
-            tree.view("TensorView", &title, p, vec!["$origin".into()])
+            tree.view("Tensor", &title, p, vec!["$origin".into()])
         })
         .collect();
-    Some(tree.container(ContainerKind::Grid, Some("Scalograms"), views, &[]))
+    Some(tree.container(ContainerKind::Grid, Some(name), views, &[]))
 }
 
 /// A camera looking at the whole cell: along -z at the shear plane (y up),
@@ -605,6 +619,10 @@ mod tests {
         ] {
             entities.insert(h.into(), EntityKind::BarChart);
         }
+        for q in ["velocity", "long_term/velocity"] {
+            entities.insert(layout::height_profile(q), EntityKind::BarChart);
+        }
+        entities.insert(layout::MAP_YZ_VY.into(), EntityKind::Tensor);
         entities.insert(layout::LOG.into(), EntityKind::TextLog);
         entities.insert(layout::SCENARIO.into(), EntityKind::TextDocument);
         entities.insert(layout::SCENARIO_DERIVED.into(), EntityKind::TextDocument);

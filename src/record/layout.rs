@@ -122,7 +122,7 @@ pub fn height_profile(quantity_path: &str) -> String {
 /// Root of the long-term velocity maps (Tensors with named axes).
 pub const MAPS: &str = "/maps";
 /// Long-term mean-removed v_y / U on the YZ grid of cells of about d (annulus),
-/// rows z (bottom first), columns y.
+/// rows z (top first, so z points up in the viewer), columns y.
 pub const MAP_YZ_VY: &str = "/maps/yz/v_y";
 /// Long-term v_z / U on the same grid.
 pub const MAP_YZ_VZ: &str = "/maps/yz/v_z";

@@ -284,8 +284,13 @@ impl Bed {
             (layout::MAP_YZ_VY, &self.map_vy),
             (layout::MAP_YZ_VZ, &self.map_vz),
         ] {
-            let mean: Vec<f64> = sum.iter().map(|v| v / n).collect();
-            rec.log_matrix(path, [rows, cols], &mean, ["z", "y"])?;
+            // Top row first, so that z points up in the tensor view.
+            let mean: Vec<f64> = sum
+                .chunks(cols)
+                .rev()
+                .flat_map(|row| row.iter().map(|v| v / n))
+                .collect();
+            rec.log_matrix(path, [rows, cols], &mean, ["z (top first)", "y"])?;
         }
         Ok(())
     }
