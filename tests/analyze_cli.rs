@@ -66,10 +66,8 @@ fn analyze_writes_results_with_the_same_recording_id() {
         .blueprint()
         .expect("the analysis recording has a blueprint");
     assert!(
-        bp.views
-            .iter()
-            .any(|(class, _, origin)| class == "Tensor"
-                && origin == "/analysis/secondary_flow/morlet_scalogram"),
+        bp.views.iter().any(|(class, _, origin)| class == "Tensor"
+            && origin == "/analysis/secondary_flow/morlet_scalogram"),
         "{:?}",
         bp.views
     );

@@ -469,9 +469,22 @@ fn print_report(r: &crate::diagnostics::RunReport) {
             .collect::<Vec<_>>()
             .join(" ")
     };
-    if r.frames_averaged == 0 {
+    match &r.steady_state {
+        Some(st) if st.reached => println!(
+            "steady state         from t = {:.2} s (set by {}; {})",
+            st.time.unwrap_or(f64::NAN),
+            st.set_by.as_deref().unwrap_or("?"),
+            st.rule
+        ),
+        Some(_) => println!(
+            "steady state         NOT reached in {:.2} s: the run is transient and no long-term profile is steady (run longer, or set run.average_from to a time)",
+            r.simulated_time
+        ),
+        None => {}
+    }
+    if r.frames_averaged == 0 && r.steady_state.is_none() {
         println!(
-            "long-term averages   none (run shorter than run.average_from = {} s)",
+            "long-term averages   none (run.average_from = {} s not reached)",
             r.average_from
         );
     } else {

@@ -316,8 +316,10 @@ pub struct Run {
     pub zones: usize,
     /// Largest overlap / d that stops the run as unstable.
     pub max_overlap_d: f64,
-    /// Long-term averages start at this simulated time [s] (after the transient).
-    pub average_from: f64,
+    /// Where the long-term averages start: `"steady"` (the steady-state time
+    /// detected on the run's own series, `analysis::steady_state`), or a
+    /// simulated time [s].
+    pub average_from: AverageFrom,
     /// Interval between mean-square-displacement snapshots [s].
     pub msd_interval: f64,
     /// Longest MSD lag, in snapshots.
@@ -328,6 +330,70 @@ pub struct Run {
     /// TOML when it is the default, so older recording ids stay).
     #[serde(skip_serializing_if = "StopWhen::is_duration")]
     pub stop_when: StopWhen,
+}
+
+/// Start of the long-term averages: `"steady"` or a time [s].
+#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
+#[serde(untagged)]
+pub enum AverageFrom {
+    /// A fixed simulated time [s].
+    Time(f64),
+    /// The detected steady-state time.
+    Steady(SteadyKeyword),
+}
+
+/// The word `"steady"`.
+#[derive(Clone, Copy, Debug, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum SteadyKeyword {
+    Steady,
+}
+
+impl<'de> Deserialize<'de> for AverageFrom {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl serde::de::Visitor<'_> for Visitor {
+            type Value = AverageFrom;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a time in seconds (e.g. 30.0) or \"steady\"")
+            }
+            fn visit_f64<E>(self, v: f64) -> Result<AverageFrom, E> {
+                Ok(AverageFrom::Time(v))
+            }
+            fn visit_i64<E>(self, v: i64) -> Result<AverageFrom, E> {
+                Ok(AverageFrom::Time(v as f64))
+            }
+            fn visit_u64<E>(self, v: u64) -> Result<AverageFrom, E> {
+                Ok(AverageFrom::Time(v as f64))
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<AverageFrom, E> {
+                match v {
+                    "steady" => Ok(AverageFrom::Steady(SteadyKeyword::Steady)),
+                    _ => Err(E::invalid_value(serde::de::Unexpected::Str(v), &self)),
+                }
+            }
+        }
+        d.deserialize_any(Visitor)
+    }
+}
+
+impl AverageFrom {
+    /// The fixed start time, if not `"steady"`.
+    pub fn time(&self) -> Option<f64> {
+        match self {
+            Self::Time(t) => Some(*t),
+            Self::Steady(_) => None,
+        }
+    }
+}
+
+impl std::fmt::Display for AverageFrom {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Time(t) => write!(f, "{t}"),
+            Self::Steady(_) => write!(f, "\"steady\""),
+        }
+    }
 }
 
 /// When a run stops (besides `run.duration` and instabilities).
@@ -367,7 +433,7 @@ impl Default for Run {
             points_interval: 0.0,
             zones: 16,
             max_overlap_d: crate::engine::parameters::DEFAULT_OVERLAP_LIMIT_D,
-            average_from: 3.0,
+            average_from: AverageFrom::Steady(SteadyKeyword::Steady),
             msd_interval: 0.05,
             msd_max_lag: 200,
             vy_strips: 0,

@@ -278,7 +278,9 @@ impl Scenario {
         positive("run.frame_interval", r.frame_interval)?;
         non_negative("run.points_interval", r.points_interval)?;
         positive("run.max_overlap_d", r.max_overlap_d)?;
-        non_negative("run.average_from", r.average_from)?;
+        if let Some(t) = r.average_from.time() {
+            non_negative("run.average_from", t)?;
+        }
         positive("run.msd_interval", r.msd_interval)?;
         if r.msd_max_lag == 0 {
             return Err(ConfigError::invalid("run.msd_max_lag", 0, "must be >= 1"));

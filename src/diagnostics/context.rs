@@ -26,7 +26,10 @@ pub struct DiagnosticsContext {
     pub hollow_radius: f64,
     /// Per-species profiles: (species id, name), when the scenario has several species.
     pub species: Vec<(u16, String)>,
+    /// Fixed start of the long-term averages [s] (0 with `"steady"`).
     pub average_from: f64,
+    /// Whether the averages start at the detected steady state.
+    pub steady: bool,
     /// Strips along x for V_y(x).
     pub vy_strips: usize,
     pub msd_interval: f64,
@@ -73,7 +76,8 @@ impl DiagnosticsContext {
                 .map(|w| w.hollow_radius(s.walls.arrangement))
                 .unwrap_or(0.0),
             species,
-            average_from: s.run.average_from,
+            average_from: s.run.average_from.time().unwrap_or(0.0),
+            steady: s.run.average_from.time().is_none(),
             vy_strips: if s.run.vy_strips > 0 {
                 s.run.vy_strips
             } else {

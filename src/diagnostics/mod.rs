@@ -12,6 +12,7 @@ pub mod observers;
 pub mod plan;
 pub mod profiles;
 pub mod secondary;
+pub mod steady;
 pub mod walls;
 
 pub use context::DiagnosticsContext;

@@ -102,6 +102,15 @@ impl NormalisedProfiles {
         }
     }
 
+    /// Element-wise `self - other` (`other` empty: `self`).
+    pub fn minus(&self, other: &Self) -> Self {
+        let mut out = self.clone();
+        for (a, b) in out.fields_mut().into_iter().zip(other.fields()) {
+            a.iter_mut().zip(b).for_each(|(x, y)| *x -= y);
+        }
+        out
+    }
+
     /// Element-wise `self / n`.
     pub fn scaled(&self, n: f64) -> Self {
         let mut out = self.clone();

@@ -10,12 +10,15 @@ use super::intruder::{IntruderSample, IntruderStats};
 use super::normalised::NormalisedProfiles;
 use super::observers::AnyObserver;
 use super::plan::DiagnosticsPlan;
+use super::plan::ObserverKind;
 use super::profiles::ZoneProfiles;
+use super::steady::{Detected, SteadyTracker};
 use super::walls::WallStress;
 use crate::config::Scenario;
 use crate::engine::Simulation;
 use crate::record::{RecordError, Recorder};
 use serde::Serialize;
+use std::borrow::Cow;
 
 /// One diagnostic of a run (SPEC §5).
 pub trait Observer {
@@ -74,6 +77,8 @@ pub struct FrameReport {
     pub vy_of_x: Vec<f64>,
     /// Bed height (annulus): 95th percentile of flow-sphere heights plus d/2 [m].
     pub bed_height: Option<f64>,
+    /// A steady state detected (or moved) at this frame.
+    pub steady_state: Option<Detected>,
 }
 
 /// Stateful diagnostics of a run: the context and the plan's observers.
@@ -82,6 +87,10 @@ pub struct FrameReport {
 pub struct Diagnostics {
     pub ctx: DiagnosticsContext,
     pub observers: Vec<AnyObserver>,
+    /// With `run.average_from = "steady"`: the detection series and snapshots.
+    pub steady: Option<SteadyTracker>,
+    /// Whether the wall slips are among the detection series.
+    slip: bool,
 }
 
 impl Diagnostics {
@@ -92,7 +101,12 @@ impl Diagnostics {
             .iter()
             .map(|&kind| AnyObserver::new(kind, &ctx, sim))
             .collect();
-        Self { ctx, observers }
+        Self {
+            steady: ctx.steady.then(SteadyTracker::new),
+            slip: plan.has(ObserverKind::Walls { slip: true }),
+            ctx,
+            observers,
+        }
     }
 
     /// Diagnoses the current state (call after a step, at frame cadence).
@@ -106,19 +120,45 @@ impl Diagnostics {
             o.observe(sim, &self.ctx, &mut frame);
         }
         if sim.time + 1e-12 >= self.ctx.average_from {
+            if let Some(tracker) = &mut self.steady {
+                tracker.before_accumulate(sim.time, &self.observers);
+            }
             for o in &mut self.observers {
                 o.accumulate(&frame);
             }
         }
+        if let Some(tracker) = &mut self.steady {
+            frame.steady_state = tracker.after_frame(&frame, self.slip).cloned();
+        }
         frame
     }
 
-    /// Logs every observer's part of `frame`.
+    /// The observers as reported: with `"steady"`, their long-term averages
+    /// from the detected steady state (none before it).
+    fn effective(&self, tracker: Option<&SteadyTracker>) -> Vec<Cow<'_, AnyObserver>> {
+        match tracker {
+            Some(t) => t.from_steady(&self.observers),
+            None => self.observers.iter().map(Cow::Borrowed).collect(),
+        }
+    }
+
+    /// Logs every observer's part of `frame`, and the steady-state marker.
     pub fn log(&self, frame: &FrameReport, rec: &mut Recorder) -> Result<(), RecordError> {
-        for o in &self.observers {
+        for o in self.effective(self.steady.as_ref()) {
             o.log(frame, &self.ctx, rec)?;
         }
-        Ok(())
+        let Some(tracker) = &self.steady else {
+            return Ok(());
+        };
+        let reached = tracker.detected.as_ref().map_or(0.0, |d| d.time);
+        rec.log_scalar(
+            crate::record::layout::scalar::STEADY_STATE_TIME.path,
+            reached,
+        )?;
+        match &frame.steady_state {
+            Some(d) => rec.log_text("INFO", &steady_message(d)),
+            None => Ok(()),
+        }
     }
 
     /// The intruder statistics, when the plan observes intruders.
@@ -138,21 +178,68 @@ impl Diagnostics {
         })
     }
 
-    /// The end-of-run report.
+    /// The end-of-run report; with `"steady"`, the steady state detected on
+    /// the whole record and the averages from it.
     pub fn report(&self, scenario: &Scenario, sim: &Simulation) -> RunReport {
+        let tracker = self.steady.clone().map(|mut t| {
+            t.detect();
+            t
+        });
+        self.report_with(scenario, sim, tracker.as_ref())
+    }
+
+    /// The report with the steady state of `tracker` (`None`: fixed start).
+    pub fn report_with(
+        &self,
+        scenario: &Scenario,
+        sim: &Simulation,
+        tracker: Option<&SteadyTracker>,
+    ) -> RunReport {
+        let detected = tracker.as_ref().and_then(|t| t.detected.clone());
         let mut report = RunReport {
             name: scenario.name.clone(),
             simulated_time: sim.time,
             steps: sim.step,
-            average_from: self.ctx.average_from,
+            average_from: detected
+                .as_ref()
+                .map_or(self.ctx.average_from, |d| d.average_from),
+            steady_state: tracker.map(|_| SteadyStateReport {
+                reached: detected.is_some(),
+                time: detected.as_ref().map(|d| d.time),
+                set_by: detected.as_ref().map(|d| d.set_by.clone()),
+                rule: "MSER-5 (White 1997) on kinetic energy, wall slips and wall shear stresses"
+                    .into(),
+            }),
             shear_rate: self.ctx.shear_rate,
             ..Default::default()
         };
-        for o in &self.observers {
+        for o in self.effective(tracker) {
             o.report(sim, &self.ctx, &mut report);
         }
         report
     }
+}
+
+/// The `/log` line of a steady-state detection.
+pub fn steady_message(d: &Detected) -> String {
+    format!(
+        "steady state from t = {:.2} s (MSER-5, set by {}); long-term averages from t = {:.2} s",
+        d.time, d.set_by, d.average_from
+    )
+}
+
+/// The steady state of a run with `run.average_from = "steady"`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct SteadyStateReport {
+    /// Whether the run reached it; if not, no long-term average is steady and none is given.
+    pub reached: bool,
+    /// Detected steady-state (truncation) time [s].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub time: Option<f64>,
+    /// The series whose transient lasted longest.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub set_by: Option<String>,
+    pub rule: String,
 }
 
 /// Per-intruder headline numbers.
@@ -196,6 +283,7 @@ pub struct RunReport {
     /// Why the run stopped before `run.duration` (`run.stop_when`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub stop_reason: Option<String>,
+    /// Start of the long-term averages [s].
     pub average_from: f64,
     pub frames_averaged: usize,
     pub shear_rate: f64,
@@ -212,6 +300,9 @@ pub struct RunReport {
     pub wall_shear_stress: Vec<f64>,
     pub zone_centres_over_h: Vec<f64>,
     pub vy_of_x: Vec<f64>,
+    /// With `run.average_from = "steady"`: the detected steady state.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub steady_state: Option<SteadyStateReport>,
     pub long_term: NormalisedProfiles,
     pub long_term_species: Vec<(String, NormalisedProfiles)>,
     pub intruders: Vec<IntruderReport>,

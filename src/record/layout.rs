@@ -340,6 +340,12 @@ pub mod scalar {
         GROUP_SEGREGATION,
         "Segregation index",
     );
+    pub const STEADY_STATE_TIME: ScalarSeries = series(
+        "/scalars/steady_state/time",
+        "detected steady-state time so far [s] (0: not yet)",
+        GROUP_RUN,
+        "Steady-state time [s]",
+    );
     /// Wall-clock derived: left out of reproducible recordings.
     pub const PARTICLE_STEPS_PER_SECOND: ScalarSeries = series(
         "/scalars/performance/particle_steps_per_second",
@@ -349,7 +355,7 @@ pub mod scalar {
     );
 
     /// Every documented scalar series.
-    pub const ALL: [ScalarSeries; 24] = [
+    pub const ALL: [ScalarSeries; 25] = [
         BED_HEIGHT,
         INTRUDER_HEIGHT,
         INTRUDER_HEIGHT_OVER_BED,
@@ -373,6 +379,7 @@ pub mod scalar {
         VELOCITY_UPPER_HALF,
         OVERLAP_MAX_OVER_D,
         NEIGHBOUR_REBUILDS,
+        STEADY_STATE_TIME,
         PARTICLE_STEPS_PER_SECOND,
     ];
 

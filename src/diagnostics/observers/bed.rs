@@ -40,6 +40,15 @@ impl HeightProfiles {
         }
     }
 
+    fn minus(&self, other: &Self) -> Self {
+        let mut out = self.clone();
+        let others = [&other.solids_fraction, &other.velocity, &other.temperature];
+        for (a, b) in out.fields_mut().into_iter().zip(others) {
+            a.iter_mut().zip(b).for_each(|(x, y)| *x -= y);
+        }
+        out
+    }
+
     fn scaled(&self, n: f64) -> Self {
         let mut out = self.clone();
         for a in out.fields_mut() {
@@ -123,8 +132,9 @@ pub struct Bed {
     rise: Vec<(f64, Option<f64>)>,
     /// Intruders that reached the surface at the last frame.
     surfaced_now: Vec<usize>,
-    /// Profiles of the last frame.
+    /// Profiles and (v_y, v_z) / U maps of the last frame.
     profiles: HeightProfiles,
+    map: (Vec<f64>, Vec<f64>),
     /// (columns over y, rows over z) of the YZ map.
     map_shape: (usize, usize),
     frames: usize,
@@ -146,12 +156,31 @@ impl Bed {
                 .collect(),
             surfaced_now: vec![],
             profiles: HeightProfiles::default(),
+            map: (vec![], vec![]),
             map_shape: (cells(ctx.gap), cells(ctx.height)),
             frames: 0,
             bed_height: 0.0,
             long_term: HeightProfiles::default(),
             map_vy: vec![],
             map_vz: vec![],
+        }
+    }
+
+    /// The sums of the frames since `earlier` (this observer then).
+    pub fn since(&self, earlier: &Self) -> Self {
+        let minus = |a: &[f64], b: &[f64]| -> Vec<f64> {
+            a.iter()
+                .enumerate()
+                .map(|(k, x)| x - b.get(k).copied().unwrap_or(0.0))
+                .collect()
+        };
+        Self {
+            frames: self.frames - earlier.frames,
+            bed_height: self.bed_height - earlier.bed_height,
+            long_term: self.long_term.minus(&earlier.long_term),
+            map_vy: minus(&self.map_vy, &earlier.map_vy),
+            map_vz: minus(&self.map_vz, &earlier.map_vz),
+            ..self.clone()
         }
     }
 
@@ -190,19 +219,21 @@ impl Observer for Bed {
             }
         }
         self.profiles = height_profiles(sim, ctx, self.layers());
-        if sim.time + 1e-12 >= ctx.average_from {
-            let (vz, vy) = self.map_vz_vy(sim, ctx);
-            for (sum, v) in [(&mut self.map_vy, vy), (&mut self.map_vz, vz)] {
-                sum.resize(v.len(), 0.0);
-                sum.iter_mut().zip(&v).for_each(|(a, b)| *a += b);
-            }
-        }
+        let (vz, vy) = self.map_vz_vy(sim, ctx);
+        self.map = (vy, vz);
     }
 
     fn accumulate(&mut self, frame: &FrameReport) {
         self.frames += 1;
         self.bed_height += frame.bed_height.unwrap_or(0.0);
         self.long_term.add(&self.profiles.clone());
+        for (sum, v) in [
+            (&mut self.map_vy, &self.map.0),
+            (&mut self.map_vz, &self.map.1),
+        ] {
+            sum.resize(v.len(), 0.0);
+            sum.iter_mut().zip(v).for_each(|(a, b)| *a += b);
+        }
     }
 
     fn log(

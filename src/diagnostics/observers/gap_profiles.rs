@@ -20,6 +20,15 @@ pub struct GapProfiles {
 }
 
 impl GapProfiles {
+    /// The sums of the frames since `earlier` (this observer then).
+    pub fn since(&self, earlier: &Self) -> Self {
+        Self {
+            frames: self.frames - earlier.frames,
+            profiles: self.profiles.minus(&earlier.profiles),
+            mean_temperature: self.mean_temperature - earlier.mean_temperature,
+        }
+    }
+
     /// Long-term mean profiles so far (None before `average_from`).
     pub fn long_term(&self) -> Option<NormalisedProfiles> {
         (self.frames > 0).then(|| self.profiles.scaled(self.frames as f64))

@@ -45,6 +45,30 @@ impl AnyObserver {
         }
     }
 
+    /// Whether it keeps long-term averages (sums over frames).
+    pub fn has_long_term(&self) -> bool {
+        !matches!(self, Self::Intruders(_) | Self::Msd(_))
+    }
+
+    /// A copy of an observer with long-term sums (`None` for the others).
+    pub fn long_term_part(&self) -> Option<AnyObserver> {
+        self.has_long_term().then(|| self.clone())
+    }
+
+    /// This observer with the long-term sums of `earlier` (the same
+    /// observer at an earlier frame) taken off: its averages over the frames
+    /// since. Observers without sums are returned as they are.
+    pub fn since(&self, earlier: &AnyObserver) -> AnyObserver {
+        match (self, earlier) {
+            (Self::GapProfiles(a), Self::GapProfiles(b)) => Self::GapProfiles(a.since(b)),
+            (Self::Walls(a), Self::Walls(b)) => Self::Walls(a.since(b)),
+            (Self::SecondaryFlow(a), Self::SecondaryFlow(b)) => Self::SecondaryFlow(a.since(b)),
+            (Self::Species(a), Self::Species(b)) => Self::Species(a.since(b)),
+            (Self::Bed(a), Self::Bed(b)) => Self::Bed(a.since(b)),
+            _ => self.clone(),
+        }
+    }
+
     /// The intruder statistics of an intruder observer.
     pub fn intruder_stats(&self) -> Option<&[IntruderStats]> {
         match self {

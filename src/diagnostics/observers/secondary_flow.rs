@@ -16,6 +16,19 @@ pub struct SecondaryFlow {
 }
 
 impl SecondaryFlow {
+    /// The sums of the frames since `earlier` (this observer then).
+    pub fn since(&self, earlier: &Self) -> Self {
+        let mut vy_of_x = self.vy_of_x.clone();
+        vy_of_x
+            .iter_mut()
+            .zip(&earlier.vy_of_x)
+            .for_each(|(a, b)| *a -= b);
+        Self {
+            frames: self.frames - earlier.frames,
+            vy_of_x,
+        }
+    }
+
     /// Long-term mean V_y(x) / U per strip (None before `average_from`).
     pub fn long_term(&self) -> Option<Vec<f64>> {
         let n = self.frames as f64;

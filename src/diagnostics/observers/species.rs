@@ -37,6 +37,21 @@ pub fn segregation_index(sim: &Simulation, gap: f64) -> Option<f64> {
 }
 
 impl SpeciesProfiles {
+    /// The sums of the frames since `earlier` (this observer then).
+    pub fn since(&self, earlier: &Self) -> Self {
+        let empty = NormalisedProfiles::default();
+        Self {
+            frames: self.frames - earlier.frames,
+            profiles: self
+                .profiles
+                .iter()
+                .enumerate()
+                .map(|(k, p)| p.minus(earlier.profiles.get(k).unwrap_or(&empty)))
+                .collect(),
+            segregation_index: self.segregation_index - earlier.segregation_index,
+        }
+    }
+
     fn long_term(&self, ctx: &DiagnosticsContext) -> Vec<(String, NormalisedProfiles)> {
         let n = self.frames.max(1) as f64;
         ctx.species

@@ -32,6 +32,24 @@ impl Walls {
     }
 }
 
+impl Walls {
+    /// The sums of the frames since `earlier` (this observer then).
+    pub fn since(&self, earlier: &Self) -> Self {
+        let mut stresses = self.stresses.clone();
+        for (a, b) in stresses.iter_mut().zip(&earlier.stresses) {
+            a.0 -= b.0;
+            a.1 -= b.1;
+        }
+        Self {
+            frames: self.frames - earlier.frames,
+            slip_lower: self.slip_lower - earlier.slip_lower,
+            slip_upper: self.slip_upper - earlier.slip_upper,
+            stresses,
+            ..self.clone()
+        }
+    }
+}
+
 impl Observer for Walls {
     fn observe(&mut self, sim: &Simulation, ctx: &DiagnosticsContext, frame: &mut FrameReport) {
         frame.walls = wall_stresses(sim);
