@@ -93,6 +93,9 @@ pub struct RunOptions {
     /// Write a checkpoint to `.1` whenever the step count is a multiple of
     /// the steps in `.0` simulated seconds (see [`Runner::save_checkpoint`]).
     pub checkpoint_every: Option<(f64, PathBuf)>,
+    /// Start from the developed flow of this checkpoint instead of a packing,
+    /// inserting the scenario's intruders ([`crate::scenarios::spin_up`]).
+    pub start_from: Option<PathBuf>,
 }
 
 /// A scenario being run, with its optional recording.
@@ -146,14 +149,18 @@ impl Runner {
             None => None,
         };
         let family = scenarios::family(scenario.kind);
-        let setup = match family.build(&scenario) {
+        let built = match &options.start_from {
+            Some(path) => spun_up(&scenario, path),
+            None => family.build(&scenario).map_err(RunError::from),
+        };
+        let setup = match built {
             Ok(setup) => setup,
             Err(e) => {
                 if let (Some(rec), Some(path)) = (recorder.take(), out) {
                     drop(rec);
                     let _ = std::fs::remove_file(path);
                 }
-                return Err(e.into());
+                return Err(e);
             }
         };
         let derived = setup.derived;
@@ -489,6 +496,23 @@ impl Runner {
         self.last_frame_clock = (self.steps_run, self.wall_time);
         performance
     }
+}
+
+/// `scenario` started from the spun-up state in the checkpoint at `path`.
+fn spun_up(scenario: &Scenario, path: &Path) -> Result<scenarios::Setup, RunError> {
+    let state = checkpoint::load(path)?;
+    let base = Scenario::from_toml_str(&state.scenario_toml, &path.display().to_string(), &[])
+        .map_err(|e| CheckpointError::Scenario {
+            path: path.to_owned(),
+            message: e.to_string(),
+        })?;
+    let where_from = path.display().to_string();
+    Ok(scenarios::spin_up::start_from(
+        scenario,
+        &base,
+        state.sim,
+        &where_from,
+    )?)
 }
 
 /// The diagnostics of the scenario's family plan.

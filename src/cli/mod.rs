@@ -84,6 +84,11 @@ pub struct RunArgs {
     /// a checkpoint is written only when the run is interrupted.
     #[arg(long, value_name = "FILE")]
     pub checkpoint: Option<PathBuf>,
+    /// Start from the developed flow of this checkpoint (a spin-up of the same
+    /// cell without intruders) instead of a packing; the scenario's intruders
+    /// replace the flow spheres of their volume, t restarts at 0.
+    #[arg(long, value_name = "CHECKPOINT")]
+    pub from: Option<PathBuf>,
 }
 
 /// Arguments of `granular resume`.
@@ -241,6 +246,7 @@ fn run_scenario(args: RunArgs) -> Result<(), CliError> {
         summary,
         checkpoint_every,
         checkpoint,
+        from,
     } = args;
     let mut overrides = scenario.overrides.clone();
     if let Some(d) = session.duration {
@@ -260,10 +266,16 @@ fn run_scenario(args: RunArgs) -> Result<(), CliError> {
                 .unwrap_or_else(|| Path::new("recordings").join(format!("{}.rrd", s.name))),
         )
     };
-    let options = run_options(reproducible, checkpoint_every.zip(checkpoint.clone()))?;
+    let options = RunOptions {
+        start_from: from.clone(),
+        ..run_options(reproducible, checkpoint_every.zip(checkpoint.clone()))?
+    };
     let summary = summary.or_else(|| out.as_ref().map(|o| o.with_extension("summary.toml")));
     pool.install(|| {
-        eprintln!("granular: packing {} ...", s.name);
+        match &from {
+            Some(f) => eprintln!("granular: {} from {} ...", s.name, f.display()),
+            None => eprintln!("granular: packing {} ...", s.name),
+        }
         let runner = Runner::with_options(s, out.as_deref(), options)?;
         let steps = runner.remaining_steps();
         run(
@@ -349,6 +361,7 @@ fn run_options(
         reproducible,
         stop: Some(stop),
         checkpoint_every,
+        start_from: None,
     })
 }
 
@@ -476,17 +489,24 @@ fn print_report(r: &crate::diagnostics::RunReport) {
             st.set_by.as_deref().unwrap_or("?"),
             st.rule
         ),
-        Some(_) => println!(
-            "steady state         NOT reached in {:.2} s: the run is transient and no long-term profile is steady (run longer, or set run.average_from to a time)",
-            r.simulated_time
+        Some(st) => println!(
+            "steady state         NOT reached in {:.2} s ({}): the run is transient and no long-term profile is steady (run longer, or set run.average_from to a time)",
+            r.simulated_time,
+            if st.not_reached.is_empty() {
+                "too short a record to test".to_string()
+            } else {
+                format!("still drifting: {}", st.not_reached.join(", "))
+            }
         ),
         None => {}
     }
-    if r.frames_averaged == 0 && r.steady_state.is_none() {
-        println!(
-            "long-term averages   none (run.average_from = {} s not reached)",
-            r.average_from
-        );
+    if r.frames_averaged == 0 {
+        if r.steady_state.is_none() {
+            println!(
+                "long-term averages   none (run.average_from = {} s not reached)",
+                r.average_from
+            );
+        }
     } else {
         println!(
             "long-term averages   {} frames from t = {} s",

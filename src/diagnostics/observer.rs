@@ -203,8 +203,19 @@ impl Diagnostics {
             average_from: detected
                 .as_ref()
                 .map_or(self.ctx.average_from, |d| d.average_from),
-            steady_state: tracker.map(|_| SteadyStateReport {
+            steady_state: tracker.map(|t| SteadyStateReport {
                 reached: detected.is_some(),
+                series_times: t
+                    .per_series
+                    .iter()
+                    .filter_map(|(n, time)| Some((n.clone(), (*time)?)))
+                    .collect(),
+                not_reached: t
+                    .per_series
+                    .iter()
+                    .filter(|(_, time)| time.is_none())
+                    .map(|(n, _)| n.clone())
+                    .collect(),
                 time: detected.as_ref().map(|d| d.time),
                 set_by: detected.as_ref().map(|d| d.set_by.clone()),
                 rule: "MSER-5 (White 1997) on kinetic energy, wall slips and wall shear stresses"
@@ -240,6 +251,10 @@ pub struct SteadyStateReport {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub set_by: Option<String>,
     pub rule: String,
+    /// The series that have not reached steady state.
+    pub not_reached: Vec<String>,
+    /// Truncation time of each series that has [s].
+    pub series_times: std::collections::BTreeMap<String, f64>,
 }
 
 /// Per-intruder headline numbers.

@@ -40,6 +40,8 @@ pub struct SteadyTracker {
     next_snapshot: f64,
     next_check: f64,
     pub detected: Option<Detected>,
+    /// Per series at the last check: (name, truncation time if reached).
+    pub per_series: Vec<(String, Option<f64>)>,
 }
 
 /// The detection series of a frame: kinetic energy, then (with two walls)
@@ -66,6 +68,7 @@ impl SteadyTracker {
             next_snapshot: 0.0,
             next_check: CHECK_INTERVAL,
             detected: None,
+            per_series: vec![],
         }
     }
 
@@ -109,18 +112,22 @@ impl SteadyTracker {
             .map(String::as_str)
             .zip(self.values.iter().map(Vec::as_slice))
             .collect();
-        self.detected = detect(&self.times, &series, &SteadyOptions::default())
-            .ok()
-            .filter(|s| s.reached)
-            .and_then(|s| {
-                let time = s.time?;
-                let start = self.snapshots.iter().find(|(t, _)| *t + 1e-12 >= time)?.0;
-                Some(Detected {
-                    time,
-                    set_by: s.set_by,
-                    average_from: start,
-                })
-            });
+        let result = detect(&self.times, &series, &SteadyOptions::default()).ok();
+        self.per_series = result.as_ref().map_or_else(Vec::new, |r| {
+            r.series
+                .iter()
+                .map(|t| (t.name.clone(), t.time.filter(|_| t.reached)))
+                .collect()
+        });
+        self.detected = result.filter(|s| s.reached).and_then(|s| {
+            let time = s.time?;
+            let start = self.snapshots.iter().find(|(t, _)| *t + 1e-12 >= time)?.0;
+            Some(Detected {
+                time,
+                set_by: s.set_by,
+                average_from: start,
+            })
+        });
     }
 
     /// The observers, those with long-term sums restricted to the frames

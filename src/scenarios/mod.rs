@@ -9,6 +9,7 @@ pub mod binary;
 pub mod couette;
 pub mod periodic_box;
 pub mod setup;
+pub mod spin_up;
 
 pub use setup::{Setup, SetupError};
 

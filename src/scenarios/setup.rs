@@ -188,12 +188,13 @@ fn place_intruders(
     bodies: &mut Bodies,
 ) -> (Vec<(Vec3, f64)>, Vec<usize>) {
     let d = derived.diameter;
-    let [lx, h, lz] = derived.lengths;
+    let [lx, _, lz] = derived.lengths;
     let mut fixed = Vec::new();
     let mut indices = Vec::new();
     for intruder in &s.intruder {
         let radius = 0.5 * intruder.size_ratio * d;
-        let position = intruder_position(s, derived, cell, intruder, radius, [lx, h, lz]);
+        let centre = (0.5 * lx, 0.5 * lz);
+        let position = intruder_position(s, derived, &cell.walls, intruder, radius, centre);
         let i = match (intruder.mass_ratio, intruder.density_ratio) {
             (Some(mr), _) => bodies.push_dynamic_with_mass(
                 position,
@@ -214,17 +215,19 @@ fn place_intruders(
     (fixed, indices)
 }
 
-/// Start position of one intruder of radius `radius` [m].
-fn intruder_position(
+/// Start position of one intruder of radius `radius` [m]: where given, else
+/// at its closest approach `Y_m` to a wall in the hollow nearest to `(x, z)`,
+/// on the floor or on the centre plane at `(x, z)`.
+pub fn intruder_position(
     s: &Scenario,
     derived: &Derived,
-    cell: &Cell,
+    walls: &[BumpyWall],
     intruder: &crate::config::Intruder,
     radius: f64,
-    [lx, h, lz]: [f64; 3],
+    (x, z): (f64, f64),
 ) -> Vec3 {
     let d = derived.diameter;
-    let walls = &cell.walls;
+    let h = derived.lengths[1];
     let arrangement = s.walls.arrangement;
     let y_m = walls
         .first()
@@ -239,11 +242,11 @@ fn intruder_position(
             } else {
                 (1, h - y_m - gap)
             };
-            let (x, z) = walls[side].hollow_near(arrangement, 0.5 * lx, 0.5 * lz);
+            let (x, z) = walls[side].hollow_near(arrangement, x, z);
             Vec3::new(x, y, z)
         }
-        (None, IntruderStart::Floor) => Vec3::new(0.5 * lx, 0.5 * h, radius + gap),
-        (None, _) => Vec3::new(0.5 * lx, 0.5 * h, 0.5 * lz),
+        (None, IntruderStart::Floor) => Vec3::new(x, 0.5 * h, radius + gap),
+        (None, _) => Vec3::new(x, 0.5 * h, z),
     }
 }
 
