@@ -20,6 +20,9 @@ use crate::record::{RecordError, Recorder};
 use serde::Serialize;
 use std::borrow::Cow;
 
+/// What logging a part of a frame returns.
+pub type Logged = Result<(), RecordError>;
+
 /// One diagnostic of a run (SPEC §5).
 pub trait Observer {
     /// Diagnoses the state at a frame into its part of `frame`.
@@ -27,12 +30,7 @@ pub trait Observer {
     /// Adds the frame to the long-term averages (frames from `run.average_from` on).
     fn accumulate(&mut self, _frame: &FrameReport) {}
     /// Logs its part of the frame and its long-term averages so far.
-    fn log(
-        &self,
-        frame: &FrameReport,
-        ctx: &DiagnosticsContext,
-        rec: &mut Recorder,
-    ) -> Result<(), RecordError>;
+    fn log(&self, frame: &FrameReport, ctx: &DiagnosticsContext, rec: &mut Recorder) -> Logged;
     /// Adds its end-of-run numbers.
     fn report(&self, sim: &Simulation, ctx: &DiagnosticsContext, report: &mut RunReport);
 }

@@ -4,7 +4,7 @@
 //! mean-removed velocity (SPEC §5, the source's Fig. 6.6).
 
 use crate::diagnostics::context::DiagnosticsContext;
-use crate::diagnostics::observer::{FrameReport, Observer, RunReport};
+use crate::diagnostics::observer::{FrameReport, Logged, Observer, RunReport};
 use crate::diagnostics::profiles::sphere_slab_volume;
 use crate::diagnostics::secondary::velocity_map;
 use crate::engine::Simulation;
@@ -236,12 +236,7 @@ impl Observer for Bed {
         }
     }
 
-    fn log(
-        &self,
-        frame: &FrameReport,
-        ctx: &DiagnosticsContext,
-        rec: &mut Recorder,
-    ) -> Result<(), RecordError> {
+    fn log(&self, frame: &FrameReport, ctx: &DiagnosticsContext, rec: &mut Recorder) -> Logged {
         if let Some(h) = frame.bed_height {
             rec.log_scalar(scalar::BED_HEIGHT.path, h)?;
         }

@@ -4,12 +4,12 @@
 use crate::diagnostics::context::DiagnosticsContext;
 use crate::diagnostics::energy::energies;
 use crate::diagnostics::normalised::{NormalisedProfiles, log_profiles};
-use crate::diagnostics::observer::{FrameReport, Observer, RunReport};
+use crate::diagnostics::observer::{FrameReport, Logged, Observer, RunReport};
 use crate::diagnostics::profiles::{ZoneProfiles, zone_profiles, zone_profiles_of};
 use crate::engine::Simulation;
 use crate::engine::particles::species;
 use crate::record::layout::{self, scalar};
-use crate::record::{RecordError, Recorder};
+use crate::record::Recorder;
 
 /// Long-term sums of the gap profiles.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -74,12 +74,7 @@ impl Observer for GapProfiles {
         self.mean_temperature += frame.mean_temperature;
     }
 
-    fn log(
-        &self,
-        frame: &FrameReport,
-        _ctx: &DiagnosticsContext,
-        rec: &mut Recorder,
-    ) -> Result<(), RecordError> {
+    fn log(&self, frame: &FrameReport, _ctx: &DiagnosticsContext, rec: &mut Recorder) -> Logged {
         rec.log_scalar(scalar::ENERGY_KINETIC.path, frame.energies.kinetic)?;
         rec.log_scalar(scalar::ENERGY_ROTATIONAL.path, frame.energies.rotational)?;
         rec.log_scalar(scalar::TEMPERATURE_MEAN.path, frame.mean_temperature)?;

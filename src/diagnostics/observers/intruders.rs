@@ -6,7 +6,7 @@ use crate::analysis::stats::rms;
 use crate::diagnostics::context::DiagnosticsContext;
 use crate::diagnostics::intruder::{IntruderStats, sample_intruder};
 use crate::diagnostics::observer::{
-    FrameReport, IntruderFrame, IntruderReport, Observer, RunReport,
+    FrameReport, IntruderFrame, IntruderReport, Logged, Observer, RunReport,
 };
 use crate::engine::Simulation;
 use crate::record::layout::{self, scalar};
@@ -99,12 +99,7 @@ impl Observer for Intruders {
         }
     }
 
-    fn log(
-        &self,
-        frame: &FrameReport,
-        _ctx: &DiagnosticsContext,
-        rec: &mut Recorder,
-    ) -> Result<(), RecordError> {
+    fn log(&self, frame: &FrameReport, _ctx: &DiagnosticsContext, rec: &mut Recorder) -> Logged {
         let Some(first) = frame.intruders.first() else {
             return Ok(());
         };

@@ -12,10 +12,10 @@ pub mod walls;
 
 use super::context::DiagnosticsContext;
 use super::intruder::IntruderStats;
-use super::observer::{FrameReport, Observer, RunReport};
+use super::observer::{FrameReport, Logged, Observer, RunReport};
 use super::plan::ObserverKind;
 use crate::engine::Simulation;
-use crate::record::{RecordError, Recorder};
+use crate::record::Recorder;
 
 /// One observer of any kind.
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
@@ -102,12 +102,7 @@ impl Observer for AnyObserver {
         each_kind!(self, o => o.accumulate(frame))
     }
 
-    fn log(
-        &self,
-        frame: &FrameReport,
-        ctx: &DiagnosticsContext,
-        rec: &mut Recorder,
-    ) -> Result<(), RecordError> {
+    fn log(&self, frame: &FrameReport, ctx: &DiagnosticsContext, rec: &mut Recorder) -> Logged {
         each_kind!(self, o => o.log(frame, ctx, rec))
     }
 

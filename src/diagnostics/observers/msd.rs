@@ -3,10 +3,10 @@
 
 use crate::diagnostics::context::DiagnosticsContext;
 use crate::diagnostics::msd::MsdAccumulator;
-use crate::diagnostics::observer::{DiffusionReport, FrameReport, Observer, RunReport};
+use crate::diagnostics::observer::{DiffusionReport, FrameReport, Logged, Observer, RunReport};
 use crate::engine::Simulation;
 use crate::engine::particles::species;
-use crate::record::{RecordError, Recorder};
+use crate::record::Recorder;
 
 /// One accumulator per species id present.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -48,12 +48,7 @@ impl Observer for Msd {
         }
     }
 
-    fn log(
-        &self,
-        _: &FrameReport,
-        _: &DiagnosticsContext,
-        _: &mut Recorder,
-    ) -> Result<(), RecordError> {
+    fn log(&self, _: &FrameReport, _: &DiagnosticsContext, _: &mut Recorder) -> Logged {
         Ok(())
     }
 

@@ -2,11 +2,11 @@
 //! averaged through y and z, as a long-term mean.
 
 use crate::diagnostics::context::DiagnosticsContext;
-use crate::diagnostics::observer::{FrameReport, Observer, RunReport};
+use crate::diagnostics::observer::{FrameReport, Logged, Observer, RunReport};
 use crate::diagnostics::secondary::vy_of_x;
 use crate::engine::Simulation;
 use crate::record::layout;
-use crate::record::{RecordError, Recorder};
+use crate::record::Recorder;
 
 /// Long-term sum of V_y(x) / U.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -55,12 +55,7 @@ impl Observer for SecondaryFlow {
             .for_each(|(a, v)| *a += v);
     }
 
-    fn log(
-        &self,
-        _frame: &FrameReport,
-        ctx: &DiagnosticsContext,
-        rec: &mut Recorder,
-    ) -> Result<(), RecordError> {
+    fn log(&self, _frame: &FrameReport, ctx: &DiagnosticsContext, rec: &mut Recorder) -> Logged {
         match self.long_term() {
             Some(vy) => {
                 let lx_d = ctx.length_x / ctx.diameter;

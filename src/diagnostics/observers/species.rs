@@ -6,12 +6,12 @@
 
 use crate::diagnostics::context::DiagnosticsContext;
 use crate::diagnostics::normalised::{NormalisedProfiles, log_profiles};
-use crate::diagnostics::observer::{FrameReport, Observer, RunReport};
+use crate::diagnostics::observer::{FrameReport, Logged, Observer, RunReport};
 use crate::diagnostics::profiles::zone_profiles_of;
 use crate::engine::Simulation;
 use crate::engine::particles::species;
 use crate::record::layout::{self, scalar};
-use crate::record::{RecordError, Recorder};
+use crate::record::Recorder;
 
 /// Long-term sums per species and of the segregation index.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -87,12 +87,7 @@ impl Observer for SpeciesProfiles {
         self.segregation_index += frame.segregation_index.unwrap_or(0.0);
     }
 
-    fn log(
-        &self,
-        frame: &FrameReport,
-        ctx: &DiagnosticsContext,
-        rec: &mut Recorder,
-    ) -> Result<(), RecordError> {
+    fn log(&self, frame: &FrameReport, ctx: &DiagnosticsContext, rec: &mut Recorder) -> Logged {
         if let Some(index) = frame.segregation_index {
             rec.log_scalar(scalar::SEGREGATION_INDEX.path, index)?;
         }

@@ -2,12 +2,12 @@
 //! velocity `(U - u(sigma_m))/U` one mean diameter from each wall (SPEC §5).
 
 use crate::diagnostics::context::DiagnosticsContext;
-use crate::diagnostics::observer::{FrameReport, Observer, RunReport};
+use crate::diagnostics::observer::{FrameReport, Logged, Observer, RunReport};
 use crate::diagnostics::walls::{slip, wall_stresses};
 use crate::engine::Simulation;
 use crate::engine::boundary::WallSide;
 use crate::record::layout::scalar;
-use crate::record::{RecordError, Recorder};
+use crate::record::Recorder;
 
 /// Long-term sums of the wall figures.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -81,12 +81,7 @@ impl Observer for Walls {
         }
     }
 
-    fn log(
-        &self,
-        frame: &FrameReport,
-        _ctx: &DiagnosticsContext,
-        rec: &mut Recorder,
-    ) -> Result<(), RecordError> {
+    fn log(&self, frame: &FrameReport, _ctx: &DiagnosticsContext, rec: &mut Recorder) -> Logged {
         for (side, (normal, shear)) in self.sides.iter().zip(&frame.walls_normalised) {
             let (n_path, s_path) = match side {
                 WallSide::Lower => (
