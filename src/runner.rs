@@ -241,6 +241,19 @@ impl Runner {
         )
     }
 
+    /// Writes only the simulation (fresh diagnostics, no trails): a spun-up
+    /// state for `granular run --from`, a fraction of a full checkpoint's size.
+    pub fn save_spin_up(&self, path: &Path) -> Result<(), CheckpointError> {
+        let fresh = new_diagnostics(&self.scenario, &self.derived, &self.sim);
+        checkpoint::save(
+            path,
+            &self.scenario.to_toml_string(),
+            &self.sim,
+            &fresh,
+            &[],
+        )
+    }
+
     /// Continues a run from the checkpoint at `path` without re-packing; opens
     /// a recording at `out` with the same recording id as the original run
     /// (the viewer merges both files) whose timelines continue from the

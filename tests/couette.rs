@@ -1,22 +1,31 @@
-//! Couette physics (SPEC §7.1): after the transient the default cell shows a
-//! non-linear antisymmetric u/U with slip at both walls, temperature highest
-//! at the walls, solids fraction lowest at the walls, collisional P_yy several
-//! times the kinetic one; nobody leaves the cell and overlaps stay < 2 % d.
+//! Couette physics (SPEC §7.1) in the steady state: the default cell (H = 16 d)
+//! started from `tests/data/couette_spun_up.checkpoint` (the same cell after
+//! 100 s, seed 1; its MSER-5 steady state began at 30 s) and averaged over 8 s.
+//! Measured on 100 s runs (seeds 1, 2; averages from the detected 30.1 and
+//! 37.3 s): wall-zone u/U -0.684, slip 0.349 +- 0.003 (4 walls), T* 1.54 at
+//! the walls and 0.31 at the centre, nu 0.50 at the centre, P_c / P_k 13 at
+//! the centre. The bounds below allow for the noise of an 8 s window. The
+//! profile is non-linear and antisymmetric; nobody leaves the cell and
+//! overlaps stay < 2 % d. Regenerate the state with `examples/spin_up.rs`.
 
 use granular::config::Scenario;
-use granular::runner::Runner;
+use granular::runner::{RunOptions, Runner};
 use std::path::Path;
 
 #[test]
-fn default_couette_profiles_after_the_transient() {
+fn default_couette_profiles_in_the_steady_state() {
     let s = Scenario::load(
         Path::new("scenarios/couette.toml"),
-        &["run.average_from=3.0".into()],
+        &["run.average_from=0.0".into()],
     )
     .unwrap();
-    let mut runner = Runner::new(s, None).unwrap();
+    let options = RunOptions {
+        start_from: Some("tests/data/couette_spun_up.checkpoint".into()),
+        ..Default::default()
+    };
+    let mut runner = Runner::with_options(s, None, options).unwrap();
     // Leaving the cell or a NaN would stop the run with an error.
-    let summary = runner.run_for(6.0, |_| {}).unwrap();
+    let summary = runner.run_for(8.0, |_| {}).unwrap();
     let (lower, upper) = runner.half_gap_velocities();
     let r = runner.report();
     let lt = &r.long_term;
@@ -37,42 +46,56 @@ fn default_couette_profiles_after_the_transient() {
         r.slip_lower,
         r.slip_upper
     );
-    assert!(
-        r.frames_averaged >= 290,
-        "3 s of frames averaged: {}",
-        r.frames_averaged
-    );
+    assert!(r.frames_averaged >= 790, "{}", r.frames_averaged);
     // Mean velocity: negative below, positive above, antisymmetric within noise.
     assert!(
-        lower < -0.03 && upper > 0.03,
+        lower < -0.1 && upper > 0.1,
         "half-gap means {lower} {upper}"
     );
     for k in 0..m / 2 {
         let (a, b) = (lt.velocity[k], lt.velocity[m - 1 - k]);
         assert!(
-            (a + b).abs() < 0.06,
+            (a + b).abs() < 0.05,
             "zone {k}: u/U {a} vs {b} not antisymmetric"
         );
     }
-    // Slip at both walls ((U - u)/U at one diameter; SPEC quotes ~0.75 for H = 16 d).
     assert!(
-        r.slip_lower > 0.3 && r.slip_upper > 0.3,
-        "slip {} {}",
-        r.slip_lower,
-        r.slip_upper
+        (-0.74..-0.62).contains(&lt.velocity[0]),
+        "wall zone u/U {} (steady: -0.684)",
+        lt.velocity[0]
+    );
+    // Steady slip ((U - u)/U at one diameter): 0.35 here; SPEC quotes ~0.75.
+    for slip in [r.slip_lower, r.slip_upper] {
+        assert!((0.30..0.40).contains(&slip), "slip {slip} (steady: 0.349)");
+    }
+    let c = m / 2;
+    assert!(
+        (0.22..0.42).contains(&lt.temperature[c]),
+        "centre T* {} (steady: 0.31)",
+        lt.temperature[c]
+    );
+    assert!(
+        (0.46..0.53).contains(&lt.solids_fraction[c]),
+        "centre nu {} (steady: 0.50)",
+        lt.solids_fraction[c]
+    );
+    let ratio = lt.pyy_collisional[c] / lt.pyy_kinetic[c];
+    assert!(
+        (7.0..25.0).contains(&ratio),
+        "centre P_c / P_k {ratio} (steady: 13)"
     );
     // Non-linear: the wall zones shear much faster than the centre.
     let wall_gradient = lt.velocity[2] - lt.velocity[1];
     let centre_gradient = lt.velocity[m / 2] - lt.velocity[m / 2 - 1];
     assert!(
-        wall_gradient > 3.0 * centre_gradient,
+        wall_gradient > 1.7 * centre_gradient, // steady: 2.2 (transient 3 s: > 3)
         "profile must be non-linear: {wall_gradient} vs {centre_gradient}"
     );
     // Temperature largest at the walls, falling toward the centre.
     let centre = m / 2;
     assert!(
-        lt.temperature[1] > 4.0 * lt.temperature[centre]
-            && lt.temperature[m - 2] > 4.0 * lt.temperature[centre]
+        lt.temperature[1] > 3.0 * lt.temperature[centre] // steady: 4.2
+            && lt.temperature[m - 2] > 3.0 * lt.temperature[centre]
     );
     // Solids fraction lowest at the walls, highest in the centre.
     assert!(lt.solids_fraction[1] < lt.solids_fraction[centre] - 0.1);

@@ -5,8 +5,8 @@ use crate::diagnostics::context::DiagnosticsContext;
 use crate::diagnostics::observer::{FrameReport, Logged, Observer, RunReport};
 use crate::diagnostics::secondary::vy_of_x;
 use crate::engine::Simulation;
-use crate::record::layout;
 use crate::record::Recorder;
+use crate::record::layout;
 
 /// Long-term sum of V_y(x) / U.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]

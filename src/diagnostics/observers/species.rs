@@ -10,8 +10,8 @@ use crate::diagnostics::observer::{FrameReport, Logged, Observer, RunReport};
 use crate::diagnostics::profiles::zone_profiles_of;
 use crate::engine::Simulation;
 use crate::engine::particles::species;
-use crate::record::layout::{self, scalar};
 use crate::record::Recorder;
+use crate::record::layout::{self, scalar};
 
 /// Long-term sums per species and of the segregation index.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]

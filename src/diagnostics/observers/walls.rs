@@ -6,8 +6,8 @@ use crate::diagnostics::observer::{FrameReport, Logged, Observer, RunReport};
 use crate::diagnostics::walls::{slip, wall_stresses};
 use crate::engine::Simulation;
 use crate::engine::boundary::WallSide;
-use crate::record::layout::scalar;
 use crate::record::Recorder;
+use crate::record::layout::scalar;
 
 /// Long-term sums of the wall figures.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
