@@ -15,3 +15,4 @@ pub mod engine;
 pub mod record;
 pub mod runner;
 pub mod scenarios;
+pub mod study;

@@ -1,6 +1,7 @@
 //! The `granular` command line: argument definitions and the commands.
 
 mod analyze;
+mod study;
 
 use crate::checkpoint::CheckpointError;
 use crate::config::{ConfigError, Derived, Scenario};
@@ -135,6 +136,9 @@ pub enum Command {
     },
     /// Benchmark: pack, warm up, time steps without recording (see `bench/run.sh`).
     Bench(BenchArgs),
+    /// Ensembles and parameter sweeps of a scenario (studies/*.toml).
+    #[command(subcommand)]
+    Study(study::StudyCommand),
     /// Validate a scenario and print its derived quantities.
     Check {
         #[command(flatten)]
@@ -192,6 +196,8 @@ pub enum CliError {
     Read(#[from] ReadError),
     #[error(transparent)]
     Bench(#[from] crate::bench::BenchError),
+    #[error(transparent)]
+    Study(#[from] crate::study::StudyError),
 }
 
 impl CliError {
@@ -207,6 +213,9 @@ impl CliError {
             Self::Run(_) => EXIT_RUN_FAILED,
             Self::Bench(crate::bench::BenchError::Setup(_)) => EXIT_BAD_INPUT,
             Self::Bench(_) => EXIT_RUN_FAILED,
+            Self::Study(crate::study::StudyError::Interrupted(_)) => EXIT_INTERRUPTED,
+            Self::Study(e) if e.is_bad_input() => EXIT_BAD_INPUT,
+            Self::Study(_) => EXIT_RUN_FAILED,
         }
     }
 }
@@ -220,6 +229,7 @@ pub fn execute(cli: Cli) -> Result<(), CliError> {
         Command::Bench(args) => bench(args),
         Command::Run(args) => run_scenario(args),
         Command::Resume(args) => resume(args),
+        Command::Study(command) => study::execute(command),
     }
 }
 
@@ -373,7 +383,7 @@ fn check_every(every: Option<f64>) -> Result<(), CliError> {
 
 /// A flag raised by SIGINT or SIGTERM; the run stops at the end of the step.
 /// A second signal exits at once (status 130).
-fn stop_on_signals() -> Result<Arc<AtomicBool>, CliError> {
+pub(crate) fn stop_on_signals() -> Result<Arc<AtomicBool>, CliError> {
     let flag = Arc::new(AtomicBool::new(false));
     let failed =
         |e: std::io::Error| CliError::BadArgument(format!("cannot install a signal handler: {e}"));

@@ -1,0 +1,172 @@
+//! `granular study collect`: `results.csv` (one row per run) and
+//! `aggregate.csv` (per point and metric: mean, standard error, n, min, max).
+
+use super::plan::{RunRef, RunStatus, Study, csv_row, value_text};
+use super::{StudyError, write_file};
+use std::path::PathBuf;
+
+/// One run's row.
+#[derive(Clone, Debug)]
+pub struct RunRow {
+    pub run: RunRef,
+    pub status: RunStatus,
+    /// One entry per study metric; `None` when the run did not report it.
+    pub metrics: Vec<Option<f64>>,
+}
+
+/// Mean, standard error (sample sd / sqrt n), n, min, max of some values.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Aggregate {
+    pub mean: f64,
+    pub sem: f64,
+    pub n: usize,
+    pub min: f64,
+    pub max: f64,
+}
+
+/// What `collect` wrote.
+#[derive(Clone, Debug)]
+pub struct Collected {
+    pub rows: Vec<RunRow>,
+    pub results: PathBuf,
+    pub aggregate: PathBuf,
+}
+
+/// Reads every run's status and metrics; writes both CSV files.
+pub fn collect(study: &Study) -> Result<Collected, StudyError> {
+    let rows: Vec<RunRow> = study
+        .runs()
+        .into_iter()
+        .map(|run| read_row(study, run))
+        .collect::<Result<_, _>>()?;
+    std::fs::create_dir_all(&study.out_dir).map_err(|source| StudyError::Write {
+        path: study.out_dir.clone(),
+        source,
+    })?;
+    let results = study.out_dir.join("results.csv");
+    let aggregate = study.out_dir.join("aggregate.csv");
+    write_file(&results, &results_csv(study, &rows))?;
+    write_file(&aggregate, &aggregate_csv(study, &rows))?;
+    Ok(Collected {
+        rows,
+        results,
+        aggregate,
+    })
+}
+
+fn read_row(study: &Study, run: RunRef) -> Result<RunRow, StudyError> {
+    let status = study.status(run);
+    let mut metrics = vec![None; study.spec.metrics.len()];
+    if status == RunStatus::Done {
+        let path = study.run_dir(run).join("metrics.toml");
+        let text = std::fs::read_to_string(&path).map_err(|source| StudyError::Read {
+            path: path.clone(),
+            source,
+        })?;
+        let table: toml::Table = text
+            .parse()
+            .map_err(|e: toml::de::Error| StudyError::Parse {
+                path,
+                message: e.to_string(),
+            })?;
+        for (slot, name) in metrics.iter_mut().zip(&study.spec.metrics) {
+            *slot = table.get(name).and_then(|v| match v {
+                toml::Value::Float(x) => Some(*x),
+                toml::Value::Integer(i) => Some(*i as f64),
+                _ => None,
+            });
+        }
+    }
+    Ok(RunRow {
+        run,
+        status,
+        metrics,
+    })
+}
+
+/// The point name and axis values of a point, as CSV cells.
+fn point_cells(study: &Study, point: usize) -> Vec<String> {
+    let p = &study.points[point];
+    std::iter::once(p.name.clone())
+        .chain(p.assignments.iter().map(|(_, v)| value_text(v)))
+        .collect()
+}
+
+fn results_csv(study: &Study, rows: &[RunRow]) -> String {
+    let header = ["point".to_string()]
+        .into_iter()
+        .chain(study.keys.iter().cloned())
+        .chain(["seed".into(), "status".into()])
+        .chain(study.spec.metrics.iter().cloned())
+        .chain(["error".into()]);
+    let mut out = csv_row(header);
+    for r in rows {
+        let error = match &r.status {
+            RunStatus::Failed(message) => message.clone(),
+            _ => String::new(),
+        };
+        let cells = point_cells(study, r.run.point)
+            .into_iter()
+            .chain([
+                study.seeds[r.run.replica].to_string(),
+                r.status.label().to_string(),
+            ])
+            .chain(
+                r.metrics
+                    .iter()
+                    .map(|m| m.map(|x| x.to_string()).unwrap_or_default()),
+            )
+            .chain([error]);
+        out += &csv_row(cells);
+    }
+    out
+}
+
+fn aggregate_csv(study: &Study, rows: &[RunRow]) -> String {
+    let header = ["point".to_string()]
+        .into_iter()
+        .chain(study.keys.iter().cloned())
+        .chain(["metric", "mean", "sem", "n", "min", "max"].map(String::from));
+    let mut out = csv_row(header);
+    for point in 0..study.points.len() {
+        for (m, name) in study.spec.metrics.iter().enumerate() {
+            let values: Vec<f64> = rows
+                .iter()
+                .filter(|r| r.run.point == point)
+                .filter_map(|r| r.metrics[m])
+                .filter(|x| x.is_finite())
+                .collect();
+            let stats = match aggregate(&values) {
+                Some(a) => vec![a.mean, a.sem, a.n as f64, a.min, a.max]
+                    .into_iter()
+                    .map(|x| x.to_string())
+                    .collect(),
+                None => vec!["".into(), "".into(), "0".into(), "".into(), "".into()],
+            };
+            let cells = point_cells(study, point)
+                .into_iter()
+                .chain([name.clone()])
+                .chain(stats);
+            out += &csv_row(cells);
+        }
+    }
+    out
+}
+
+/// Mean, standard error, n, min and max of `values` (none when empty; the
+/// standard error of a single value is NaN).
+pub fn aggregate(values: &[f64]) -> Option<Aggregate> {
+    if values.is_empty() {
+        return None;
+    }
+    let n = values.len();
+    let mean = values.iter().sum::<f64>() / n as f64;
+    let var = values.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n as f64 - 1.0);
+    Some(Aggregate {
+        mean,
+        sem: (var / n as f64).sqrt(),
+        n,
+        min: values.iter().copied().fold(f64::INFINITY, f64::min),
+        max: values.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+    })
+}

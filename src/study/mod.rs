@@ -1,0 +1,74 @@
+//! Studies: ensembles and parameter sweeps of one scenario
+//! (`granular study run|collect`).
+//!
+//! [`spec`] reads the study file, [`plan`] expands it into points ×
+//! replicas and validates every run's scenario, [`run`] executes the runs
+//! (several at once, resumable) and [`collect`] aggregates their metrics.
+
+pub mod collect;
+pub mod plan;
+pub mod run;
+pub mod spec;
+
+pub use plan::{RunRef, RunStatus, Study};
+pub use spec::StudySpec;
+
+use crate::config::ConfigError;
+use std::path::PathBuf;
+
+/// Why a study cannot be read, planned, run or collected.
+#[derive(Debug, thiserror::Error)]
+pub enum StudyError {
+    #[error("cannot read {path}: {source}")]
+    Read {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("cannot write {path}: {source}")]
+    Write {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("study {path}: {message}")]
+    Parse { path: PathBuf, message: String },
+    #[error("study key {key} = {value}: expected {allowed}")]
+    Invalid {
+        key: String,
+        value: String,
+        allowed: String,
+    },
+    /// A run's scenario (base file, `set`, axis values) is invalid.
+    #[error("{context}: {source}")]
+    Scenario {
+        context: String,
+        source: ConfigError,
+    },
+    #[error("{0}")]
+    BadArgument(String),
+    /// Stopped by SIGINT/SIGTERM; interrupted runs left checkpoints.
+    #[error("study interrupted: {0}")]
+    Interrupted(String),
+}
+
+impl StudyError {
+    pub(crate) fn invalid(key: &str, value: impl std::fmt::Display, allowed: &str) -> Self {
+        Self::Invalid {
+            key: key.to_string(),
+            value: value.to_string(),
+            allowed: allowed.to_string(),
+        }
+    }
+
+    /// True for errors in the study's input (exit status 2).
+    pub fn is_bad_input(&self) -> bool {
+        !matches!(self, Self::Write { .. } | Self::Interrupted(_))
+    }
+}
+
+/// Writes `text` to `path`, naming the path on failure.
+pub(crate) fn write_file(path: &std::path::Path, text: &str) -> Result<(), StudyError> {
+    std::fs::write(path, text).map_err(|source| StudyError::Write {
+        path: path.to_owned(),
+        source,
+    })
+}

@@ -1,0 +1,259 @@
+//! The study file (`studies/*.toml`): base scenario, axes, replicas, metrics.
+
+use super::StudyError;
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+/// A study as written in its TOML file.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StudySpec {
+    /// Output folder name (default: the study file's stem).
+    #[serde(default)]
+    pub name: Option<String>,
+    /// Base scenario file, relative to the working directory.
+    pub scenario: PathBuf,
+    /// The axes of the sweep (none: one point).
+    #[serde(default)]
+    pub axis: Vec<Axis>,
+    /// How axes combine into points.
+    #[serde(default)]
+    pub combine: Combine,
+    /// Runs per point, with seeds `seed0 + k`.
+    #[serde(default = "one")]
+    pub replicas: u64,
+    /// First seed (default: the base scenario's `seed`).
+    #[serde(default)]
+    pub seed0: Option<u64>,
+    /// Simulated seconds per run (default: the scenario's `run.duration`).
+    #[serde(default)]
+    pub duration: Option<f64>,
+    /// Overrides applied to every run, as for `--set`.
+    #[serde(default)]
+    pub set: Vec<String>,
+    /// Which runs keep their `.rrd` recording.
+    #[serde(default)]
+    pub keep_recording: KeepRecording,
+    /// Checkpoint every S simulated seconds (an interrupted run always writes one).
+    #[serde(default)]
+    pub checkpoint_every: Option<f64>,
+    /// Metric names to collect (see `granular::scenarios::ScenarioFamily::metrics`).
+    #[serde(default)]
+    pub metrics: Vec<String>,
+}
+
+/// One axis: a key (or keys changing together) and its values.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Axis {
+    /// A `--set` key path, e.g. `intruder.0.size_ratio`.
+    #[serde(default)]
+    pub key: Option<String>,
+    /// Keys that change together; each value is then a list, one entry per key.
+    #[serde(default)]
+    pub keys: Option<Vec<String>>,
+    pub values: Vec<toml::Value>,
+}
+
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Combine {
+    /// Every combination; the first axis varies slowest.
+    #[default]
+    Product,
+    /// The k-th value of every axis together (equal lengths).
+    Zip,
+}
+
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum KeepRecording {
+    #[default]
+    None,
+    All,
+    /// The first replica of each point.
+    First,
+}
+
+/// Metric names every family may report.
+const COMMON_METRICS: &[&str] = &[
+    "simulated_time",
+    "slip_lower",
+    "slip_upper",
+    "mean_temperature",
+    "segregation_index",
+    "bed_height",
+];
+
+/// Per-intruder metric names, as `intruder.<k>.<name>`.
+const INTRUDER_METRICS: &[&str] = &[
+    "final_y_star",
+    "rms_vy_over_u",
+    "rms_fy_nonzero_normalised",
+    "crossing_time",
+    "rise_time",
+];
+
+fn one() -> u64 {
+    1
+}
+
+impl StudySpec {
+    /// Reads and checks a study file.
+    pub fn load(path: &Path) -> Result<Self, StudyError> {
+        let text = std::fs::read_to_string(path).map_err(|source| StudyError::Read {
+            path: path.to_owned(),
+            source,
+        })?;
+        let spec: Self = toml::from_str(&text).map_err(|e| StudyError::Parse {
+            path: path.to_owned(),
+            message: e.to_string(),
+        })?;
+        spec.validate()?;
+        Ok(spec)
+    }
+
+    /// The study's name: `name`, else the file stem.
+    pub fn name_or(&self, path: &Path) -> String {
+        self.name.clone().unwrap_or_else(|| {
+            path.file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "study".into())
+        })
+    }
+
+    fn validate(&self) -> Result<(), StudyError> {
+        if self.replicas == 0 {
+            return Err(StudyError::invalid("replicas", 0, "at least 1"));
+        }
+        if let Some(d) = self.duration.filter(|d| !(d.is_finite() && *d > 0.0)) {
+            return Err(StudyError::invalid(
+                "duration",
+                d,
+                "a positive number of seconds",
+            ));
+        }
+        if let Some(e) = self
+            .checkpoint_every
+            .filter(|e| !(e.is_finite() && *e > 0.0))
+        {
+            let allowed = "a positive number of seconds";
+            return Err(StudyError::invalid("checkpoint_every", e, allowed));
+        }
+        for (k, axis) in self.axis.iter().enumerate() {
+            axis.validate(k)?;
+        }
+        if self.combine == Combine::Zip {
+            self.check_zip_lengths()?;
+        }
+        for m in &self.metrics {
+            check_metric(m)?;
+        }
+        Ok(())
+    }
+
+    fn check_zip_lengths(&self) -> Result<(), StudyError> {
+        let Some(first) = self.axis.first() else {
+            return Ok(());
+        };
+        match self
+            .axis
+            .iter()
+            .position(|a| a.values.len() != first.values.len())
+        {
+            Some(k) => Err(StudyError::invalid(
+                &format!("axis[{k}].values"),
+                format!("{} values", self.axis[k].values.len()),
+                &format!(
+                    "combine = \"zip\" needs every axis to have as many values as axis[0] ({})",
+                    first.values.len()
+                ),
+            )),
+            None => Ok(()),
+        }
+    }
+}
+
+impl Axis {
+    /// The keys this axis sets, in order.
+    pub fn key_list(&self) -> Vec<String> {
+        match (&self.key, &self.keys) {
+            (Some(k), _) => vec![set_key(k)],
+            (None, Some(ks)) => ks.iter().map(|k| set_key(k)).collect(),
+            (None, None) => Vec::new(),
+        }
+    }
+
+    /// The `(key, value)` pairs of value `i`.
+    pub fn assignments(&self, i: usize) -> Vec<(String, toml::Value)> {
+        let keys = self.key_list();
+        match (&self.keys, &self.values[i]) {
+            (Some(_), toml::Value::Array(vs)) => keys.into_iter().zip(vs.iter().cloned()).collect(),
+            (_, v) => vec![(keys[0].clone(), v.clone())],
+        }
+    }
+
+    fn validate(&self, k: usize) -> Result<(), StudyError> {
+        let name = |f: &str| format!("axis[{k}].{f}");
+        match (&self.key, &self.keys) {
+            (Some(_), Some(_)) | (None, None) => {
+                return Err(StudyError::invalid(
+                    &name("key"),
+                    "key and keys",
+                    "exactly one of key = \"a.b\" or keys = [\"a.b\", ...]",
+                ));
+            }
+            (None, Some(ks)) if ks.is_empty() => {
+                return Err(StudyError::invalid(&name("keys"), "[]", "at least one key"));
+            }
+            _ => {}
+        }
+        if self.values.is_empty() {
+            return Err(StudyError::invalid(
+                &name("values"),
+                "[]",
+                "at least one value",
+            ));
+        }
+        let Some(keys) = &self.keys else {
+            return Ok(());
+        };
+        for (i, v) in self.values.iter().enumerate() {
+            match v {
+                toml::Value::Array(vs) if vs.len() == keys.len() => {}
+                _ => {
+                    return Err(StudyError::invalid(
+                        &format!("axis[{k}].values[{i}]"),
+                        v,
+                        &format!("a list of {} values, one per key of keys", keys.len()),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// `intruder[0].size_ratio` in the `--set` form `intruder.0.size_ratio`.
+pub fn set_key(key: &str) -> String {
+    key.replace('[', ".").replace(']', "")
+}
+
+fn check_metric(name: &str) -> Result<(), StudyError> {
+    let intruder = name
+        .strip_prefix("intruder.")
+        .and_then(|rest| rest.split_once('.'))
+        .is_some_and(|(k, q)| k.parse::<usize>().is_ok() && INTRUDER_METRICS.contains(&q));
+    if COMMON_METRICS.contains(&name) || intruder {
+        return Ok(());
+    }
+    Err(StudyError::invalid(
+        "metrics",
+        format!("{name:?}"),
+        &format!(
+            "one of {}, or intruder.<k>.<q> with q one of {}",
+            COMMON_METRICS.join(", "),
+            INTRUDER_METRICS.join(", ")
+        ),
+    ))
+}

@@ -1,0 +1,144 @@
+//! `granular study run|collect` on `studies/smoke.toml`, each test in its
+//! own folder (a copy of the study and its scenario).
+
+use granular::study::collect::aggregate;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// A temporary working directory with `studies/smoke.toml` and its scenario.
+fn workdir() -> tempfile::TempDir {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    for file in ["studies/smoke.toml", "scenarios/intruder.toml"] {
+        let to = dir.path().join(file);
+        std::fs::create_dir_all(to.parent().unwrap()).unwrap();
+        std::fs::copy(root.join(file), to).unwrap();
+    }
+    dir
+}
+
+fn granular_in(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_granular"))
+        .current_dir(dir)
+        .args(args)
+        .output()
+        .expect("granular runs")
+}
+
+/// Runs `granular ARGS` in `dir` and asserts success; returns stdout.
+fn ok(dir: &Path, args: &[&str]) -> String {
+    let out = granular_in(dir, args);
+    assert!(
+        out.status.success(),
+        "granular {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn out_file(dir: &Path, name: &str) -> PathBuf {
+    dir.join("studies/out/smoke").join(name)
+}
+
+fn read(path: &Path) -> String {
+    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// Runs and collects the smoke study with `jobs` runs at once.
+fn run_and_collect(dir: &Path, jobs: &str) -> String {
+    let stdout = ok(dir, &["study", "run", "studies/smoke.toml", "--jobs", jobs]);
+    ok(dir, &["study", "collect", "studies/smoke.toml"]);
+    stdout
+}
+
+#[test]
+fn smoke_study_runs_collects_and_reruns_without_work() {
+    let dir = workdir();
+    let stdout = run_and_collect(dir.path(), "2");
+    assert!(stdout.contains("4 runs: 4 ran, 0 skipped"), "{stdout}");
+    let results = read(&out_file(dir.path(), "results.csv"));
+    let rows: Vec<&str> = results.lines().collect();
+    assert_eq!(rows.len(), 5, "{results}");
+    assert!(
+        rows[0]
+            .starts_with("point,walls.lower_velocity,walls.upper_velocity,seed,status,slip_lower,")
+    );
+    for (row, (point, seed)) in
+        rows[1..]
+            .iter()
+            .zip([("p000", 1), ("p000", 2), ("p001", 1), ("p001", 2)])
+    {
+        let cells: Vec<&str> = row.split(',').collect();
+        assert_eq!(
+            (cells[0], cells[3], cells[4]),
+            (point, &*seed.to_string(), "done"),
+            "{row}"
+        );
+        let slip: f64 = cells[5].parse().expect("slip_lower is a number");
+        assert!(slip.is_finite(), "{row}");
+    }
+    let aggregate = read(&out_file(dir.path(), "aggregate.csv"));
+    assert_eq!(aggregate.lines().count(), 1 + 2 * 5, "{aggregate}");
+    assert!(
+        aggregate.contains("p001,-0.64,0.64,slip_lower,"),
+        "{aggregate}"
+    );
+
+    let rerun = run_and_collect(dir.path(), "2");
+    assert!(rerun.contains("4 runs: 0 ran, 4 skipped"), "{rerun}");
+    assert_eq!(read(&out_file(dir.path(), "aggregate.csv")), aggregate);
+}
+
+#[test]
+fn results_do_not_depend_on_jobs() {
+    let (one, two) = (workdir(), workdir());
+    run_and_collect(one.path(), "1");
+    run_and_collect(two.path(), "2");
+    for file in ["aggregate.csv", "results.csv"] {
+        assert_eq!(
+            std::fs::read(out_file(one.path(), file)).unwrap(),
+            std::fs::read(out_file(two.path(), file)).unwrap(),
+            "{file} differs between --jobs 1 and --jobs 2"
+        );
+    }
+}
+
+#[test]
+fn bad_axis_key_exits_2_naming_the_key() {
+    let dir = workdir();
+    let study = read(&dir.path().join("studies/smoke.toml"))
+        .replace("walls.upper_velocity", "walls.top_speed");
+    std::fs::write(dir.path().join("studies/bad.toml"), study).unwrap();
+    let out = granular_in(dir.path(), &["study", "run", "studies/bad.toml"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("walls.top_speed"), "{stderr}");
+    assert!(!dir.path().join("studies/out/bad").exists(), "nothing ran");
+}
+
+#[test]
+fn failed_run_is_recorded_and_the_study_goes_on() {
+    let dir = workdir();
+    let study = read(&dir.path().join("studies/smoke.toml"))
+        .replace(
+            "\"run.average_from=0.0\"",
+            "\"run.average_from=0.0\", \"run.max_overlap_d=1e-6\"",
+        )
+        .replace("replicas = 2", "replicas = 1");
+    std::fs::write(dir.path().join("studies/smoke.toml"), study).unwrap();
+    let stdout = ok(dir.path(), &["study", "run", "studies/smoke.toml"]);
+    assert!(stdout.contains("2 failed"), "{stdout}");
+    let report = ok(dir.path(), &["study", "collect", "studies/smoke.toml"]);
+    assert!(report.contains("0 done, 2 failed"), "{report}");
+    assert!(read(&out_file(dir.path(), "p000/seed1/error.txt")).contains("unstable"));
+    assert!(read(&out_file(dir.path(), "results.csv")).contains(",failed,"));
+}
+
+#[test]
+fn aggregate_is_mean_standard_error_n_min_max() {
+    let a = aggregate(&[1.0, 2.0, 3.0]).unwrap();
+    assert_eq!((a.mean, a.n, a.min, a.max), (2.0, 3, 1.0, 3.0));
+    assert!((a.sem - (1.0f64 / 3.0).sqrt()).abs() < 1e-15);
+    assert!(aggregate(&[1.0]).unwrap().sem.is_nan());
+    assert!(aggregate(&[]).is_none());
+}
