@@ -94,11 +94,86 @@ fn results_do_not_depend_on_jobs() {
     let (one, two) = (workdir(), workdir());
     run_and_collect(one.path(), "1");
     run_and_collect(two.path(), "2");
+    let threaded = workdir();
+    let smoke = ["study", "run", "studies/smoke.toml"];
+    ok(
+        threaded.path(),
+        &[&smoke[..], &["--jobs", "1", "--threads-per-run", "2"]].concat(),
+    );
+    ok(threaded.path(), &["study", "collect", "studies/smoke.toml"]);
     for file in ["aggregate.csv", "results.csv"] {
+        let reference = std::fs::read(out_file(one.path(), file)).unwrap();
+        for (other, what) in [(&two, "--jobs 2"), (&threaded, "--threads-per-run 2")] {
+            let data = std::fs::read(out_file(other.path(), file)).unwrap();
+            assert_eq!(
+                reference, data,
+                "{file} differs between --jobs 1 and {what}"
+            );
+        }
+    }
+}
+
+/// The smoke study, longer (0.3 s) with frequent checkpoints, one replica.
+fn long_smoke(dir: &Path) {
+    let path = dir.join("studies/smoke.toml");
+    let study = read(&path)
+        .replace("duration = 0.05", "duration = 0.3\ncheckpoint_every = 0.01")
+        .replace("replicas = 2", "replicas = 1");
+    std::fs::write(path, study).unwrap();
+}
+
+/// Starts the long smoke study, sends `signal` once a run has checkpointed,
+/// reruns it to the end and returns its aggregate.csv.
+fn interrupted_then_rerun(signal: &str) -> String {
+    let dir = workdir();
+    long_smoke(dir.path());
+    let child = Command::new(env!("CARGO_BIN_EXE_granular"))
+        .current_dir(dir.path())
+        .args([
+            "study",
+            "run",
+            "studies/smoke.toml",
+            "--jobs",
+            "2",
+            "--quiet",
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("granular starts");
+    let checkpoint = out_file(dir.path(), "p000/seed1/checkpoint");
+    let start = std::time::Instant::now();
+    while !checkpoint.exists() {
+        assert!(start.elapsed().as_secs() < 120, "no checkpoint after 2 min");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let kill = Command::new("kill")
+        .args([signal, &child.id().to_string()])
+        .status()
+        .expect("kill runs");
+    assert!(kill.success());
+    let out = child.wait_with_output().expect("child exits");
+    assert!(
+        !out.status.success(),
+        "the study ran to its end before {signal}"
+    );
+    assert!(!out_file(dir.path(), "p000/seed1/done").exists());
+    let rerun = run_and_collect(dir.path(), "2");
+    assert!(rerun.contains("2 runs: 2 ran, 0 skipped"), "{rerun}");
+    read(&out_file(dir.path(), "aggregate.csv"))
+}
+
+#[test]
+fn interrupted_study_resumes_to_the_uninterrupted_results() {
+    let whole = workdir();
+    long_smoke(whole.path());
+    run_and_collect(whole.path(), "2");
+    let reference = read(&out_file(whole.path(), "aggregate.csv"));
+    for signal in ["-INT", "-KILL"] {
         assert_eq!(
-            std::fs::read(out_file(one.path(), file)).unwrap(),
-            std::fs::read(out_file(two.path(), file)).unwrap(),
-            "{file} differs between --jobs 1 and --jobs 2"
+            interrupted_then_rerun(signal),
+            reference,
+            "after kill {signal}"
         );
     }
 }
