@@ -217,3 +217,32 @@ fn aggregate_is_mean_standard_error_n_min_max() {
     assert!(aggregate(&[1.0]).unwrap().sem.is_nan());
     assert!(aggregate(&[]).is_none());
 }
+
+#[test]
+fn slurm_writes_an_array_and_a_collect_job() {
+    let dir = workdir();
+    let smoke = [
+        "study",
+        "slurm",
+        "studies/smoke.toml",
+        "--runs-per-task",
+        "3",
+    ];
+    let stdout = ok(
+        dir.path(),
+        &[&smoke[..], &["--partition", "debug"]].concat(),
+    );
+    assert!(stdout.contains("4 runs in 2 array tasks"), "{stdout}");
+    let array = read(&out_file(dir.path(), "job.sbatch"));
+    for line in [
+        "#SBATCH --array=0-1",
+        "#SBATCH --partition=debug",
+        "--task \"$SLURM_ARRAY_TASK_ID\" --tasks 2",
+    ] {
+        assert!(array.contains(line), "{line} not in\n{array}");
+    }
+    assert!(
+        read(&out_file(dir.path(), "collect.sbatch"))
+            .contains("study collect 'studies/smoke.toml'")
+    );
+}

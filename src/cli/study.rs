@@ -2,6 +2,7 @@
 
 use super::{CliError, stop_on_signals};
 use crate::study::run::{RunConfig, run_study};
+use crate::study::slurm::{SlurmOptions, submit, write_job};
 use crate::study::{RunStatus, Study, collect::collect};
 use clap::Subcommand;
 use std::path::PathBuf;
@@ -15,6 +16,30 @@ pub enum StudyCommand {
         /// Study file (TOML).
         study: PathBuf,
     },
+    /// Write a Slurm job array (job.sbatch) and a collect job (collect.sbatch) for the study.
+    Slurm(StudySlurmArgs),
+}
+
+/// Arguments of `granular study slurm`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct StudySlurmArgs {
+    /// Study file (TOML).
+    pub study: PathBuf,
+    /// Slurm partition.
+    #[arg(long)]
+    pub partition: Option<String>,
+    /// Time limit of each array task (Slurm format, e.g. 02:00:00).
+    #[arg(long)]
+    pub time: Option<String>,
+    /// Runs per array task.
+    #[arg(long, default_value_t = 1)]
+    pub runs_per_task: usize,
+    /// CPUs of each array task (its runs go that many at once).
+    #[arg(long, default_value_t = 1)]
+    pub cpus_per_task: usize,
+    /// Submit both jobs with sbatch and print their ids.
+    #[arg(long)]
+    pub submit: bool,
 }
 
 /// Arguments of `granular study run`.
@@ -44,6 +69,7 @@ pub fn execute(command: StudyCommand) -> Result<(), CliError> {
     match command {
         StudyCommand::Run(args) => run(args),
         StudyCommand::Collect { study } => collect_study(&study),
+        StudyCommand::Slurm(args) => slurm(args),
     }
 }
 
@@ -112,5 +138,43 @@ fn collect_study(path: &std::path::Path) -> Result<(), CliError> {
     }
     println!("results              {}", c.results.display());
     println!("aggregate            {}", c.aggregate.display());
+    Ok(())
+}
+
+fn slurm(args: StudySlurmArgs) -> Result<(), CliError> {
+    if args.runs_per_task == 0 || args.cpus_per_task == 0 {
+        return Err(CliError::BadArgument(
+            "--runs-per-task and --cpus-per-task: expected at least 1".into(),
+        ));
+    }
+    let study = Study::load(&args.study)?;
+    let io = |what: &str, e: std::io::Error| CliError::BadArgument(format!("{what}: {e}"));
+    let options = SlurmOptions {
+        partition: args.partition,
+        time: args.time,
+        runs_per_task: args.runs_per_task,
+        cpus_per_task: args.cpus_per_task,
+        binary: std::env::current_exe().map_err(|e| io("cannot locate granular", e))?,
+        workdir: std::env::current_dir().map_err(|e| io("no working directory", e))?,
+    };
+    let job = write_job(&study, &options)?;
+    println!(
+        "study {}: {} runs in {} array tasks",
+        study.name,
+        study.runs().len(),
+        job.tasks
+    );
+    println!("array job            {}", job.array.display());
+    println!("collect job          {}", job.collect.display());
+    if args.submit {
+        let (array, collect) = submit(&job)?;
+        println!("submitted            array {array}, collect {collect} (afterok:{array})");
+    } else {
+        println!(
+            "submit with          id=$(sbatch --parsable {}) && sbatch --dependency=afterok:$id {}",
+            job.array.display(),
+            job.collect.display()
+        );
+    }
     Ok(())
 }

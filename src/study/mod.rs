@@ -3,11 +3,13 @@
 //!
 //! [`spec`] reads the study file, [`plan`] expands it into points ×
 //! replicas and validates every run's scenario, [`run`] executes the runs
-//! (several at once, resumable) and [`collect`] aggregates their metrics.
+//! (several at once, resumable), [`collect`] aggregates their metrics and
+//! [`slurm`] writes job scripts for a cluster.
 
 pub mod collect;
 pub mod plan;
 pub mod run;
+pub mod slurm;
 pub mod spec;
 
 pub use plan::{RunRef, RunStatus, Study};
@@ -65,10 +67,15 @@ impl StudyError {
     }
 }
 
-/// Writes `text` to `path`, naming the path on failure.
+/// Writes `text` to `path` atomically (a temporary file, then a rename),
+/// naming the path on failure.
 pub(crate) fn write_file(path: &std::path::Path, text: &str) -> Result<(), StudyError> {
-    std::fs::write(path, text).map_err(|source| StudyError::Write {
+    let fail = |source| StudyError::Write {
         path: path.to_owned(),
         source,
-    })
+    };
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(format!(".tmp{}", std::process::id()));
+    std::fs::write(&tmp, text).map_err(fail)?;
+    std::fs::rename(&tmp, path).map_err(fail)
 }
