@@ -2,7 +2,7 @@
 //! `aggregate.csv` (per point and metric: mean, standard error, n, min, max).
 
 use super::plan::{RunRef, RunStatus, Study, csv_row, value_text};
-use super::{StudyError, write_file};
+use super::{StudyError, create_dir, read_file, write_file};
 use std::path::PathBuf;
 
 /// One run's row.
@@ -39,10 +39,7 @@ pub fn collect(study: &Study) -> Result<Collected, StudyError> {
         .into_iter()
         .map(|run| read_row(study, run))
         .collect::<Result<_, _>>()?;
-    std::fs::create_dir_all(&study.out_dir).map_err(|source| StudyError::Write {
-        path: study.out_dir.clone(),
-        source,
-    })?;
+    create_dir(&study.out_dir)?;
     let results = study.out_dir.join("results.csv");
     let aggregate = study.out_dir.join("aggregate.csv");
     write_file(&results, &results_csv(study, &rows))?;
@@ -59,10 +56,7 @@ fn read_row(study: &Study, run: RunRef) -> Result<RunRow, StudyError> {
     let mut metrics = vec![None; study.spec.metrics.len()];
     if status == RunStatus::Done {
         let path = study.run_dir(run).join("metrics.toml");
-        let text = std::fs::read_to_string(&path).map_err(|source| StudyError::Read {
-            path: path.clone(),
-            source,
-        })?;
+        let text = read_file(&path)?;
         let table: toml::Table = text
             .parse()
             .map_err(|e: toml::de::Error| StudyError::Parse {

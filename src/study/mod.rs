@@ -79,3 +79,19 @@ pub(crate) fn write_file(path: &std::path::Path, text: &str) -> Result<(), Study
     std::fs::write(&tmp, text).map_err(fail)?;
     std::fs::rename(&tmp, path).map_err(fail)
 }
+
+/// Reads `path`, naming it on failure.
+pub(crate) fn read_file(path: &std::path::Path) -> Result<String, StudyError> {
+    std::fs::read_to_string(path).map_err(|source| StudyError::Read {
+        path: path.to_owned(),
+        source,
+    })
+}
+
+/// Creates `dir` and its parents, naming it on failure.
+pub(crate) fn create_dir(dir: &std::path::Path) -> Result<(), StudyError> {
+    std::fs::create_dir_all(dir).map_err(|source| StudyError::Write {
+        path: dir.to_owned(),
+        source,
+    })
+}

@@ -70,11 +70,7 @@ impl Study {
     /// of every point before anything runs.
     pub fn load(path: &Path) -> Result<Self, StudyError> {
         let spec = StudySpec::load(path)?;
-        let base_text =
-            std::fs::read_to_string(&spec.scenario).map_err(|source| StudyError::Read {
-                path: spec.scenario.clone(),
-                source,
-            })?;
+        let base_text = super::read_file(&spec.scenario)?;
         let name = spec.name_or(path);
         let keys = spec.axis.iter().flat_map(|a| a.key_list()).collect();
         let points = expand(&spec);

@@ -4,7 +4,7 @@
 
 use super::plan::{RunRef, RunStatus, Study};
 use super::spec::KeepRecording;
-use super::{StudyError, write_file};
+use super::{StudyError, create_dir, write_file};
 use crate::runner::{RunError, RunOptions, Runner};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
@@ -231,11 +231,4 @@ fn write_results(runner: &Runner, dir: &Path) -> Result<(), StudyError> {
 fn fail(dir: &Path, message: &str) -> Result<Outcome, StudyError> {
     write_file(&dir.join("error.txt"), &format!("{message}\n"))?;
     Ok(Outcome::Failed)
-}
-
-fn create_dir(dir: &Path) -> Result<(), StudyError> {
-    std::fs::create_dir_all(dir).map_err(|source| StudyError::Write {
-        path: dir.to_owned(),
-        source,
-    })
 }

@@ -2,7 +2,7 @@
 //! collect job that waits for it (`afterok`).
 
 use super::plan::Study;
-use super::{StudyError, write_file};
+use super::{StudyError, create_dir, write_file};
 use std::path::{Path, PathBuf};
 
 /// What the job scripts ask of Slurm.
@@ -33,10 +33,7 @@ pub fn write_job(study: &Study, options: &SlurmOptions) -> Result<SlurmJob, Stud
     let runs = study.runs().len();
     let tasks = runs.div_ceil(options.runs_per_task.max(1)).max(1);
     let logs = options.workdir.join(&study.out_dir).join("slurm");
-    std::fs::create_dir_all(&logs).map_err(|source| StudyError::Write {
-        path: logs.clone(),
-        source,
-    })?;
+    create_dir(&logs)?;
     let exe = quote(&options.binary);
     let file = quote(&study.path);
     let array_body = format!(

@@ -101,10 +101,7 @@ fn one() -> u64 {
 impl StudySpec {
     /// Reads and checks a study file.
     pub fn load(path: &Path) -> Result<Self, StudyError> {
-        let text = std::fs::read_to_string(path).map_err(|source| StudyError::Read {
-            path: path.to_owned(),
-            source,
-        })?;
+        let text = super::read_file(path)?;
         let spec: Self = toml::from_str(&text).map_err(|e| StudyError::Parse {
             path: path.to_owned(),
             message: e.to_string(),
