@@ -246,3 +246,22 @@ fn slurm_writes_an_array_and_a_collect_job() {
             .contains("study collect 'studies/smoke.toml'")
     );
 }
+
+#[test]
+fn every_shipped_study_is_valid() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let shipped = [
+        ("smoke", 2, 2),
+        ("tc_vs_phi", 12, 4),
+        ("hurst_vs_phi", 3, 8),
+    ];
+    for (name, points, replicas) in shipped {
+        let path = root.join(format!("studies/{name}.toml"));
+        let study = granular::study::Study::load(&path).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(
+            (study.points.len(), study.seeds.len()),
+            (points, replicas),
+            "{name}"
+        );
+    }
+}
