@@ -207,6 +207,16 @@ fn failed_run_is_recorded_and_the_study_goes_on() {
     assert!(report.contains("0 done, 2 failed"), "{report}");
     assert!(read(&out_file(dir.path(), "p000/seed1/error.txt")).contains("unstable"));
     assert!(read(&out_file(dir.path(), "results.csv")).contains(",failed,"));
+    let rerun = ok(dir.path(), &["study", "run", "studies/smoke.toml"]);
+    assert!(rerun.contains("0 ran, 2 skipped"), "{rerun}");
+    let retry = ok(
+        dir.path(),
+        &["study", "run", "studies/smoke.toml", "--retry-failed"],
+    );
+    assert!(
+        retry.contains("0 ran, 0 skipped (done or failed before), 2 failed"),
+        "{retry}"
+    );
 }
 
 #[test]

@@ -62,6 +62,9 @@ pub struct StudyRunArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Run the runs that failed before again (default: skip them).
+    #[arg(long)]
+    pub retry_failed: bool,
 }
 
 /// Runs a `granular study` subcommand.
@@ -97,6 +100,7 @@ fn run(args: StudyRunArgs) -> Result<(), CliError> {
         threads_per_run: args.threads_per_run,
         task,
         quiet: args.quiet,
+        retry_failed: args.retry_failed,
         stop: stop_on_signals()?,
     };
     eprintln!(
@@ -107,7 +111,7 @@ fn run(args: StudyRunArgs) -> Result<(), CliError> {
     );
     let t = run_study(&study, &config)?;
     println!(
-        "study {}: {} runs: {} ran, {} skipped (done before), {} failed; output {}",
+        "study {}: {} runs: {} ran, {} skipped (done or failed before), {} failed; output {}",
         study.name,
         t.total,
         t.ran,

@@ -1,6 +1,10 @@
 //! `granular study run`: every point × replica, several runs at once,
 //! each in its own rayon pool; finished runs are skipped, interrupted ones
 //! resumed from their checkpoints.
+//!
+//! The `jobs` workers are plain threads, not an outer rayon pool: a rayon
+//! worker blocked in another pool's `install` steals from its own pool,
+//! which would nest a second run on the first one's stack.
 
 use super::plan::{RunRef, RunStatus, Study};
 use super::spec::KeepRecording;
@@ -22,6 +26,8 @@ pub struct RunConfig {
     pub task: Option<(usize, usize)>,
     /// No progress bar.
     pub quiet: bool,
+    /// Run failed runs again (otherwise they are skipped like done ones).
+    pub retry_failed: bool,
     /// Raised by SIGINT/SIGTERM: runs stop at the end of the step and checkpoint.
     pub stop: Arc<AtomicBool>,
 }
@@ -33,7 +39,7 @@ pub struct Tally {
     pub total: usize,
     /// Finished now.
     pub ran: usize,
-    /// Already done before.
+    /// Done (or failed, without `retry_failed`) before.
     pub skipped: usize,
     pub failed: usize,
     /// Stopped by a signal (checkpoint written).
@@ -55,7 +61,11 @@ pub fn run_study(study: &Study, config: &RunConfig) -> Result<Tally, StudyError>
     let pending: Vec<RunRef> = runs
         .iter()
         .copied()
-        .filter(|r| study.status(*r) != RunStatus::Done)
+        .filter(|r| match study.status(*r) {
+            RunStatus::Done => false,
+            RunStatus::Failed(_) => config.retry_failed,
+            RunStatus::Interrupted | RunStatus::Pending => true,
+        })
         .collect();
     let tally = Mutex::new(Tally {
         total: runs.len(),
