@@ -1,0 +1,277 @@
+//! `granular study run|collect` on `studies/smoke.toml`, each test in its
+//! own folder (a copy of the study and its scenario).
+
+use granular::study::collect::aggregate;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// A temporary working directory with `studies/smoke.toml` and its scenario.
+fn workdir() -> tempfile::TempDir {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    for file in ["studies/smoke.toml", "scenarios/intruder.toml"] {
+        let to = dir.path().join(file);
+        std::fs::create_dir_all(to.parent().unwrap()).unwrap();
+        std::fs::copy(root.join(file), to).unwrap();
+    }
+    dir
+}
+
+fn granular_in(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_granular"))
+        .current_dir(dir)
+        .args(args)
+        .output()
+        .expect("granular runs")
+}
+
+/// Runs `granular ARGS` in `dir` and asserts success; returns stdout.
+fn ok(dir: &Path, args: &[&str]) -> String {
+    let out = granular_in(dir, args);
+    assert!(
+        out.status.success(),
+        "granular {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn out_file(dir: &Path, name: &str) -> PathBuf {
+    dir.join("studies/out/smoke").join(name)
+}
+
+fn read(path: &Path) -> String {
+    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// Runs and collects the smoke study with `jobs` runs at once.
+fn run_and_collect(dir: &Path, jobs: &str) -> String {
+    let stdout = ok(dir, &["study", "run", "studies/smoke.toml", "--jobs", jobs]);
+    ok(dir, &["study", "collect", "studies/smoke.toml"]);
+    stdout
+}
+
+#[test]
+fn smoke_study_runs_collects_and_reruns_without_work() {
+    let dir = workdir();
+    let stdout = run_and_collect(dir.path(), "2");
+    assert!(stdout.contains("4 runs: 4 ran, 0 skipped"), "{stdout}");
+    let results = read(&out_file(dir.path(), "results.csv"));
+    let rows: Vec<&str> = results.lines().collect();
+    assert_eq!(rows.len(), 5, "{results}");
+    assert!(
+        rows[0]
+            .starts_with("point,walls.lower_velocity,walls.upper_velocity,seed,status,slip_lower,")
+    );
+    for (row, (point, seed)) in
+        rows[1..]
+            .iter()
+            .zip([("p000", 1), ("p000", 2), ("p001", 1), ("p001", 2)])
+    {
+        let cells: Vec<&str> = row.split(',').collect();
+        assert_eq!(
+            (cells[0], cells[3], cells[4]),
+            (point, &*seed.to_string(), "done"),
+            "{row}"
+        );
+        let slip: f64 = cells[5].parse().expect("slip_lower is a number");
+        assert!(slip.is_finite(), "{row}");
+    }
+    let aggregate = read(&out_file(dir.path(), "aggregate.csv"));
+    assert_eq!(aggregate.lines().count(), 1 + 2 * 5, "{aggregate}");
+    assert!(
+        aggregate.contains("p001,-0.64,0.64,slip_lower,"),
+        "{aggregate}"
+    );
+
+    let rerun = run_and_collect(dir.path(), "2");
+    assert!(rerun.contains("4 runs: 0 ran, 4 skipped"), "{rerun}");
+    assert_eq!(read(&out_file(dir.path(), "aggregate.csv")), aggregate);
+}
+
+#[test]
+fn results_do_not_depend_on_jobs() {
+    let (one, two) = (workdir(), workdir());
+    run_and_collect(one.path(), "1");
+    run_and_collect(two.path(), "2");
+    let threaded = workdir();
+    let smoke = ["study", "run", "studies/smoke.toml"];
+    ok(
+        threaded.path(),
+        &[&smoke[..], &["--jobs", "1", "--threads-per-run", "2"]].concat(),
+    );
+    ok(threaded.path(), &["study", "collect", "studies/smoke.toml"]);
+    for file in ["aggregate.csv", "results.csv"] {
+        let reference = std::fs::read(out_file(one.path(), file)).unwrap();
+        for (other, what) in [(&two, "--jobs 2"), (&threaded, "--threads-per-run 2")] {
+            let data = std::fs::read(out_file(other.path(), file)).unwrap();
+            assert_eq!(
+                reference, data,
+                "{file} differs between --jobs 1 and {what}"
+            );
+        }
+    }
+}
+
+/// The smoke study, longer (0.3 s) with frequent checkpoints, one replica.
+fn long_smoke(dir: &Path) {
+    let path = dir.join("studies/smoke.toml");
+    let study = read(&path)
+        .replace("duration = 0.05", "duration = 0.3\ncheckpoint_every = 0.01")
+        .replace("replicas = 2", "replicas = 1");
+    std::fs::write(path, study).unwrap();
+}
+
+/// Starts the long smoke study, sends `signal` once a run has checkpointed,
+/// reruns it to the end and returns its aggregate.csv.
+fn interrupted_then_rerun(signal: &str) -> String {
+    let dir = workdir();
+    long_smoke(dir.path());
+    let child = Command::new(env!("CARGO_BIN_EXE_granular"))
+        .current_dir(dir.path())
+        .args([
+            "study",
+            "run",
+            "studies/smoke.toml",
+            "--jobs",
+            "2",
+            "--quiet",
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("granular starts");
+    let checkpoint = out_file(dir.path(), "p000/seed1/checkpoint");
+    let start = std::time::Instant::now();
+    while !checkpoint.exists() {
+        assert!(start.elapsed().as_secs() < 120, "no checkpoint after 2 min");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let kill = Command::new("kill")
+        .args([signal, &child.id().to_string()])
+        .status()
+        .expect("kill runs");
+    assert!(kill.success());
+    let out = child.wait_with_output().expect("child exits");
+    assert!(
+        !out.status.success(),
+        "the study ran to its end before {signal}"
+    );
+    assert!(!out_file(dir.path(), "p000/seed1/done").exists());
+    let rerun = run_and_collect(dir.path(), "2");
+    assert!(rerun.contains("2 runs: 2 ran, 0 skipped"), "{rerun}");
+    read(&out_file(dir.path(), "aggregate.csv"))
+}
+
+#[test]
+fn interrupted_study_resumes_to_the_uninterrupted_results() {
+    let whole = workdir();
+    long_smoke(whole.path());
+    run_and_collect(whole.path(), "2");
+    let reference = read(&out_file(whole.path(), "aggregate.csv"));
+    for signal in ["-INT", "-KILL"] {
+        assert_eq!(
+            interrupted_then_rerun(signal),
+            reference,
+            "after kill {signal}"
+        );
+    }
+}
+
+#[test]
+fn bad_axis_key_exits_2_naming_the_key() {
+    let dir = workdir();
+    let study = read(&dir.path().join("studies/smoke.toml"))
+        .replace("walls.upper_velocity", "walls.top_speed");
+    std::fs::write(dir.path().join("studies/bad.toml"), study).unwrap();
+    let out = granular_in(dir.path(), &["study", "run", "studies/bad.toml"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("walls.top_speed"), "{stderr}");
+    assert!(!dir.path().join("studies/out/bad").exists(), "nothing ran");
+}
+
+#[test]
+fn failed_run_is_recorded_and_the_study_goes_on() {
+    let dir = workdir();
+    let study = read(&dir.path().join("studies/smoke.toml"))
+        .replace(
+            "\"run.average_from=0.0\"",
+            "\"run.average_from=0.0\", \"run.max_overlap_d=1e-6\"",
+        )
+        .replace("replicas = 2", "replicas = 1");
+    std::fs::write(dir.path().join("studies/smoke.toml"), study).unwrap();
+    let stdout = ok(dir.path(), &["study", "run", "studies/smoke.toml"]);
+    assert!(stdout.contains("2 failed"), "{stdout}");
+    let report = ok(dir.path(), &["study", "collect", "studies/smoke.toml"]);
+    assert!(report.contains("0 done, 2 failed"), "{report}");
+    assert!(read(&out_file(dir.path(), "p000/seed1/error.txt")).contains("unstable"));
+    assert!(read(&out_file(dir.path(), "results.csv")).contains(",failed,"));
+    let rerun = ok(dir.path(), &["study", "run", "studies/smoke.toml"]);
+    assert!(rerun.contains("0 ran, 2 skipped"), "{rerun}");
+    let retry = ok(
+        dir.path(),
+        &["study", "run", "studies/smoke.toml", "--retry-failed"],
+    );
+    assert!(
+        retry.contains("0 ran, 0 skipped (done or failed before), 2 failed"),
+        "{retry}"
+    );
+}
+
+#[test]
+fn aggregate_is_mean_standard_error_n_min_max() {
+    let a = aggregate(&[1.0, 2.0, 3.0]).unwrap();
+    assert_eq!((a.mean, a.n, a.min, a.max), (2.0, 3, 1.0, 3.0));
+    assert!((a.sem - (1.0f64 / 3.0).sqrt()).abs() < 1e-15);
+    assert!(aggregate(&[1.0]).unwrap().sem.is_nan());
+    assert!(aggregate(&[]).is_none());
+}
+
+#[test]
+fn slurm_writes_an_array_and_a_collect_job() {
+    let dir = workdir();
+    let smoke = [
+        "study",
+        "slurm",
+        "studies/smoke.toml",
+        "--runs-per-task",
+        "3",
+    ];
+    let stdout = ok(
+        dir.path(),
+        &[&smoke[..], &["--partition", "debug"]].concat(),
+    );
+    assert!(stdout.contains("4 runs in 2 array tasks"), "{stdout}");
+    let array = read(&out_file(dir.path(), "job.sbatch"));
+    for line in [
+        "#SBATCH --array=0-1",
+        "#SBATCH --partition=debug",
+        "--task \"$SLURM_ARRAY_TASK_ID\" --tasks 2",
+    ] {
+        assert!(array.contains(line), "{line} not in\n{array}");
+    }
+    assert!(
+        read(&out_file(dir.path(), "collect.sbatch"))
+            .contains("study collect 'studies/smoke.toml'")
+    );
+}
+
+#[test]
+fn every_shipped_study_is_valid() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let shipped = [
+        ("smoke", 2, 2),
+        ("tc_vs_phi", 12, 4),
+        ("hurst_vs_phi", 3, 8),
+    ];
+    for (name, points, replicas) in shipped {
+        let path = root.join(format!("studies/{name}.toml"));
+        let study = granular::study::Study::load(&path).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(
+            (study.points.len(), study.seeds.len()),
+            (points, replicas),
+            "{name}"
+        );
+    }
+}
