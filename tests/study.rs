@@ -275,3 +275,36 @@ fn every_shipped_study_is_valid() {
         );
     }
 }
+
+/// `start_from`: every run starts from one spun-up state (the committed
+/// 100 s couette cell), intruders inserted at seed-drawn x, z; two seeds give
+/// two different runs, and every run is done.
+#[test]
+fn replicas_start_from_one_spun_up_state() {
+    let dir = workdir();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    std::fs::copy(
+        root.join("tests/data/couette_spun_up.checkpoint"),
+        dir.path().join("spun_up.checkpoint"),
+    )
+    .unwrap();
+    let study = "scenario = \"scenarios/intruder.toml\"\nreplicas = 2\nduration = 0.05\n\
+                 set = [\"run.average_from=0.0\"]\nstart_from = \"spun_up.checkpoint\"\n\
+                 metrics = [\"intruder.0.final_y_star\", \"slip_lower\"]\n";
+    std::fs::write(dir.path().join("studies/spun.toml"), study).unwrap();
+    ok(
+        dir.path(),
+        &["study", "run", "studies/spun.toml", "--jobs", "2"],
+    );
+    ok(dir.path(), &["study", "collect", "studies/spun.toml"]);
+    let results = read(&dir.path().join("studies/out/spun/results.csv"));
+    let rows: Vec<&str> = results.lines().skip(1).collect();
+    assert_eq!(rows.len(), 2, "{results}");
+    assert!(rows.iter().all(|r| r.contains(",done,")), "{results}");
+    let metrics = |r: &str| r.split(',').skip(3).collect::<Vec<_>>().join(",");
+    assert_ne!(
+        metrics(rows[0]),
+        metrics(rows[1]),
+        "seeds must differ: {results}"
+    );
+}

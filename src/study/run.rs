@@ -171,6 +171,7 @@ fn simulate(
         reproducible: true,
         stop: Some(stop),
         checkpoint_every: study.spec.checkpoint_every.map(|e| (e, checkpoint.clone())),
+        start_from: study.spec.start_from.clone(),
     };
     let mut runner = match start(study, run, dir, options) {
         Ok(runner) => runner,

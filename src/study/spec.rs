@@ -40,6 +40,11 @@ pub struct StudySpec {
     /// Metric names to collect (see `granular::scenarios::ScenarioFamily::metrics`).
     #[serde(default)]
     pub metrics: Vec<String>,
+    /// Start every run from this spun-up state (`granular run --from`), the
+    /// intruders inserted at seed-drawn x, z; default: a fresh packing per
+    /// run, as the source did.
+    #[serde(default)]
+    pub start_from: Option<PathBuf>,
 }
 
 /// One axis: a key (or keys changing together) and its values.
