@@ -308,3 +308,66 @@ fn replicas_start_from_one_spun_up_state() {
         "seeds must differ: {results}"
     );
 }
+
+/// The study fits recover the parameters of exact data: `T_0 exp(-k (phi - 1))`
+/// and `A x^p` to 1e-12, and a line's slope with the textbook standard error.
+#[test]
+fn fits_recover_exact_parameters() {
+    use granular::study::fit::{FitModel, fit};
+    let phi: [f64; 4] = [1.5, 2.0, 2.5, 3.0];
+    let t: Vec<f64> = phi.iter().map(|p| 3.0 * (-0.8 * (p - 1.0)).exp()).collect();
+    let e = fit(FitModel::Exponential, &phi, &t).unwrap();
+    assert!((e.parameters[0].1 - 3.0).abs() < 1e-12 && (e.parameters[1].1 - 0.8).abs() < 1e-12);
+    let y: Vec<f64> = phi.iter().map(|x| 2.0 * x.powf(-2.0)).collect();
+    let p = fit(FitModel::PowerLaw, &phi, &y).unwrap();
+    assert!((p.parameters[0].1 - 2.0).abs() < 1e-12 && (p.parameters[1].1 + 2.0).abs() < 1e-12);
+    // y = x + (+1, -1, -1, +1) / 10 at x = 0..3: slope 1, SE sqrt(SS_res / ((n-2) S_xx)).
+    let x = [0.0, 1.0, 2.0, 3.0];
+    let l = fit(FitModel::Linear, &x, &[0.1, 0.9, 1.9, 3.1]).unwrap();
+    let se = (0.04_f64 / (2.0 * 5.0)).sqrt();
+    assert!(
+        (l.parameters[1].1 - 1.0).abs() < 1e-12,
+        "{:?}",
+        l.parameters
+    );
+    assert!(
+        (l.parameters[1].2.unwrap() - se).abs() < 1e-12,
+        "{:?}",
+        l.parameters
+    );
+}
+
+/// A `[[fit]]` in the smoke study writes `fits.csv`; a fit of an unknown
+/// metric is refused before anything runs, naming the key.
+#[test]
+fn collect_writes_declared_fits_and_bad_fits_are_refused() {
+    let dir = workdir();
+    let study = dir.path().join("studies/smoke.toml");
+    let text = read(&study)
+        + "\n[[fit]]\nmetric = \"slip_lower\"\nx = \"walls.upper_velocity\"\nmodel = \"linear\"\n";
+    std::fs::write(&study, &text).unwrap();
+    run_and_collect(dir.path(), "2");
+    let fits = read(&out_file(dir.path(), "fits.csv"));
+    let rows: Vec<&str> = fits.lines().collect();
+    assert_eq!(rows.len(), 3, "{fits}");
+    assert!(
+        rows[1].starts_with("slip_lower,linear,walls.upper_velocity,,,intercept,"),
+        "{fits}"
+    );
+    assert!(
+        rows[2].contains(",slope,") && rows[2].ends_with(",2"),
+        "{fits}"
+    );
+    std::fs::write(
+        &study,
+        text.replace("metric = \"slip_lower\"", "metric = \"bogus\""),
+    )
+    .unwrap();
+    let out = granular_in(dir.path(), &["study", "run", "studies/smoke.toml"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("fit[0].metric") && err.contains("bogus"),
+        "{err}"
+    );
+}

@@ -1,5 +1,6 @@
-//! `granular study collect`: `results.csv` (one row per run) and
-//! `aggregate.csv` (per point and metric: mean, standard error, n, min, max).
+//! `granular study collect`: `results.csv` (one row per run),
+//! `aggregate.csv` (per point and metric: mean, standard error, n, min, max)
+//! and, with `[[fit]]` tables, `fits.csv` (see [`super::fit`]).
 
 use super::plan::{RunRef, RunStatus, Study, csv_row, value_text};
 use super::{StudyError, create_dir, read_file, write_file};
@@ -44,6 +45,9 @@ pub fn collect(study: &Study) -> Result<Collected, StudyError> {
     let aggregate = study.out_dir.join("aggregate.csv");
     write_file(&results, &results_csv(study, &rows))?;
     write_file(&aggregate, &aggregate_csv(study, &rows))?;
+    if !study.spec.fit.is_empty() {
+        write_file(&study.out_dir.join("fits.csv"), &fits_csv(study, &rows))?;
+    }
     Ok(Collected {
         rows,
         results,
@@ -124,13 +128,7 @@ fn aggregate_csv(study: &Study, rows: &[RunRow]) -> String {
     let mut out = csv_row(header);
     for point in 0..study.points.len() {
         for (m, name) in study.spec.metrics.iter().enumerate() {
-            let values: Vec<f64> = rows
-                .iter()
-                .filter(|r| r.run.point == point)
-                .filter_map(|r| r.metrics[m])
-                .filter(|x| x.is_finite())
-                .collect();
-            let stats = match aggregate(&values) {
+            let stats = match point_aggregate(rows, point, m) {
                 Some(a) => vec![a.mean, a.sem, a.n as f64, a.min, a.max]
                     .into_iter()
                     .map(|x| x.to_string())
@@ -142,6 +140,68 @@ fn aggregate_csv(study: &Study, rows: &[RunRow]) -> String {
                 .chain([name.clone()])
                 .chain(stats);
             out += &csv_row(cells);
+        }
+    }
+    out
+}
+
+/// The value of `key` at `point` as a number (None if not numeric).
+fn axis_number(study: &Study, point: usize, key: &str) -> Option<f64> {
+    let (_, v) = study.points[point]
+        .assignments
+        .iter()
+        .find(|(k, _)| k == key)?;
+    v.as_float().or_else(|| v.as_integer().map(|i| i as f64))
+}
+
+/// The statistics of metric `m` over the finished runs of `point`.
+fn point_aggregate(rows: &[RunRow], point: usize, m: usize) -> Option<Aggregate> {
+    let values: Vec<f64> = rows
+        .iter()
+        .filter(|r| r.run.point == point)
+        .filter_map(|r| r.metrics[m])
+        .filter(|x| x.is_finite())
+        .collect();
+    aggregate(&values)
+}
+
+/// One block of rows per `[[fit]]` and value of its `by` key.
+fn fits_csv(study: &Study, rows: &[RunRow]) -> String {
+    let header = "metric,model,x,by,by_value,parameter,value,std_error,r_squared,points";
+    let mut out = format!("{header}\n");
+    for f in &study.spec.fit {
+        let Some(m) = study.spec.metrics.iter().position(|x| *x == f.metric) else {
+            continue;
+        };
+        let mut groups: Vec<Option<f64>> = (0..study.points.len())
+            .map(|p| f.by.as_ref().and_then(|b| axis_number(study, p, b)))
+            .collect();
+        groups.sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
+        groups.dedup();
+        for group in groups {
+            let (x, y): (Vec<f64>, Vec<f64>) = (0..study.points.len())
+                .filter(|&p| f.by.as_ref().and_then(|b| axis_number(study, p, b)) == group)
+                .filter_map(|p| {
+                    let mean = point_aggregate(rows, p, m)?.mean;
+                    Some((axis_number(study, p, &f.x)?, mean))
+                })
+                .unzip();
+            let Some(result) = super::fit::fit(f.model, &x, &y) else {
+                continue;
+            };
+            let by = f.by.clone().unwrap_or_default();
+            let by_value = group.map(|g| g.to_string()).unwrap_or_default();
+            for (name, value, se) in &result.parameters {
+                let se = se.map(|e| e.to_string()).unwrap_or_default();
+                out += &format!(
+                    "{},{},{},{by},{by_value},{name},{value},{se},{},{}\n",
+                    f.metric,
+                    f.model.name(),
+                    f.x,
+                    result.r_squared,
+                    result.points
+                );
+            }
         }
     }
     out

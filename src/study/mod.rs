@@ -7,6 +7,7 @@
 //! [`slurm`] writes job scripts for a cluster.
 
 pub mod collect;
+pub mod fit;
 pub mod plan;
 pub mod run;
 pub mod slurm;

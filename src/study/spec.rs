@@ -45,6 +45,9 @@ pub struct StudySpec {
     /// run, as the source did.
     #[serde(default)]
     pub start_from: Option<PathBuf>,
+    /// Fits made by `collect` (`fits.csv`).
+    #[serde(default)]
+    pub fit: Vec<super::fit::FitSpec>,
 }
 
 /// One axis: a key (or keys changing together) and its values.
@@ -150,6 +153,36 @@ impl StudySpec {
         }
         for m in &self.metrics {
             check_metric(m)?;
+        }
+        self.validate_fits()
+    }
+
+    /// A fit names a collected metric and axis keys of the study.
+    fn validate_fits(&self) -> Result<(), StudyError> {
+        let keys: Vec<String> = self
+            .axis
+            .iter()
+            .flat_map(|a| a.key.iter().chain(a.keys.iter().flatten()).cloned())
+            .collect();
+        for (k, f) in self.fit.iter().enumerate() {
+            if !self.metrics.contains(&f.metric) {
+                let allowed = format!("one of the study's metrics {:?}", self.metrics);
+                return Err(StudyError::invalid(
+                    &format!("fit[{k}].metric"),
+                    &f.metric,
+                    &allowed,
+                ));
+            }
+            for (field, key) in [("x", Some(&f.x)), ("by", f.by.as_ref())] {
+                if let Some(key) = key.filter(|key| !keys.contains(key)) {
+                    let allowed = format!("an axis key of the study {keys:?}");
+                    return Err(StudyError::invalid(
+                        &format!("fit[{k}].{field}"),
+                        key,
+                        &allowed,
+                    ));
+                }
+            }
         }
         Ok(())
     }
