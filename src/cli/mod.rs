@@ -475,7 +475,7 @@ fn run(
         println!("recording            {}", path.display());
     }
     let report = runner.report();
-    print_report(&report);
+    print_report(&report, &runner.family.plan());
     if let Some(path) = summary_path {
         std::fs::write(path, report.to_toml()).map_err(|e| {
             CliError::BadArgument(format!("cannot write summary {}: {e}", path.display()))
@@ -485,7 +485,7 @@ fn run(
     Ok(())
 }
 
-fn print_report(r: &crate::diagnostics::RunReport) {
+fn print_report(r: &crate::diagnostics::RunReport, plan: &crate::diagnostics::DiagnosticsPlan) {
     let fmt = |v: &[f64]| {
         v.iter()
             .map(|x| format!("{x:7.3}"))
@@ -528,10 +528,18 @@ fn print_report(r: &crate::diagnostics::RunReport) {
         println!("  solids fraction    {}", fmt(&r.long_term.solids_fraction));
         println!("  P_yy kinetic*      {}", fmt(&r.long_term.pyy_kinetic));
         println!("  P_yy collisional*  {}", fmt(&r.long_term.pyy_collisional));
-        println!(
-            "  slip lower/upper   {:.4} {:.4}",
-            r.slip_lower, r.slip_upper
-        );
+        if plan.has(crate::diagnostics::ObserverKind::Walls { slip: true }) {
+            println!(
+                "  slip lower/upper   {:.4} {:.4}",
+                r.slip_lower, r.slip_upper
+            );
+        }
+        if let Some(index) = r.segregation_index {
+            println!("  segregation index  {index:.4}");
+        }
+        if let Some(h) = r.bed_height {
+            println!("  bed height         {h:.4} m");
+        }
     }
     for (k, i) in r.intruders.iter().enumerate() {
         println!(
