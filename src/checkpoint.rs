@@ -12,13 +12,12 @@
 //! File layout (little-endian):
 //! `MAGIC` (8 bytes) | format version (u32) | crate version length (u32) |
 //! crate version (UTF-8) | payload length (u64) | CRC32 of the payload (u32) |
-//! payload (bincode). Files are written atomically: `<path>.tmp`, fsync, rename.
+//! payload (bincode). Files are written atomically ([`crate::atomic_file`]).
 
 use crate::diagnostics::Diagnostics;
 use crate::engine::Simulation;
 use crate::record::Trail;
 use serde::{Deserialize, Serialize};
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// First bytes of every checkpoint file.
@@ -118,29 +117,10 @@ pub fn save(
     bytes.extend_from_slice(&crc32fast::hash(&payload).to_le_bytes());
     bytes.extend_from_slice(&payload);
 
-    let io = |source| CheckpointError::Write {
+    crate::atomic_file::write(path, &bytes).map_err(|source| CheckpointError::Write {
         path: path.to_owned(),
         source,
-    };
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(io)?;
-    }
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = PathBuf::from(tmp);
-    {
-        let mut file = std::fs::File::create(&tmp).map_err(io)?;
-        file.write_all(&bytes).map_err(io)?;
-        file.sync_all().map_err(io)?;
-    }
-    std::fs::rename(&tmp, path).map_err(io)?;
-    // Make the rename durable too (best effort: not every platform opens directories).
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty())
-        && let Ok(d) = std::fs::File::open(dir)
-    {
-        let _ = d.sync_all();
-    }
-    Ok(())
+    })
 }
 
 /// Reads and checks a checkpoint.

@@ -6,6 +6,7 @@
 //! [`runner`].
 
 pub mod analysis;
+pub mod atomic_file;
 pub mod bench;
 pub mod checkpoint;
 pub mod cli;

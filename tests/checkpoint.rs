@@ -139,10 +139,12 @@ fn small_checkpoint(dir: &Path) -> (PathBuf, Vec<u8>) {
     let r = Runner::new(s, None).unwrap();
     let path = dir.join("small.checkpoint");
     r.save_checkpoint(&path).unwrap();
-    assert!(
-        !dir.join("small.checkpoint.tmp").exists(),
-        "temporary renamed"
-    );
+    let leftovers: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with("small.checkpoint.tmp"))
+        .collect();
+    assert!(leftovers.is_empty(), "temporary renamed: {leftovers:?}");
     let bytes = std::fs::read(&path).unwrap();
     (path, bytes)
 }

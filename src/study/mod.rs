@@ -71,14 +71,10 @@ impl StudyError {
 /// Writes `text` to `path` atomically (a temporary file, then a rename),
 /// naming the path on failure.
 pub(crate) fn write_file(path: &std::path::Path, text: &str) -> Result<(), StudyError> {
-    let fail = |source| StudyError::Write {
+    crate::atomic_file::write(path, text.as_bytes()).map_err(|source| StudyError::Write {
         path: path.to_owned(),
         source,
-    };
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(format!(".tmp{}", std::process::id()));
-    std::fs::write(&tmp, text).map_err(fail)?;
-    std::fs::rename(&tmp, path).map_err(fail)
+    })
 }
 
 /// Reads `path`, naming it on failure.
