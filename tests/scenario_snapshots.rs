@@ -5,6 +5,8 @@
 //! a logged value fails. Update on purpose with
 //! `UPDATE_SNAPSHOTS=1 cargo test --release --test scenario_snapshots` and commit.
 
+mod common;
+
 use granular::config::Scenario;
 use granular::record::reader::Recording;
 use granular::runner::{RunOptions, Runner};
@@ -29,12 +31,7 @@ fn snapshot(rec: &Recording, header: &str) -> String {
 #[test]
 fn every_scenario_file_matches_its_snapshot() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let mut files: Vec<_> = std::fs::read_dir(root.join("scenarios"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-        .collect();
-    files.sort();
+    let files = common::scenario_files();
     assert!(files.len() >= 8, "scenario files: {files:?}");
     let dir = tempfile::tempdir().unwrap();
     let overrides = [

@@ -5,27 +5,15 @@
 //! `cargo test` (it needs the cluster); `.ci/run` runs it with `--ignored`,
 //! and it fails, saying why, when the cluster is not there.
 
+mod common;
+
+use common::{granular_in, smoke_study_dir as workdir};
 use std::path::Path;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-fn workdir() -> tempfile::TempDir {
-    let dir = tempfile::tempdir().expect("temp dir");
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    for file in ["studies/smoke.toml", "scenarios/intruder.toml"] {
-        let to = dir.path().join(file);
-        std::fs::create_dir_all(to.parent().unwrap()).unwrap();
-        std::fs::copy(root.join(file), to).unwrap();
-    }
-    dir
-}
-
 fn granular(dir: &Path, args: &[&str]) -> String {
-    let out = Command::new(env!("CARGO_BIN_EXE_granular"))
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .expect("granular runs");
+    let out = granular_in(dir, args);
     assert!(
         out.status.success(),
         "granular {args:?}: {}",

@@ -5,6 +5,8 @@
 //! summation order fails it; a neutral refactor keeps it. Update on purpose with
 //! `UPDATE_SNAPSHOTS=1 cargo test --release --test state_hashes` and commit.
 
+mod common;
+
 use granular::bench::state_hash;
 use granular::config::Scenario;
 use granular::scenarios::build;
@@ -16,12 +18,7 @@ const STEPS: usize = 400;
 #[test]
 fn every_scenario_keeps_its_state_hash() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let mut files: Vec<_> = std::fs::read_dir(root.join("scenarios"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-        .collect();
-    files.sort();
+    let files = common::scenario_files();
     let mut actual = format!(
         "# scenario packed_hash stepped_hash ({STEPS} steps, {})\n",
         OVERRIDES.join(" ")

@@ -1,29 +1,13 @@
 //! `granular study run|collect` on `studies/smoke.toml`, each test in its
 //! own folder (a copy of the study and its scenario).
 
+mod common;
+
 use granular::study::collect::aggregate;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 
-/// A temporary working directory with `studies/smoke.toml` and its scenario.
-fn workdir() -> tempfile::TempDir {
-    let dir = tempfile::tempdir().expect("temp dir");
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    for file in ["studies/smoke.toml", "scenarios/intruder.toml"] {
-        let to = dir.path().join(file);
-        std::fs::create_dir_all(to.parent().unwrap()).unwrap();
-        std::fs::copy(root.join(file), to).unwrap();
-    }
-    dir
-}
-
-fn granular_in(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_granular"))
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .expect("granular runs")
-}
+use common::{granular_in, smoke_study_dir as workdir};
 
 /// Runs `granular ARGS` in `dir` and asserts success; returns stdout.
 fn ok(dir: &Path, args: &[&str]) -> String {

@@ -5,6 +5,7 @@ use granular::engine::boundary::{Boundaries, Domain};
 use granular::engine::contact::ContactModel;
 use granular::engine::particles::{Bodies, Vec3, species};
 use granular::engine::{Simulation, StepParameters};
+use std::path::{Path, PathBuf};
 
 /// Flow particle of SPEC §2: d = 0.02 m, rho = 2700 kg/m^3.
 pub const D: f64 = 0.02;
@@ -103,10 +104,41 @@ pub fn collide(sim: &mut Simulation, max_steps: u64) -> Collision {
 
 /// Runs the `granular` binary with `args`.
 pub fn granular(args: &[&str]) -> std::process::Output {
+    granular_in(Path::new("."), args)
+}
+
+/// Runs the `granular` binary with `args` in the folder `dir`.
+pub fn granular_in(dir: &Path, args: &[&str]) -> std::process::Output {
     std::process::Command::new(env!("CARGO_BIN_EXE_granular"))
+        .current_dir(dir)
         .args(args)
         .output()
         .expect("granular runs")
+}
+
+/// Every `scenarios/*.toml` file of the repository, sorted.
+pub fn scenario_files() -> Vec<PathBuf> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files: Vec<_> = std::fs::read_dir(root.join("scenarios"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    files
+}
+
+/// A temporary folder holding `studies/smoke.toml` and its scenario, for the
+/// `granular study` tests.
+pub fn smoke_study_dir() -> tempfile::TempDir {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    for file in ["studies/smoke.toml", "scenarios/intruder.toml"] {
+        let to = dir.path().join(file);
+        std::fs::create_dir_all(to.parent().unwrap()).unwrap();
+        std::fs::copy(root.join(file), to).unwrap();
+    }
+    dir
 }
 
 /// Waits until `path` holds the first frames (200 kB), sends SIGINT to
