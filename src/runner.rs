@@ -165,6 +165,7 @@ impl Runner {
         };
         let derived = setup.derived;
         let (steps_per_frame, steps_per_points) = cadence(&scenario, &derived);
+        let diagnostics = new_diagnostics(&scenario, &derived, &setup.simulation);
         if let Some(rec) = &mut recorder {
             let sim = &setup.simulation;
             log_statics(
@@ -172,6 +173,7 @@ impl Runner {
                 &scenario,
                 &derived,
                 sim,
+                &diagnostics.ctx,
                 (steps_per_frame, steps_per_points),
             )?;
             rec.log_text(
@@ -181,13 +183,12 @@ impl Runner {
                     sim.n_dynamic(),
                     sim.bodies.len() - sim.n_dynamic(),
                     derived.dt,
-                    family.scales(&scenario, &derived).shear_rate,
+                    diagnostics.ctx.shear_rate,
                     setup.packing.steps,
                     setup.packing.residual_overlap_d
                 ),
             )?;
         }
-        let diagnostics = new_diagnostics(&scenario, &derived, &setup.simulation);
         let mut runner = Self::assemble(
             scenario,
             derived,
@@ -283,6 +284,7 @@ impl Runner {
                     &scenario,
                     &derived,
                     &sim,
+                    &state.diagnostics.ctx,
                     (steps_per_frame, steps_per_points),
                 )?;
                 rec.set_time(sim.step, sim.time)?;
@@ -610,15 +612,14 @@ fn log_statics(
     scenario: &Scenario,
     derived: &Derived,
     sim: &Simulation,
+    ctx: &DiagnosticsContext,
     (steps_per_frame, steps_per_points): (u64, u64),
 ) -> Result<(), RecordError> {
-    let scales = scenarios::family(scenario.kind).scales(scenario, derived);
-    let mut table = derived.table(scales.shear_rate);
+    let mut table = derived.table(ctx.shear_rate);
     table.push(("free_spheres", sim.n_dynamic() as f64));
     table.push(("wall_spheres", (sim.bodies.len() - sim.n_dynamic()) as f64));
     table.push(("steps_per_frame", steps_per_frame as f64));
     table.push(("steps_per_points_frame", steps_per_points as f64));
-    let ctx = DiagnosticsContext::new(scenario, derived, sim, scales);
     table.push(("velocity_scale_m_per_s", ctx.velocity_scale));
     table.push(("force_scale_n", ctx.force_scale()));
     rec.log_scenario(&scenario.to_toml_string(), &table)?;
