@@ -99,9 +99,10 @@ impl SteadyTracker {
         self.next_check += CHECK_INTERVAL;
         let before = self.detected.clone();
         self.detect();
-        (self.detected != before)
-            .then_some(())
-            .and(self.detected.as_ref())
+        if self.detected == before {
+            return None;
+        }
+        self.detected.as_ref()
     }
 
     /// MSER-5 on the series so far (too short a record detects nothing).
