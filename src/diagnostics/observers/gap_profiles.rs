@@ -5,7 +5,7 @@ use crate::diagnostics::context::DiagnosticsContext;
 use crate::diagnostics::energy::energies;
 use crate::diagnostics::normalised::{NormalisedProfiles, log_profiles};
 use crate::diagnostics::observer::{FrameReport, Logged, Observer, RunReport};
-use crate::diagnostics::profiles::{ZoneProfiles, zone_profiles, zone_profiles_of};
+use crate::diagnostics::profiles::{ZoneProfiles, Zones, zone_profiles_of};
 use crate::engine::Simulation;
 use crate::engine::particles::species;
 use crate::record::Recorder;
@@ -51,10 +51,32 @@ fn mean_temperature(p: &ZoneProfiles, ctx: &DiagnosticsContext) -> f64 {
 }
 
 /// Mass-weighted mean u_x / U of all free spheres in the two halves of the gap.
+/// (Only the momentum and mass sums of `zone_profiles` over two zones, in
+/// the same order, so the same bits without its slab volumes and stresses.)
 pub fn half_gap_velocity(sim: &Simulation, ctx: &DiagnosticsContext) -> (f64, f64) {
-    let p = zone_profiles(sim, 2, 0.0, ctx.gap);
+    let b = &sim.bodies;
+    let halves = Zones {
+        y0: 0.0,
+        y1: ctx.gap,
+        count: 2,
+        area: ctx.zones.area,
+    };
+    let (mut mass, mut momentum) = ([0.0; 2], [0.0; 2]);
+    for i in 0..b.n_dynamic {
+        if let Some(k) = halves.index(b.position[i].y) {
+            mass[k] += b.mass[i];
+            momentum[k] += b.velocity[i].x * b.mass[i];
+        }
+    }
     let u = ctx.velocity_scale;
-    (p.mean_velocity_x[0] / u, p.mean_velocity_x[1] / u)
+    let mean = |k: usize| {
+        if mass[k] > 0.0 {
+            momentum[k] / mass[k]
+        } else {
+            0.0
+        }
+    };
+    (mean(0) / u, mean(1) / u)
 }
 
 impl Observer for GapProfiles {
