@@ -355,3 +355,58 @@ fn collect_writes_declared_fits_and_bad_fits_are_refused() {
         "{err}"
     );
 }
+
+#[test]
+fn collect_draws_study_rrd_and_figures_from_the_aggregate() {
+    let dir = workdir();
+    let stdout = {
+        run_and_collect(dir.path(), "2");
+        ok(dir.path(), &["study", "collect", "studies/smoke.toml"])
+    };
+    assert!(stdout.contains("figures              8 files"), "{stdout}");
+    // The table in study.rrd holds the aggregate's mean ± s.e. of each point.
+    let rec = granular::record::reader::Recording::open(&out_file(dir.path(), "study.rrd"))
+        .expect("study.rrd reads");
+    let table = rec.text_document("/table").expect("/table in study.rrd");
+    let aggregate = read(&out_file(dir.path(), "aggregate.csv"));
+    for line in aggregate.lines().filter(|l| l.contains(",slip_lower,")) {
+        let c: Vec<&str> = line.split(',').collect();
+        let stats = granular::study::collect::Aggregate {
+            mean: c[4].parse().unwrap(),
+            sem: c[5].parse().unwrap(),
+            n: c[6].parse().unwrap(),
+            min: c[7].parse().unwrap(),
+            max: c[8].parse().unwrap(),
+        };
+        let cell = granular::study::collect::mean_text(&stats);
+        assert!(
+            table.contains(&format!("| {} | {} | {} | {cell} |", c[0], c[1], c[2])),
+            "{cell} not in\n{table}"
+        );
+    }
+    let entities: Vec<String> = rec.entities().iter().map(|e| e.path.clone()).collect();
+    for e in [
+        "/plots/slip_lower/curve0/means",
+        "/plots/slip_lower/curve0/error_bars",
+        "/plots/slip_lower/axes",
+    ] {
+        assert!(entities.iter().any(|p| p == e), "{e} not in {entities:?}");
+    }
+    for m in [
+        "slip_lower",
+        "slip_upper",
+        "mean_temperature",
+        "intruder.0.final_y_star",
+    ] {
+        for ext in ["svg", "png"] {
+            let f = out_file(dir.path(), &format!("figures/{m}.{ext}"));
+            assert!(
+                std::fs::metadata(&f).is_ok_and(|m| m.len() > 1000),
+                "{}",
+                f.display()
+            );
+        }
+    }
+    // No crossing in 0.05 s: a metric without values has no figure.
+    assert!(!out_file(dir.path(), "figures/intruder.0.crossing_time.svg").exists());
+}

@@ -142,6 +142,23 @@ fn collect_study(path: &std::path::Path) -> Result<(), CliError> {
     }
     println!("results              {}", c.results.display());
     println!("aggregate            {}", c.aggregate.display());
+    if !study.spec.fit.is_empty() {
+        println!(
+            "fits                 {}",
+            study.out_dir.join("fits.csv").display()
+        );
+    }
+    println!("recording            {}", c.recording.display());
+    println!(
+        "figures              {} files in {}",
+        c.figures.len(),
+        study.out_dir.join("figures").display()
+    );
+    let (seconds, runs) = c.run_time_s;
+    println!(
+        "run time             {seconds:.0} s wall-clock over {runs} runs ({:.2} h; CPU time at one thread per run)",
+        seconds / 3600.0
+    );
     Ok(())
 }
 

@@ -31,6 +31,12 @@ pub struct Collected {
     pub rows: Vec<RunRow>,
     pub results: PathBuf,
     pub aggregate: PathBuf,
+    /// `figures/<metric>.svg` and `.png`.
+    pub figures: Vec<PathBuf>,
+    /// `study.rrd`.
+    pub recording: PathBuf,
+    /// Wall-clock seconds of the done runs (`timing.toml`), and how many had one.
+    pub run_time_s: (f64, usize),
 }
 
 /// Reads every run's status and metrics; writes both CSV files.
@@ -48,11 +54,62 @@ pub fn collect(study: &Study) -> Result<Collected, StudyError> {
     if !study.spec.fit.is_empty() {
         write_file(&study.out_dir.join("fits.csv"), &fits_csv(study, &rows))?;
     }
+    let figs = super::figures::figures(study, &rows);
+    let figures = super::figures::write_figures(&figs, &study.out_dir.join("figures"))?;
+    let recording = study.out_dir.join("study.rrd");
+    super::recording::write_study_recording(
+        &recording,
+        &study.name,
+        &figs,
+        &means_table(study, &rows),
+    )?;
     Ok(Collected {
+        run_time_s: run_time(study, &rows),
         rows,
         results,
         aggregate,
+        figures,
+        recording,
     })
+}
+
+/// The summed `wall_s` of the done runs' `timing.toml`, and their count.
+fn run_time(study: &Study, rows: &[RunRow]) -> (f64, usize) {
+    rows.iter()
+        .filter(|r| r.status == RunStatus::Done)
+        .filter_map(|r| {
+            let text = std::fs::read_to_string(study.run_dir(r.run).join("timing.toml")).ok()?;
+            let table: toml::Table = text.parse().ok()?;
+            table.get("wall_s")?.as_float()
+        })
+        .fold((0.0, 0), |(sum, n), s| (sum + s, n + 1))
+}
+
+/// A markdown table of the point means: `mean ± s.e. (n)` per metric.
+pub fn means_table(study: &Study, rows: &[RunRow]) -> String {
+    let header: Vec<String> = ["point".to_string()]
+        .into_iter()
+        .chain(study.keys.iter().cloned())
+        .chain(study.spec.metrics.iter().cloned())
+        .collect();
+    let mut out = format!(
+        "| {} |\n|{}\n",
+        header.join(" | "),
+        "---|".repeat(header.len())
+    );
+    for point in 0..study.points.len() {
+        let cells: Vec<String> = point_cells(study, point)
+            .into_iter()
+            .chain(
+                (0..study.spec.metrics.len()).map(|m| match point_aggregate(rows, point, m) {
+                    Some(a) => mean_text(&a),
+                    None => "–".into(),
+                }),
+            )
+            .collect();
+        out += &format!("| {} |\n", cells.join(" | "));
+    }
+    out
 }
 
 fn read_row(study: &Study, run: RunRef) -> Result<RunRow, StudyError> {
@@ -146,7 +203,7 @@ fn aggregate_csv(study: &Study, rows: &[RunRow]) -> String {
 }
 
 /// The value of `key` at `point` as a number (None if not numeric).
-fn axis_number(study: &Study, point: usize, key: &str) -> Option<f64> {
+pub(crate) fn axis_number(study: &Study, point: usize, key: &str) -> Option<f64> {
     let (_, v) = study.points[point]
         .assignments
         .iter()
@@ -155,7 +212,7 @@ fn axis_number(study: &Study, point: usize, key: &str) -> Option<f64> {
 }
 
 /// The statistics of metric `m` over the finished runs of `point`.
-fn point_aggregate(rows: &[RunRow], point: usize, m: usize) -> Option<Aggregate> {
+pub(crate) fn point_aggregate(rows: &[RunRow], point: usize, m: usize) -> Option<Aggregate> {
     let values: Vec<f64> = rows
         .iter()
         .filter(|r| r.run.point == point)
@@ -223,4 +280,42 @@ pub fn aggregate(values: &[f64]) -> Option<Aggregate> {
         min: values.iter().copied().fold(f64::INFINITY, f64::min),
         max: values.iter().copied().fold(f64::NEG_INFINITY, f64::max),
     })
+}
+
+/// `mean ± s.e. (n N)` with three significant digits.
+pub fn mean_text(a: &Aggregate) -> String {
+    format!(
+        "{} ± {} (n {})",
+        significant(a.mean),
+        significant(a.sem),
+        a.n
+    )
+}
+
+/// `x` with three significant digits (scientific outside 1e-3 ≤ |x| < 1e5).
+pub fn significant(x: f64) -> String {
+    let m = x.abs();
+    if !x.is_finite() || m == 0.0 {
+        return format!("{x}");
+    }
+    if !(1e-3..1e5).contains(&m) {
+        return format!("{x:.2e}");
+    }
+    let decimals = (2.0 - m.log10().floor()).max(0.0) as usize;
+    format!("{x:.decimals$}")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::significant;
+
+    #[test]
+    fn three_significant_digits() {
+        assert_eq!(significant(0.95613), "0.956");
+        assert_eq!(significant(2276.69), "2277");
+        assert_eq!(significant(12.345), "12.3");
+        assert_eq!(significant(0.0023456), "0.00235");
+        assert_eq!(significant(4.27e-5), "4.27e-5");
+        assert_eq!(significant(0.0), "0");
+    }
 }

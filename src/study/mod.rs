@@ -3,12 +3,15 @@
 //!
 //! [`spec`] reads the study file, [`plan`] expands it into points ×
 //! replicas and validates every run's scenario, [`run`] executes the runs
-//! (several at once, resumable), [`collect`] aggregates their metrics and
+//! (several at once, resumable), [`collect`] aggregates their metrics,
+//! [`figures`] and [`recording`] plot them (SVG/PNG and `study.rrd`) and
 //! [`slurm`] writes job scripts for a cluster.
 
 pub mod collect;
+pub mod figures;
 pub mod fit;
 pub mod plan;
+pub mod recording;
 pub mod run;
 pub mod slurm;
 pub mod spec;

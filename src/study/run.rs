@@ -166,6 +166,7 @@ fn simulate(
     dir: &Path,
     stop: Arc<AtomicBool>,
 ) -> Result<Outcome, StudyError> {
+    let started = std::time::Instant::now();
     let checkpoint = dir.join("checkpoint");
     let options = RunOptions {
         reproducible: true,
@@ -183,7 +184,7 @@ fn simulate(
             if let Err(e) = runner.finish() {
                 return fail(dir, &e.to_string());
             }
-            write_results(&runner, dir)?;
+            write_results(&runner, dir, started.elapsed().as_secs_f64(), steps)?;
             let _ = std::fs::remove_file(&checkpoint);
             Ok(Outcome::Done)
         }
@@ -224,9 +225,19 @@ fn keeps_recording(study: &Study, run: RunRef) -> bool {
     }
 }
 
-/// `summary.toml`, `metrics.toml`, then the `done` marker.
-fn write_results(runner: &Runner, dir: &Path) -> Result<(), StudyError> {
+/// `summary.toml`, `metrics.toml`, `timing.toml` (wall-clock seconds and
+/// steps of the execution that finished it, which is all of the run unless
+/// it was resumed; not a result, so kept apart), then the
+/// `done` marker.
+fn write_results(runner: &Runner, dir: &Path, wall_s: f64, steps: u64) -> Result<(), StudyError> {
     let report = runner.report();
+    write_file(
+        &dir.join("timing.toml"),
+        &format!(
+            "wall_s = {wall_s}\nsteps = {steps}\nthreads = {}\n",
+            rayon::current_num_threads()
+        ),
+    )?;
     write_file(&dir.join("summary.toml"), &report.to_toml())?;
     let metrics: toml::Table = runner
         .family

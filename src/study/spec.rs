@@ -61,6 +61,9 @@ pub struct Axis {
     #[serde(default)]
     pub keys: Option<Vec<String>>,
     pub values: Vec<toml::Value>,
+    /// The key of a group that the figures plot (default: the first of `keys`).
+    #[serde(default)]
+    pub plot: Option<String>,
 }
 
 #[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
@@ -219,6 +222,14 @@ impl Axis {
         }
     }
 
+    /// The key the figures take this axis's values from: `plot`, else the first key.
+    pub fn plot_key(&self) -> String {
+        self.plot
+            .as_deref()
+            .map(set_key)
+            .unwrap_or_else(|| self.key_list()[0].clone())
+    }
+
     /// The `(key, value)` pairs of value `i`.
     pub fn assignments(&self, i: usize) -> Vec<(String, toml::Value)> {
         let keys = self.key_list();
@@ -242,6 +253,15 @@ impl Axis {
                 return Err(StudyError::invalid(&name("keys"), "[]", "at least one key"));
             }
             _ => {}
+        }
+        if let Some(p) = &self.plot
+            && !self.key_list().contains(&set_key(p))
+        {
+            return Err(StudyError::invalid(
+                &name("plot"),
+                format!("{p:?}"),
+                &format!("one of this axis's keys: {}", self.key_list().join(", ")),
+            ));
         }
         if self.values.is_empty() {
             return Err(StudyError::invalid(
