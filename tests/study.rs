@@ -410,3 +410,61 @@ fn collect_draws_study_rrd_and_figures_from_the_aggregate() {
     // No crossing in 0.05 s: a metric without values has no figure.
     assert!(!out_file(dir.path(), "figures/intruder.0.crossing_time.svg").exists());
 }
+
+#[test]
+fn report_sets_each_claim_beside_our_mean_and_a_verdict() {
+    let dir = workdir();
+    run_and_collect(dir.path(), "2");
+    let aggregate = read(&out_file(dir.path(), "aggregate.csv"));
+    let mean_of = |point: &str, metric: &str| -> f64 {
+        let line = aggregate
+            .lines()
+            .find(|l| l.starts_with(point) && l.contains(&format!(",{metric},")))
+            .unwrap();
+        line.split(',').nth(4).unwrap().parse().unwrap()
+    };
+    let slip = mean_of("p001", "slip_lower");
+    // Claim 1 sits on our mean (reproduced), claim 2 far from it (not
+    // reproduced), claim 3 has no number (qualitative), claim 4 no runs.
+    let claims = format!(
+        "[[claim]]\nsection = \"7.1\"\nclaim = \"slip at U = 0.64\"\nsource = \"{slip}\"\n\
+         study = \"studies/smoke.toml\"\nmetric = \"slip_lower\"\n\
+         point = {{ \"walls.upper_velocity\" = 0.64 }}\nvalue = {slip}\n\
+         [[claim]]\nsection = \"7.1\"\nclaim = \"slip far off\"\nsource = \"9\"\n\
+         study = \"studies/smoke.toml\"\nmetric = \"slip_lower\"\nvalue = 9.0\ntolerance = 0.1\n\
+         [[claim]]\nsection = \"7.1\"\nclaim = \"temperature\"\nsource = \"words\"\n\
+         study = \"studies/smoke.toml\"\nmetric = \"mean_temperature\"\n\
+         [[claim]]\nsection = \"7.2\"\nclaim = \"T_c\"\nsource = \"words\"\n\
+         study = \"studies/smoke.toml\"\nmetric = \"intruder.0.crossing_time\"\n"
+    );
+    std::fs::write(dir.path().join("claims.toml"), claims).unwrap();
+    let stdout = ok(
+        dir.path(),
+        &["study", "report", "claims.toml", "--out", "R.md"],
+    );
+    assert!(stdout.contains("4 claims, 1 reproduced"), "{stdout}");
+    let md = read(&dir.path().join("R.md"));
+    let rows: Vec<&str> = md.lines().filter(|l| l.starts_with("| 7.")).collect();
+    assert_eq!(rows.len(), 4, "{md}");
+    assert!(rows[0].contains("(n 2) | reproduced |"), "{}", rows[0]);
+    assert!(rows[1].contains("(n 4) | not reproduced |"), "{}", rows[1]);
+    assert!(
+        rows[2].contains("| measured (qualitative claim: see note) |"),
+        "{}",
+        rows[2]
+    );
+    assert!(rows[3].contains("| – | no data yet |"), "{}", rows[3]);
+    assert!(
+        dir.path()
+            .join("studies/results/smoke/aggregate.csv")
+            .exists()
+    );
+    assert!(
+        dir.path()
+            .join("studies/results/smoke/figures/slip_lower.png")
+            .exists()
+    );
+    assert!(md.contains(
+        "![slip_lower against the first axis](studies/results/smoke/figures/slip_lower.png)"
+    ));
+}

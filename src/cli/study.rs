@@ -1,4 +1,4 @@
-//! `granular study run|collect`: ensembles and sweeps (see `studies/README.md`).
+//! `granular study run|collect|slurm|report`: ensembles and sweeps (see `studies/README.md`).
 
 use super::{CliError, stop_on_signals};
 use crate::study::run::{RunConfig, run_study};
@@ -11,13 +11,22 @@ use std::path::PathBuf;
 pub enum StudyCommand {
     /// Run every point x replica not done yet (resumable; Ctrl-C checkpoints).
     Run(StudyRunArgs),
-    /// Write results.csv (one row per run) and aggregate.csv (per point and metric).
+    /// Write results.csv (one row per run), aggregate.csv (per point and metric), fits.csv, figures/ and study.rrd.
     Collect {
         /// Study file (TOML).
         study: PathBuf,
     },
     /// Write a Slurm job array (job.sbatch) and a collect job (collect.sbatch) for the study.
     Slurm(StudySlurmArgs),
+    /// Collect every study a claims file names and write the reproduction report
+    /// (each claim of the source beside our mean ± s.e. and a verdict).
+    Report {
+        /// Claims file (TOML), e.g. studies/reproduction.toml.
+        claims: PathBuf,
+        /// The report to write.
+        #[arg(long, default_value = "REPRODUCTION.md")]
+        out: PathBuf,
+    },
 }
 
 /// Arguments of `granular study slurm`.
@@ -73,6 +82,14 @@ pub fn execute(command: StudyCommand) -> Result<(), CliError> {
         StudyCommand::Run(args) => run(args),
         StudyCommand::Collect { study } => collect_study(&study),
         StudyCommand::Slurm(args) => slurm(args),
+        StudyCommand::Report { claims, out } => {
+            let (n, reproduced) = crate::study::report::report(&claims, &out)?;
+            println!(
+                "report               {} ({n} claims, {reproduced} reproduced)",
+                out.display()
+            );
+            Ok(())
+        }
     }
 }
 

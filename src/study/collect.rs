@@ -116,20 +116,18 @@ fn read_row(study: &Study, run: RunRef) -> Result<RunRow, StudyError> {
     let status = study.status(run);
     let mut metrics = vec![None; study.spec.metrics.len()];
     if status == RunStatus::Done {
-        let path = study.run_dir(run).join("metrics.toml");
-        let text = read_file(&path)?;
-        let table: toml::Table = text
-            .parse()
-            .map_err(|e: toml::de::Error| StudyError::Parse {
-                path,
-                message: e.to_string(),
-            })?;
+        let dir = study.run_dir(run);
+        let family = read_table(&dir.join("metrics.toml"))?;
+        let summary = lazy_table(dir.join("summary.toml"));
+        let analysis = lazy_table(dir.join("analysis.toml"));
         for (slot, name) in metrics.iter_mut().zip(&study.spec.metrics) {
-            *slot = table.get(name).and_then(|v| match v {
-                toml::Value::Float(x) => Some(*x),
-                toml::Value::Integer(i) => Some(*i as f64),
-                _ => None,
-            });
+            *slot = if let Some(path) = name.strip_prefix("summary.") {
+                summary.get()?.as_ref().and_then(|t| lookup(t, path))
+            } else if let Some(path) = name.strip_prefix("analysis.") {
+                analysis.get()?.as_ref().and_then(|t| lookup(t, path))
+            } else {
+                lookup(&family, name)
+            };
         }
     }
     Ok(RunRow {
@@ -137,6 +135,66 @@ fn read_row(study: &Study, run: RunRef) -> Result<RunRow, StudyError> {
         status,
         metrics,
     })
+}
+
+/// A TOML file read on first use; `None` when it does not exist.
+struct LazyTable {
+    path: PathBuf,
+    table: std::cell::OnceCell<Option<toml::Table>>,
+}
+
+fn lazy_table(path: PathBuf) -> LazyTable {
+    LazyTable {
+        path,
+        table: std::cell::OnceCell::new(),
+    }
+}
+
+impl LazyTable {
+    fn get(&self) -> Result<&Option<toml::Table>, StudyError> {
+        if self.table.get().is_none() {
+            let t = if self.path.exists() {
+                Some(read_table(&self.path)?)
+            } else {
+                None
+            };
+            let _ = self.table.set(t);
+        }
+        Ok(self.table.get().unwrap_or(&None))
+    }
+}
+
+fn read_table(path: &std::path::Path) -> Result<toml::Table, StudyError> {
+    read_file(path)?
+        .parse()
+        .map_err(|e: toml::de::Error| StudyError::Parse {
+            path: path.to_owned(),
+            message: e.to_string(),
+        })
+}
+
+/// The number at a dotted `path` of `table`: a whole key first (family
+/// metrics are flat keys with dots), else table keys and array indices,
+/// e.g. `steady_state.time` or `intruders.0.critical_time`.
+pub fn lookup(table: &toml::Table, path: &str) -> Option<f64> {
+    let number = |v: &toml::Value| match v {
+        toml::Value::Float(x) => Some(*x),
+        toml::Value::Integer(i) => Some(*i as f64),
+        _ => None,
+    };
+    if let Some(v) = table.get(path) {
+        return number(v);
+    }
+    let (head, rest) = path.split_once('.')?;
+    let mut value = table.get(head)?;
+    for part in rest.split('.') {
+        value = match value {
+            toml::Value::Table(t) => t.get(part)?,
+            toml::Value::Array(a) => a.get(part.parse::<usize>().ok()?)?,
+            _ => return None,
+        };
+    }
+    number(value)
 }
 
 /// The point name and axis values of a point, as CSV cells.
@@ -307,7 +365,21 @@ pub fn significant(x: f64) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::significant;
+    use super::{lookup, significant};
+
+    #[test]
+    fn lookup_walks_tables_and_arrays() {
+        let t: toml::Table = "\"intruder.0.rms\" = 1.5\n[steady_state]\ntime = 30.1\n\
+             [[intruders]]\ncritical_time = 12\n[[intruders]]\nphi = 2.0\n"
+            .parse()
+            .unwrap();
+        assert_eq!(lookup(&t, "intruder.0.rms"), Some(1.5));
+        assert_eq!(lookup(&t, "steady_state.time"), Some(30.1));
+        assert_eq!(lookup(&t, "intruders.0.critical_time"), Some(12.0));
+        assert_eq!(lookup(&t, "intruders.1.phi"), Some(2.0));
+        assert_eq!(lookup(&t, "intruders.2.phi"), None);
+        assert_eq!(lookup(&t, "steady_state.missing"), None);
+    }
 
     #[test]
     fn three_significant_digits() {

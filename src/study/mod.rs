@@ -12,6 +12,7 @@ pub mod figures;
 pub mod fit;
 pub mod plan;
 pub mod recording;
+pub mod report;
 pub mod run;
 pub mod slurm;
 pub mod spec;

@@ -294,7 +294,25 @@ pub fn set_key(key: &str) -> String {
     key.replace('[', ".").replace(']', "")
 }
 
+/// Headline numbers of `granular analyze` (`analysis.toml`), as `analysis.<name>`.
+pub const ANALYSIS_METRICS: &[&str] = &[
+    "hurst",
+    "spectral_beta",
+    "rms_y_over_d",
+    "rms_v_y",
+    "rms_f_y_nonzero",
+    "diffusion_y",
+    "vy_wavelength_d",
+];
+
 fn check_metric(name: &str) -> Result<(), StudyError> {
+    if name.strip_prefix("summary.").is_some_and(|p| !p.is_empty())
+        || name
+            .strip_prefix("analysis.")
+            .is_some_and(|p| ANALYSIS_METRICS.contains(&p))
+    {
+        return Ok(());
+    }
     let intruder = name
         .strip_prefix("intruder.")
         .and_then(|rest| rest.split_once('.'))
@@ -306,9 +324,11 @@ fn check_metric(name: &str) -> Result<(), StudyError> {
         "metrics",
         format!("{name:?}"),
         &format!(
-            "one of {}, or intruder.<k>.<q> with q one of {}",
+            "one of {}, intruder.<k>.<q> with q one of {}, summary.<path> (a number in \
+             summary.toml, e.g. summary.steady_state.time) or analysis.<q> with q one of {}",
             COMMON_METRICS.join(", "),
-            INTRUDER_METRICS.join(", ")
+            INTRUDER_METRICS.join(", "),
+            ANALYSIS_METRICS.join(", ")
         ),
     ))
 }

@@ -1,0 +1,370 @@
+//! `granular study report CLAIMS.toml`: `REPRODUCTION.md` from the studies'
+//! outputs. Each claim of the source (SPEC §7) names a study, a metric (or
+//! a fit parameter) and the points it is read at; the report gives the
+//! source's value, ours (mean ± s.e., n), a verdict, the command that
+//! regenerates the number and the study's figure. The studies' tables and
+//! figures are copied to `studies/results/<study>/` to be committed.
+
+use super::collect::{Aggregate, aggregate, collect, mean_text, significant};
+use super::plan::Study;
+use super::{StudyError, create_dir, read_file, write_file};
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// Where the committed copies of the studies' results go.
+pub const RESULTS_ROOT: &str = "studies/results";
+
+/// The claims file.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClaimsFile {
+    /// Markdown put under the title (what the report is, caveats).
+    #[serde(default)]
+    pub preamble: String,
+    pub claim: Vec<Claim>,
+}
+
+/// One claim of the source and where our number comes from.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Claim {
+    /// SPEC §7 item, e.g. "7.2".
+    pub section: String,
+    /// The claim, in words.
+    pub claim: String,
+    /// The source's value or statement, with its figure or table.
+    pub source: String,
+    /// The study file giving our number.
+    pub study: PathBuf,
+    /// A metric of the study (its mean over the matching runs), or the
+    /// metric of a `[[fit]]` when `parameter` is set.
+    pub metric: String,
+    /// Axis values the runs must have, e.g. `{ "intruder.0.size_ratio" = 2.0 }`.
+    #[serde(default)]
+    pub point: toml::Table,
+    /// A parameter of the study's fit of `metric` (e.g. "k"), read from
+    /// `fits.csv` at `by_value`, instead of the metric's mean.
+    #[serde(default)]
+    pub parameter: Option<String>,
+    #[serde(default)]
+    pub by_value: Option<f64>,
+    /// The source's number: reproduced when |ours − value| ≤ tolerance + 2 s.e.
+    #[serde(default)]
+    pub value: Option<f64>,
+    #[serde(default)]
+    pub tolerance: f64,
+    /// What was tried, what differs (markdown).
+    #[serde(default)]
+    pub note: String,
+}
+
+/// Our number for a claim.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Ours {
+    /// No finished run (or fit) gives it yet.
+    NotRun,
+    Mean(Aggregate),
+    /// A fit parameter with its standard error.
+    Fit {
+        value: f64,
+        std_error: Option<f64>,
+        points: usize,
+    },
+}
+
+impl Ours {
+    fn value_and_error(&self) -> Option<(f64, f64)> {
+        match self {
+            Self::NotRun => None,
+            Self::Mean(a) => Some((a.mean, if a.sem.is_finite() { a.sem } else { 0.0 })),
+            Self::Fit {
+                value, std_error, ..
+            } => Some((*value, std_error.unwrap_or(0.0))),
+        }
+    }
+
+    fn text(&self) -> String {
+        match self {
+            Self::NotRun => "–".into(),
+            Self::Mean(a) => mean_text(a),
+            Self::Fit {
+                value,
+                std_error,
+                points,
+            } => format!(
+                "{} ± {} (fit, {points} points)",
+                significant(*value),
+                std_error.map_or("?".into(), significant)
+            ),
+        }
+    }
+}
+
+/// The verdict on one claim.
+pub fn verdict(claim: &Claim, ours: &Ours) -> &'static str {
+    match (ours.value_and_error(), claim.value) {
+        (None, _) => "no data yet",
+        (Some(_), None) => "measured (qualitative claim: see note)",
+        (Some((v, e)), Some(src)) if (v - src).abs() <= claim.tolerance + 2.0 * e => "reproduced",
+        (Some(_), Some(_)) => "not reproduced",
+    }
+}
+
+/// What the report was made from.
+struct Evaluated<'a> {
+    /// Position in the claims file (the anchor of its section).
+    index: usize,
+    claim: &'a Claim,
+    study: String,
+    ours: Ours,
+}
+
+/// Collects every study the claims name, evaluates the claims, copies the
+/// results and writes the report to `out`. Returns (claims, reproduced).
+pub fn report(claims_path: &Path, out: &Path) -> Result<(usize, usize), StudyError> {
+    let text = read_file(claims_path)?;
+    let claims: ClaimsFile = toml::from_str(&text).map_err(|e| StudyError::Parse {
+        path: claims_path.to_owned(),
+        message: e.to_string(),
+    })?;
+    let mut studies: BTreeMap<PathBuf, (Study, Vec<super::collect::RunRow>, f64)> = BTreeMap::new();
+    for c in &claims.claim {
+        if !studies.contains_key(&c.study) {
+            let study = Study::load(&c.study)?;
+            let collected = collect(&study)?;
+            copy_results(&study)?;
+            studies.insert(
+                c.study.clone(),
+                (study, collected.rows, collected.run_time_s.0),
+            );
+        }
+    }
+    let evaluated: Vec<Evaluated<'_>> = claims
+        .claim
+        .iter()
+        .enumerate()
+        .map(|(index, c)| {
+            let (study, rows, _) = &studies[&c.study];
+            Ok(Evaluated {
+                index,
+                claim: c,
+                study: study.name.clone(),
+                ours: evaluate(c, study, rows)?,
+            })
+        })
+        .collect::<Result<_, StudyError>>()?;
+    let cpu_s: f64 = studies.values().map(|s| s.2).sum();
+    write_file(out, &markdown(&claims, &evaluated, claims_path, cpu_s))?;
+    let reproduced = evaluated
+        .iter()
+        .filter(|e| verdict(e.claim, &e.ours) == "reproduced")
+        .count();
+    Ok((evaluated.len(), reproduced))
+}
+
+/// Our number for `claim`: the fit parameter, or the metric over the
+/// done runs of the matching points (all their replicas pooled).
+fn evaluate(
+    claim: &Claim,
+    study: &Study,
+    rows: &[super::collect::RunRow],
+) -> Result<Ours, StudyError> {
+    let Some(m) = study.spec.metrics.iter().position(|x| *x == claim.metric) else {
+        return Err(StudyError::invalid(
+            "claim.metric",
+            format!("{:?}", claim.metric),
+            &format!(
+                "a metric of {}: {:?}",
+                study.path.display(),
+                study.spec.metrics
+            ),
+        ));
+    };
+    if let Some(parameter) = &claim.parameter {
+        return fit_parameter(study, claim, parameter);
+    }
+    let points: Vec<usize> = (0..study.points.len())
+        .filter(|&p| matches_point(study, p, &claim.point))
+        .collect();
+    let values: Vec<f64> = rows
+        .iter()
+        .filter(|r| points.contains(&r.run.point))
+        .filter_map(|r| r.metrics[m])
+        .filter(|x| x.is_finite())
+        .collect();
+    Ok(aggregate(&values).map_or(Ours::NotRun, Ours::Mean))
+}
+
+/// True when `point` has every `key = value` of `filter`.
+fn matches_point(study: &Study, point: usize, filter: &toml::Table) -> bool {
+    filter.iter().all(|(key, want)| {
+        let key = super::spec::set_key(key);
+        study.points[point]
+            .assignments
+            .iter()
+            .any(|(k, v)| *k == key && values_equal(v, want))
+    })
+}
+
+fn values_equal(a: &toml::Value, b: &toml::Value) -> bool {
+    let num = |v: &toml::Value| v.as_float().or_else(|| v.as_integer().map(|i| i as f64));
+    match (num(a), num(b)) {
+        (Some(x), Some(y)) => x == y,
+        _ => a == b,
+    }
+}
+
+/// A row of the study's `fits.csv`: `metric, model, x, by, by_value,
+/// parameter, value, std_error, r_squared, points`.
+fn fit_parameter(study: &Study, claim: &Claim, parameter: &str) -> Result<Ours, StudyError> {
+    let path = study.out_dir.join("fits.csv");
+    let text = if path.exists() {
+        read_file(&path)?
+    } else {
+        String::new()
+    };
+    let by_value = claim.by_value.map(|v| v.to_string()).unwrap_or_default();
+    let found = text.lines().skip(1).find_map(|line| {
+        let c: Vec<&str> = line.split(',').collect();
+        (c.len() == 10 && c[0] == claim.metric && c[4] == by_value && c[5] == parameter).then(
+            || Ours::Fit {
+                value: c[6].parse().unwrap_or(f64::NAN),
+                std_error: c[7].parse().ok(),
+                points: c[9].parse().unwrap_or(0),
+            },
+        )
+    });
+    Ok(found.unwrap_or(Ours::NotRun))
+}
+
+/// Copies the study's CSV files and PNG figures to `studies/results/<study>/`.
+fn copy_results(study: &Study) -> Result<(), StudyError> {
+    let to = Path::new(RESULTS_ROOT).join(&study.name);
+    create_dir(&to.join("figures"))?;
+    let copy = |from: PathBuf, to: PathBuf| -> Result<(), StudyError> {
+        if from.exists() {
+            std::fs::copy(&from, &to).map_err(|source| StudyError::Write { path: to, source })?;
+        }
+        Ok(())
+    };
+    for name in ["results.csv", "aggregate.csv", "fits.csv", "points.csv"] {
+        copy(study.out_dir.join(name), to.join(name))?;
+    }
+    let figures = study.out_dir.join("figures");
+    for entry in std::fs::read_dir(&figures).into_iter().flatten().flatten() {
+        let p = entry.path();
+        if p.extension().is_some_and(|e| e == "png") {
+            copy(p.clone(), to.join("figures").join(entry.file_name()))?;
+        }
+    }
+    Ok(())
+}
+
+/// The machine: CPU model and core count (Linux `/proc/cpuinfo`).
+fn machine() -> String {
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|t| {
+            t.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split_once(':'))
+                .map(|(_, m)| m.trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown CPU".into());
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    format!("{cpu}, {cores} cores")
+}
+
+fn markdown(claims: &ClaimsFile, evaluated: &[Evaluated<'_>], path: &Path, cpu_s: f64) -> String {
+    let mut md = String::from("# Reproduction of the source's results (SPEC §7)\n\n");
+    md += "<!-- Generated: do not edit. Edit the claims file and rerun the command below. -->\n\n";
+    md += &format!(
+        "Regenerate: `granular study report {}` (after `granular study run` of each study \
+         below). Machine: {}. Run time of all the studies' runs: {:.0} s ({:.2} CPU hours at \
+         one thread per run).\n\n",
+        path.display(),
+        machine(),
+        cpu_s,
+        cpu_s / 3600.0
+    );
+    md += &claims.preamble;
+    md += "\n\n| § | claim | source | ours (mean ± s.e. (n)) | verdict | study |\n|---|---|---|---|---|---|\n";
+    for e in evaluated {
+        md += &format!(
+            "| {} | {} | {} | {} | {} | [{}](#{}) |\n",
+            e.claim.section,
+            e.claim.claim,
+            e.claim.source,
+            e.ours.text(),
+            verdict(e.claim, &e.ours),
+            e.study,
+            anchor(e)
+        );
+    }
+    for e in evaluated {
+        md += &details(e);
+    }
+    md
+}
+
+fn anchor(e: &Evaluated<'_>) -> String {
+    format!("claim-{}", e.index + 1)
+}
+
+/// One claim's section: the command, the points, the note and the figure.
+fn details(e: &Evaluated<'_>) -> String {
+    let c = e.claim;
+    let mut md = format!(
+        "\n<a id=\"{}\"></a>\n### §{} {}\n\n",
+        anchor(e),
+        c.section,
+        c.claim
+    );
+    md += &format!(
+        "- Source: {}\n- Ours: {} — **{}**\n",
+        c.source,
+        e.ours.text(),
+        verdict(c, &e.ours)
+    );
+    md += &format!(
+        "- From: `{}` metric `{}`{}{}\n",
+        c.study.display(),
+        c.metric,
+        if c.point.is_empty() {
+            String::new()
+        } else {
+            format!(" at {}", inline_table(&c.point))
+        },
+        c.parameter.as_ref().map_or(String::new(), |p| format!(
+            ", fit parameter `{p}`{}",
+            c.by_value.map_or(String::new(), |b| format!(" at {b}"))
+        ))
+    );
+    md += &format!(
+        "- Command: `granular study run {0} && granular study collect {0}`\n",
+        c.study.display()
+    );
+    if !c.note.is_empty() {
+        md += &format!("\n{}\n", c.note.trim());
+    }
+    let figure = Path::new(RESULTS_ROOT)
+        .join(&e.study)
+        .join("figures")
+        .join(format!("{}.png", c.metric));
+    if figure.exists() {
+        md += &format!(
+            "\n![{} against the first axis]({})\n",
+            c.metric,
+            figure.display()
+        );
+    }
+    md
+}
+
+fn inline_table(t: &toml::Table) -> String {
+    t.iter()
+        .map(|(k, v)| format!("{k} = {v}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
