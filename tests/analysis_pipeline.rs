@@ -36,11 +36,11 @@ fn pipeline_recovers_hurst_wavelength_and_reconstruction() {
     let h = i.spectrum.as_ref().unwrap().hurst;
     assert!((h - 0.5).abs() < 0.08, "Hurst of Brownian motion {h}");
     assert!(
-        (i.rms_f_y_nonzero - 2.0).abs() < 1e-12,
+        (i.rms_f_y_nonzero.unwrap() - 2.0).abs() < 1e-12,
         "RMS over non-zero samples"
     );
-    assert!((i.rms_v_y - 0.1).abs() < 1e-12);
-    assert_eq!(i.y_star_histogram.counts.len(), 100);
+    assert!((i.rms_v_y.unwrap() - 0.1).abs() < 1e-12);
+    assert_eq!(i.y_star_histogram.as_ref().unwrap().counts.len(), 100);
     // Brownian steps of 1e-4 m at dt = 0.01 s: D_y = s^2 / (2 dt) = 5e-7 m^2/s (one realisation: 25 %).
     let d = i.diffusion_y.unwrap();
     assert!((d / 5e-7 - 1.0).abs() < 0.25, "D_y {d}");

@@ -205,8 +205,14 @@ fn check_band(f_low: f64, f_high: f64) -> Result<()> {
     Ok(())
 }
 
-/// Spectral ordinates usable in a log fit: inside `[f_low, f_high]` with
-/// strictly positive power, as `(log10 f, log10 S)`.
+/// Relative slack on band and bin edges, so that an ordinate on an edge
+/// (`f_k = 10/T` is the default `f_low`; decades of it are bin edges) falls
+/// on the same side whatever the rounding of `dt`: the fit is then the same
+/// for the same samples in any time unit or file format.
+const EDGE_SLACK: f64 = 1e-9;
+
+/// Spectral ordinates usable in a log fit: inside `[f_low, f_high]` (to
+/// [`EDGE_SLACK`]) with strictly positive power, as `(log10 f, log10 S)`.
 fn band_points(
     spectrum: &PowerSpectrum,
     f_low: f64,
@@ -216,7 +222,12 @@ fn band_points(
         .frequency
         .iter()
         .zip(&spectrum.power)
-        .filter(move |&(&f, &s)| f >= f_low && f <= f_high && s > 0.0 && s.is_finite())
+        .filter(move |&(&f, &s)| {
+            f >= f_low * (1.0 - EDGE_SLACK)
+                && f <= f_high * (1.0 + EDGE_SLACK)
+                && s > 0.0
+                && s.is_finite()
+        })
         .map(|(&f, &s)| (f.log10(), s.log10()))
 }
 
@@ -242,7 +253,7 @@ pub fn log_binned_spectrum(
     let bin_count = (((f_high.log10() - log_low) * b).ceil() as usize).max(1);
     let mut sums = vec![(0.0, 0.0, 0usize); bin_count];
     for (lf, ls) in band_points(spectrum, f_low, f_high) {
-        let bin = (((lf - log_low) * b).floor().max(0.0) as usize).min(bin_count - 1);
+        let bin = (((lf - log_low) * b + EDGE_SLACK).floor().max(0.0) as usize).min(bin_count - 1);
         let entry = &mut sums[bin];
         entry.0 += lf;
         entry.1 += ls;

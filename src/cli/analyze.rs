@@ -1,98 +1,19 @@
-//! `granular analyze FILE.rrd`: the SPEC §6 post-processing of a recording,
-//! printed, written back into a recording with the same recording id, and
-//! written as TOML numbers.
+//! `granular analyze FILE.rrd [FILE.from<step>.rrd ...]` or
+//! `granular analyze --table FILE`: the SPEC §6 post-processing of one run's
+//! recordings or of a trajectory table, printed, written back into a
+//! recording with the same recording id, and written as TOML numbers
+//! ([`analysis_toml`]). The inputs are read by [`crate::analysis::input`].
 
 use super::CliError;
+use crate::analysis::input::{Delimiter, RecordedInput, TableColumns, from_recordings, from_table};
 use crate::analysis::pipeline::{
-    AnalysisInput, AnalysisResults, HistogramResult, IntruderResults, IntruderSeries,
-    SecondaryFlowResults, analyse,
+    AnalysisResults, Headline, HistogramResult, IntruderResults, SecondaryFlowResults, analyse,
+    analysis_toml,
 };
-use crate::record::layout::{self, scalar};
+use crate::record::layout;
 use crate::record::reader::Recording;
 use crate::record::{Recorder, RecorderOptions};
-use std::path::Path;
-
-/// A value of the `/scenario/derived` table (`- name = value` lines).
-fn derived_value(text: &str, name: &str) -> Option<f64> {
-    text.lines().find_map(|l| {
-        let (k, v) = l.trim_start_matches("- ").split_once(" = ")?;
-        (k.trim() == name).then(|| v.trim().parse().ok()).flatten()
-    })
-}
-
-/// Reads the inputs of the analysis from a recording with the layout's entity paths.
-pub fn read_input(rec: &Recording) -> Result<(AnalysisInput, i64), CliError> {
-    let derived = rec
-        .text_document(layout::SCENARIO_DERIVED)
-        .unwrap_or_default();
-    let dt = derived_value(&derived, "dt_s");
-    let diameter = derived_value(&derived, "diameter_m").unwrap_or(0.02);
-    // V_y and F_y are recorded in m/s and N; the analysis works on V_y/U and F_y*.
-    let u = derived_value(&derived, "velocity_scale_m_per_s").unwrap_or(1.0);
-    let force_scale = derived_value(&derived, "force_scale_n").unwrap_or(1.0);
-    let y = rec
-        .scalar_series(scalar::INTRUDER_Y.path)
-        .unwrap_or_default();
-    let mut last_step = y.last().map(|s| s.0).unwrap_or(0);
-    let intruder = if y.len() >= 16 {
-        let dt = dt.ok_or_else(|| {
-            CliError::BadArgument(format!(
-                "{}: no dt_s in {}",
-                rec.path().display(),
-                layout::SCENARIO_DERIVED
-            ))
-        })?;
-        let frame_steps = (y[1].0 - y[0].0).max(1) as f64;
-        let values = |path: &str, scale: f64| -> Vec<f64> {
-            rec.scalar_series(path)
-                .unwrap_or_default()
-                .into_iter()
-                .map(|s| s.1 / scale)
-                .collect()
-        };
-        Some(IntruderSeries {
-            dt: dt * frame_steps,
-            y: y.iter().map(|s| s.1).collect(),
-            y_star: values(scalar::INTRUDER_Y_STAR.path, 1.0),
-            v_y: values(scalar::INTRUDER_V_Y.path, u),
-            f_y: values(scalar::INTRUDER_F_Y.path, force_scale),
-        })
-    } else {
-        None
-    };
-    let vy = rec
-        .bar_chart_at(layout::SECONDARY_VY_OF_X, i64::MAX)
-        .unwrap_or_default();
-    if let Some(e) = rec
-        .entities()
-        .iter()
-        .find(|e| e.path == layout::SECONDARY_VY_OF_X)
-    {
-        last_step = last_step.max(e.step_range.map(|r| r.1).unwrap_or(0));
-    }
-    let lx_d = rec
-        .bar_chart_abscissa_at(layout::SECONDARY_VY_OF_X, i64::MAX)
-        .ok()
-        .and_then(|x| (x.len() >= 2).then(|| x[1] - x[0]));
-    let vy_of_x = (vy.len() >= 8).then(|| (vy, lx_d.unwrap_or(0.5)));
-    if intruder.is_none() && vy_of_x.is_none() {
-        return Err(CliError::BadArgument(format!(
-            "{}: nothing to analyse (needs {} with >= 16 samples or {})",
-            rec.path().display(),
-            scalar::INTRUDER_Y.path,
-            layout::SECONDARY_VY_OF_X
-        )));
-    }
-    Ok((
-        AnalysisInput {
-            intruder,
-            vy_of_x,
-            diameter,
-            band: None,
-        },
-        last_step,
-    ))
-}
+use std::path::{Path, PathBuf};
 
 /// A recording failure of `granular analyze`.
 fn record_error(e: crate::record::RecordError) -> CliError {
@@ -147,18 +68,22 @@ fn write_intruder(rec: &mut Recorder, i: &IntruderResults) -> Result<(), CliErro
         .map_err(record_error)?;
     }
     let counts = |h: &HistogramResult| h.counts.iter().map(|&c| c as f64).collect::<Vec<_>>();
-    rec.log_histogram(
-        &format!("{a}/intruder/y_star_histogram"),
-        &counts(&i.y_star_histogram),
-        (0.0, 1.0),
-    )
-    .map_err(record_error)?;
-    rec.log_histogram(
-        &format!("{a}/intruder/v_y_histogram"),
-        &counts(&i.v_y_histogram),
-        (-1.0, 1.0),
-    )
-    .map_err(record_error)?;
+    if let Some(h) = &i.y_star_histogram {
+        rec.log_histogram(
+            &format!("{a}/intruder/y_star_histogram"),
+            &counts(h),
+            (0.0, 1.0),
+        )
+        .map_err(record_error)?;
+    }
+    if let Some(h) = &i.v_y_histogram {
+        rec.log_histogram(
+            &format!("{a}/intruder/v_y_histogram"),
+            &counts(h),
+            (-1.0, 1.0),
+        )
+        .map_err(record_error)?;
+    }
     rec.log_histogram(
         &format!("{a}/intruder/msd_y"),
         &i.msd_y,
@@ -205,64 +130,127 @@ fn write_secondary_flow(rec: &mut Recorder, s: &SecondaryFlowResults) -> Result<
     Ok(())
 }
 
-/// The headline numbers of an analysis.
-#[derive(serde::Serialize)]
-struct Headline {
-    hurst: Option<f64>,
-    spectral_beta: Option<f64>,
-    rms_y_over_d: Option<f64>,
-    rms_v_y: Option<f64>,
-    rms_f_y_nonzero: Option<f64>,
-    diffusion_y: Option<f64>,
-    vy_wavelength_d: Option<f64>,
+/// Arguments of `granular analyze`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct AnalyzeArgs {
+    /// Recording file(s) of one run, in order: the run, then its resumed
+    /// continuation(s); series are merged by step (a later file's samples
+    /// replace the earlier file's from its first step on).
+    #[arg(required_unless_present = "table", conflicts_with = "table")]
+    pub files: Vec<PathBuf>,
+    /// Plain table of a trajectory instead (CSV or whitespace; `#` comments;
+    /// a non-numeric first line is a header), e.g. LAMMPS `fix print` output.
+    #[arg(long, value_name = "FILE")]
+    pub table: Option<PathBuf>,
+    /// Table column of the time [s] (columns are numbered from 1).
+    #[arg(long, value_name = "N", default_value_t = 1, requires = "table")]
+    pub time_col: usize,
+    /// Table column of the intruder position Y [m].
+    #[arg(long, value_name = "N", default_value_t = 2, requires = "table")]
+    pub y_col: usize,
+    /// Table column of V_y [m/s] (optional).
+    #[arg(long, value_name = "N", requires = "table")]
+    pub vy_col: Option<usize>,
+    /// Table column of F_y [N] (optional).
+    #[arg(long, value_name = "N", requires = "table")]
+    pub fy_col: Option<usize>,
+    /// Table field separator: auto, whitespace, comma, tab, semicolon or one character.
+    #[arg(long, value_name = "SEP", default_value = "auto", requires = "table")]
+    pub delimiter: Delimiter,
+    /// Particle diameter d [m] of a table (RMS Y / d; default 0.02).
+    #[arg(long, value_name = "M", requires = "table")]
+    pub diameter: Option<f64>,
+    /// Velocity scale U [m/s] of a table (V_y / U; default 1).
+    #[arg(long, value_name = "U", requires = "table")]
+    pub velocity_scale: Option<f64>,
+    /// Force scale [N] of a table (F_y*; default 1).
+    #[arg(long, value_name = "F", requires = "table")]
+    pub force_scale: Option<f64>,
+    /// Output recording (default FIRST.analysis.rrd; numbers in FIRST.analysis.toml).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
 }
 
-impl Headline {
-    fn of(r: &AnalysisResults) -> Self {
-        let i = r.intruder.as_ref();
-        let spectrum = i.and_then(|i| i.spectrum.as_ref());
-        Self {
-            hurst: spectrum.map(|s| s.hurst),
-            spectral_beta: spectrum.map(|s| s.beta),
-            rms_y_over_d: i.map(|i| i.rms_y_over_d),
-            rms_v_y: i.map(|i| i.rms_v_y),
-            rms_f_y_nonzero: i.map(|i| i.rms_f_y_nonzero),
-            diffusion_y: i.and_then(|i| i.diffusion_y),
-            vy_wavelength_d: r.secondary_flow.as_ref().and_then(|s| s.wavelength_d),
+impl AnalyzeArgs {
+    fn columns(&self) -> TableColumns {
+        TableColumns {
+            time: self.time_col,
+            y: self.y_col,
+            v_y: self.vy_col,
+            f_y: self.fy_col,
+            delimiter: self.delimiter,
+            diameter: self.diameter,
+            velocity_scale: self.velocity_scale,
+            force_scale: self.force_scale,
         }
+    }
+
+    /// The input and the file the output is named after.
+    fn read(&self) -> Result<(RecordedInput, PathBuf), CliError> {
+        if let Some(table) = &self.table {
+            return Ok((from_table(table, &self.columns())?, table.clone()));
+        }
+        let recordings = self
+            .files
+            .iter()
+            .map(|f| Recording::open(f.as_path()))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok((from_recordings(&recordings)?, self.files[0].clone()))
     }
 }
 
-/// `granular analyze FILE [--out FILE.analysis.rrd]`.
-pub fn analyze(file: &Path, out: Option<&Path>) -> Result<(), CliError> {
-    let rec = Recording::open(file)?;
-    let (input, step) = read_input(&rec)?;
-    let results =
-        analyse(&input).map_err(|e| CliError::BadArgument(format!("{}: {e}", file.display())))?;
-    let headline = Headline::of(&results);
-    println!("analysis of {}", file.display());
+/// Prints the headline numbers and what was missing.
+fn print_summary(shown: &str, h: &Headline, missing: &[String]) {
+    println!("analysis of {shown}");
     let show = |name: &str, v: Option<f64>| match v {
         Some(v) => println!("  {name:28} {v:.5}"),
         None => println!("  {name:28} -"),
     };
-    show("Hurst exponent of Y(t)", headline.hurst);
-    show("spectral exponent beta", headline.spectral_beta);
-    show("RMS Y / d", headline.rms_y_over_d);
-    show("RMS V_y / U", headline.rms_v_y);
-    show("RMS F_y* (contacts)", headline.rms_f_y_nonzero);
-    show("D_y [m^2/s]", headline.diffusion_y);
-    show("V_y(x) wavelength / d", headline.vy_wavelength_d);
-    let out = out
-        .map(Path::to_path_buf)
-        .unwrap_or_else(|| file.with_extension("analysis.rrd"));
-    write_results(&out, &rec.store_id().1, step, &results)?;
+    let ci = |low: Option<f64>, high: Option<f64>| {
+        if let Some((l, h)) = low.zip(high) {
+            println!("  {:28} [{l:.5}, {h:.5}]", "  95 % CI");
+        }
+    };
+    show("Hurst exponent (spectral)", h.hurst);
+    ci(h.hurst_ci_low, h.hurst_ci_high);
+    show("Hurst exponent (wavelet)", h.hurst_wavelet);
+    ci(h.hurst_wavelet_ci_low, h.hurst_wavelet_ci_high);
+    show("spectral exponent beta", h.spectral_beta);
+    show("RMS Y / d", h.rms_y_over_d);
+    show("RMS V_y / U", h.rms_v_y);
+    show("RMS F_y* (contacts)", h.rms_f_y_nonzero);
+    show("D_y [m^2/s]", h.diffusion_y);
+    show("V_y(x) wavelength / d", h.vy_wavelength_d);
+    for m in missing {
+        println!("  missing: {m}");
+    }
+}
+
+/// `granular analyze FILE... | --table FILE [--out FILE.analysis.rrd]`.
+pub fn analyze(args: &AnalyzeArgs) -> Result<(), CliError> {
+    let (recorded, first) = args.read()?;
+    let shown = match &args.table {
+        Some(t) => t.display().to_string(),
+        None => args
+            .files
+            .iter()
+            .map(|f| f.display().to_string())
+            .collect::<Vec<_>>()
+            .join(" + "),
+    };
+    let mut results =
+        analyse(&recorded.input).map_err(|e| CliError::BadArgument(format!("{shown}: {e}")))?;
+    let mut missing = recorded.missing.clone();
+    missing.append(&mut results.missing);
+    results.missing = missing;
+    print_summary(&shown, &Headline::of(&results), &results.missing);
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| first.with_extension("analysis.rrd"));
+    write_results(&out, &recorded.recording_id, recorded.last_step, &results)?;
     let summary = out.with_extension("toml");
-    let mut text = toml::to_string(&headline).unwrap_or_default();
-    text.push_str(&format!(
-        "\n# full results\n{}",
-        toml::to_string(&results).unwrap_or_default()
-    ));
-    std::fs::write(&summary, text)
+    std::fs::write(&summary, analysis_toml(&results))
         .map_err(|e| CliError::BadArgument(format!("cannot write {}: {e}", summary.display())))?;
     println!("  recording                    {}", out.display());
     println!("  numbers                      {}", summary.display());

@@ -124,16 +124,13 @@ pub enum Command {
     Run(RunArgs),
     /// Continue a run from a checkpoint (see `run --checkpoint-every`).
     Resume(ResumeArgs),
-    /// Analyse a recording (SPEC §6): spectra and Hurst exponent of the intruder Y(t),
-    /// histograms, RMS, MSD; wavelength, DWT and CWT of V_y(x). Writes the results
-    /// to a recording with the same recording id and to a TOML file.
-    Analyze {
-        /// Recording file (.rrd) with the layout's entity paths.
-        file: PathBuf,
-        /// Output recording (default FILE.analysis.rrd; numbers in FILE.analysis.toml).
-        #[arg(long)]
-        out: Option<PathBuf>,
-    },
+    /// Analyse a run's recording(s) or a trajectory table (SPEC §6): spectral and
+    /// wavelet (Abry–Veitch) Hurst exponents of the intruder Y(t) with 95 % CIs,
+    /// histograms, RMS, MSD; wavelength, DWT and CWT of V_y(x). Works on any
+    /// recording with /scalars/intruder/y (dt from /scenario/derived, else from
+    /// the sim_time timeline) and names what is missing. Writes the results to a
+    /// recording with the same recording id and to a TOML file.
+    Analyze(analyze::AnalyzeArgs),
     /// List the entities of a recording: archetypes, row counts, step and sim_time ranges.
     Inspect {
         /// Recording file (.rrd).
@@ -200,6 +197,8 @@ pub enum CliError {
     #[error(transparent)]
     Read(#[from] ReadError),
     #[error(transparent)]
+    Input(#[from] crate::analysis::input::InputError),
+    #[error(transparent)]
     Bench(#[from] crate::bench::BenchError),
     #[error(transparent)]
     Study(#[from] crate::study::StudyError),
@@ -208,7 +207,9 @@ pub enum CliError {
 impl CliError {
     pub fn exit_code(&self) -> i32 {
         match self {
-            Self::Config(_) | Self::BadArgument(_) | Self::Read(_) => EXIT_BAD_INPUT,
+            Self::Config(_) | Self::BadArgument(_) | Self::Read(_) | Self::Input(_) => {
+                EXIT_BAD_INPUT
+            }
             Self::Run(RunError::Setup(_)) => EXIT_BAD_INPUT,
             Self::Run(RunError::Record(RecordError::Create { .. })) => EXIT_BAD_INPUT,
             Self::Run(RunError::Checkpoint(e)) if !matches!(e, CheckpointError::Write { .. }) => {
@@ -230,7 +231,7 @@ pub fn execute(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Command::Check { scenario } => check(&scenario),
         Command::Inspect { file } => inspect(&file),
-        Command::Analyze { file, out } => analyze::analyze(&file, out.as_deref()),
+        Command::Analyze(args) => analyze::analyze(&args),
         Command::Bench(args) => bench(args),
         Command::Run(args) => run_scenario(args),
         Command::Resume(args) => resume(args),

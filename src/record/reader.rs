@@ -108,6 +108,16 @@ pub struct BlueprintInfo {
     pub views: Vec<(String, String, String)>,
 }
 
+/// One Scalars sample with the times it was logged at.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TimedScalar {
+    /// On the `step` timeline, if logged there.
+    pub step: Option<i64>,
+    /// On the `sim_time` timeline [s], if logged there.
+    pub sim_time: Option<f64>,
+    pub value: f64,
+}
+
 /// A recording loaded in memory.
 pub struct Recording {
     path: PathBuf,
@@ -265,6 +275,49 @@ impl Recording {
         }
         rows.sort_by_key(|(step, row_id, _)| (*step, *row_id));
         Ok(rows.into_iter().map(|(s, _, v)| (s, v)).collect())
+    }
+
+    /// Every sample of a Scalars entity with its `step` and `sim_time` [s]
+    /// (either may be absent, e.g. in a file another program wrote), ordered
+    /// by step, then sim_time, then log order. Rows on neither timeline are
+    /// skipped. A `sim_time` duration or timestamp timeline is read in
+    /// seconds; a sequence one as its integer value.
+    pub fn scalar_samples(&self, entity: &str) -> Result<Vec<TimedScalar>, ReadError> {
+        let component = rerun::Scalars::descriptor_scalars().component;
+        let sim_name = rerun::TimelineName::from_static_str(layout::TIMELINE_SIM_TIME);
+        let mut rows = Vec::new();
+        for chunk in self.chunks_or_err(entity)? {
+            let steps = step_column(chunk);
+            let times = chunk.timelines().get(&sim_name).map(|c| {
+                let scale = match c.timeline().typ() {
+                    rerun::time::TimeType::Sequence => 1.0,
+                    _ => 1e-9,
+                };
+                (c.times_raw().to_vec(), scale)
+            });
+            if steps.is_none() && times.is_none() {
+                continue;
+            }
+            let batches = read_column::<rerun::components::Scalar>(chunk, component, entity)?;
+            for (i, (row_id, batch)) in chunk.row_ids().zip(batches).enumerate() {
+                let Some(value) = batch.and_then(|b| b.first().copied()) else {
+                    continue;
+                };
+                let step = steps.as_ref().map(|s| s[i]);
+                let raw_time = times.as_ref().map(|t| t.0[i]);
+                let sample = TimedScalar {
+                    step,
+                    sim_time: times.as_ref().map(|t| t.0[i] as f64 * t.1),
+                    value: value.0.0,
+                };
+                rows.push(((step, raw_time, row_id), sample));
+            }
+        }
+        if rows.is_empty() {
+            return Err(no_data(entity, component, None));
+        }
+        rows.sort_by_key(|(key, _)| *key);
+        Ok(rows.into_iter().map(|(_, s)| s).collect())
     }
 
     /// The batch of `component` at `step` (latest-at; static data shadows
