@@ -468,3 +468,61 @@ fn report_sets_each_claim_beside_our_mean_and_a_verdict() {
         "![slip_lower against the first axis](studies/results/smoke/figures/slip_lower.png)"
     ));
 }
+
+/// A two-seed study of 0.3 s runs with `metrics`, keeping `keep`.
+fn analysed_study(dir: &Path, metrics: &str, keep: &str) {
+    let text = format!(
+        "scenario = \"scenarios/intruder.toml\"\nreplicas = 2\nduration = 0.3\n\
+         set = [\"packing.growth_steps=300\", \"packing.relax_steps=300\", \"run.average_from=0.0\"]\n\
+         keep_recording = \"{keep}\"\nmetrics = {metrics}\n"
+    );
+    std::fs::write(dir.join("studies/analysed.toml"), text).unwrap();
+}
+
+#[test]
+fn analysis_metrics_equal_granular_analyze_of_the_run() {
+    let dir = workdir();
+    let d = dir.path();
+    // Done runs without an analysis get one when the study asks for it later.
+    analysed_study(d, "[\"slip_lower\"]", "all");
+    ok(d, &["study", "run", "studies/analysed.toml"]);
+    let run1 = d.join("studies/out/analysed/p000/seed1");
+    assert!(!run1.join("analysis.toml").exists());
+    analysed_study(
+        d,
+        "[\"analysis.rms_y_over_d\", \"analysis.rms_v_y\"]",
+        "all",
+    );
+    let stdout = ok(d, &["study", "run", "studies/analysed.toml"]);
+    assert!(stdout.contains("0 ran, 2 skipped"), "{stdout}");
+    assert!(run1.join("analysis.toml").exists());
+    ok(d, &["study", "collect", "studies/analysed.toml"]);
+    let results = read(&d.join("studies/out/analysed/results.csv"));
+    ok(d, &["analyze", run1.join("run.rrd").to_str().unwrap()]);
+    let direct: toml::Table = read(&run1.join("run.analysis.toml")).parse().unwrap();
+    let rms = direct["rms_y_over_d"].as_float().expect("rms_y_over_d");
+    let row1: Vec<&str> = results.lines().nth(1).unwrap().split(',').collect();
+    // Columns: point, seed, status, then the metrics (no axes).
+    assert_eq!(row1[2], "done", "{results}");
+    assert_eq!(row1[3].parse::<f64>().unwrap(), rms, "{results}");
+    assert!(row1[4].parse::<f64>().unwrap() > 0.0, "{results}");
+
+    // A fresh study that keeps only the first replica's recording.
+    let dir = workdir();
+    let d = dir.path();
+    analysed_study(d, "[\"analysis.rms_y_over_d\"]", "first");
+    ok(d, &["study", "run", "studies/analysed.toml"]);
+    ok(d, &["study", "collect", "studies/analysed.toml"]);
+    let out = d.join("studies/out/analysed/p000");
+    assert!(out.join("seed1/run.rrd").exists());
+    assert!(
+        !out.join("seed2/run.rrd").exists(),
+        "seed 2's recording is not kept"
+    );
+    assert!(out.join("seed2/analysis.toml").exists());
+    let results = read(&d.join("studies/out/analysed/results.csv"));
+    for row in results.lines().skip(1) {
+        let cells: Vec<&str> = row.split(',').collect();
+        assert!(cells[3].parse::<f64>().is_ok_and(|x| x > 0.0), "{row}");
+    }
+}

@@ -7,6 +7,7 @@
 //! [`figures`] and [`recording`] plot them (SVG/PNG and `study.rrd`) and
 //! [`slurm`] writes job scripts for a cluster.
 
+pub mod analysis;
 pub mod collect;
 pub mod figures;
 pub mod fit;

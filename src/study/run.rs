@@ -6,6 +6,7 @@
 //! worker blocked in another pool's `install` steals from its own pool,
 //! which would nest a second run on the first one's stack.
 
+use super::analysis;
 use super::plan::{RunRef, RunStatus, Study};
 use super::spec::KeepRecording;
 use super::{StudyError, create_dir, write_file};
@@ -58,7 +59,8 @@ pub fn run_study(study: &Study, config: &RunConfig) -> Result<Tally, StudyError>
     create_dir(&study.out_dir)?;
     write_file(&study.out_dir.join("points.csv"), &study.points_csv())?;
     let runs = task_runs(study, config.task);
-    let pending: Vec<RunRef> = runs
+    analysis::analyse_done_runs(study, &runs);
+    let mut pending: Vec<RunRef> = runs
         .iter()
         .copied()
         .filter(|r| match study.status(*r) {
@@ -67,6 +69,8 @@ pub fn run_study(study: &Study, config: &RunConfig) -> Result<Tally, StudyError>
             RunStatus::Interrupted | RunStatus::Pending => true,
         })
         .collect();
+    // Replica-major: a study stopped early has a first sample at every point.
+    pending.sort_by_key(|r| (r.replica, r.point));
     let tally = Mutex::new(Tally {
         total: runs.len(),
         skipped: runs.len() - pending.len(),
@@ -186,6 +190,11 @@ fn simulate(
             }
             write_results(&runner, dir, started.elapsed().as_secs_f64(), steps)?;
             let _ = std::fs::remove_file(&checkpoint);
+            if analysis::needs_analysis(study) {
+                // A failed analysis is in analysis_error.txt; the run stays done.
+                let _ = analysis::analyse_run(dir);
+                analysis::drop_unkept_recordings(study, run, dir);
+            }
             Ok(Outcome::Done)
         }
         Err(RunError::Interrupted(_)) => {
@@ -204,7 +213,7 @@ fn start(study: &Study, run: RunRef, dir: &Path, options: RunOptions) -> Result<
     let checkpoint = dir.join("checkpoint");
     let record = keeps_recording(study, run);
     if checkpoint.exists() {
-        let out = record.then(|| dir.join("run.resumed.rrd"));
+        let out = record.then(|| analysis::next_resumed_recording(dir));
         match Runner::resume(&checkpoint, out.as_deref(), options.clone()) {
             Ok(runner) => return Ok(runner),
             Err(_) => {
@@ -213,16 +222,23 @@ fn start(study: &Study, run: RunRef, dir: &Path, options: RunOptions) -> Result<
         }
     }
     let scenario = study.scenario(run).map_err(|e| e.to_string())?;
+    // A fresh start: continuations of an earlier attempt no longer belong.
+    for stale in analysis::recordings_of(dir).into_iter().skip(1) {
+        let _ = std::fs::remove_file(stale);
+    }
     let out: Option<PathBuf> = record.then(|| dir.join("run.rrd"));
     Runner::with_options(scenario, out.as_deref(), options).map_err(|e| e.to_string())
 }
 
+/// Whether the run writes a recording: kept ones, and every run of a study
+/// with `analysis.<q>` metrics (deleted after the analysis unless kept).
 fn keeps_recording(study: &Study, run: RunRef) -> bool {
-    match study.spec.keep_recording {
-        KeepRecording::None => false,
-        KeepRecording::All => true,
-        KeepRecording::First => run.replica == 0,
-    }
+    analysis::needs_analysis(study)
+        || match study.spec.keep_recording {
+            KeepRecording::None => false,
+            KeepRecording::All => true,
+            KeepRecording::First => run.replica == 0,
+        }
 }
 
 /// `summary.toml`, `metrics.toml`, `timing.toml` (wall-clock seconds and

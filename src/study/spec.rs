@@ -297,6 +297,11 @@ pub fn set_key(key: &str) -> String {
 /// Headline numbers of `granular analyze` (`analysis.toml`), as `analysis.<name>`.
 pub const ANALYSIS_METRICS: &[&str] = &[
     "hurst",
+    "hurst_ci_low",
+    "hurst_ci_high",
+    "hurst_wavelet",
+    "hurst_wavelet_ci_low",
+    "hurst_wavelet_ci_high",
     "spectral_beta",
     "rms_y_over_d",
     "rms_v_y",
@@ -331,4 +336,26 @@ fn check_metric(name: &str) -> Result<(), StudyError> {
             ANALYSIS_METRICS.join(", ")
         ),
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ANALYSIS_METRICS;
+    use crate::analysis::pipeline::Headline;
+
+    #[test]
+    fn every_analysis_metric_is_a_headline_number() {
+        let text: String = ANALYSIS_METRICS
+            .iter()
+            .map(|m| format!("{m} = 0.5\n"))
+            .collect();
+        let headline: Headline = toml::from_str(&text).unwrap();
+        let back = toml::to_string(&headline).unwrap();
+        for m in ANALYSIS_METRICS {
+            assert!(
+                back.contains(&format!("{m} = 0.5")),
+                "{m} is not a Headline field:\n{back}"
+            );
+        }
+    }
 }
