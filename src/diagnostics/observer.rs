@@ -317,6 +317,9 @@ pub struct RunReport {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub steady_state: Option<SteadyStateReport>,
     pub long_term: NormalisedProfiles,
+    /// `T / (d gamma_dot)^2` per zone about the long-term zone mean (LAMMPS
+    /// `ave/chunk` over time); `long_term.temperature` is about each frame's.
+    pub temperature_about_long_term_mean: Vec<f64>,
     pub long_term_species: Vec<(String, NormalisedProfiles)>,
     pub intruders: Vec<IntruderReport>,
     pub diffusion: Vec<DiffusionReport>,

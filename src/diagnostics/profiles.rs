@@ -85,6 +85,10 @@ pub struct ZoneProfiles {
     pub collisional_stress: Vec<Matrix3<f64>>,
     /// Local shear rate du_x/dy by central differences [1/s].
     pub shear_rate: Vec<f64>,
+    /// Number sums `sum v_i` of the spheres centred in each zone [m/s].
+    pub velocity_sum: Vec<Vec3>,
+    /// Number sums `sum |v_i|^2` [m^2/s^2].
+    pub speed_squared_sum: Vec<f64>,
 }
 
 /// Profiles of the free spheres for which `select(i)` holds.
@@ -99,6 +103,8 @@ pub fn zone_profiles_of(
     let mut count = vec![0usize; m];
     let mut mass = vec![0.0; m];
     let mut momentum = vec![Vec3::zeros(); m];
+    let mut velocity_sum = vec![Vec3::zeros(); m];
+    let mut speed_squared_sum = vec![0.0; m];
     let mut solid = vec![0.0; m];
     let width = zones.width();
     let selected: Vec<usize> = (0..b.n_dynamic).filter(|&i| select(i)).collect();
@@ -109,6 +115,8 @@ pub fn zone_profiles_of(
             count[k] += 1;
             mass[k] += b.mass[i];
             momentum[k] += b.velocity[i] * b.mass[i];
+            velocity_sum[k] += b.velocity[i];
+            speed_squared_sum[k] += b.velocity[i].norm_squared();
         }
         // Exact slab volumes of every zone the sphere reaches.
         let k_lo = ((y - r - zones.y0) / width).floor().max(0.0) as usize;
@@ -158,6 +166,8 @@ pub fn zone_profiles_of(
         kinetic_stress: kinetic,
         collisional_stress: collisional_stress(sim, zones),
         shear_rate: central_differences(&mean_velocity_x, width),
+        velocity_sum,
+        speed_squared_sum,
         mean_velocity,
         mean_velocity_x,
     }
