@@ -13,6 +13,7 @@ pub mod cli;
 pub mod config;
 pub mod diagnostics;
 pub mod engine;
+pub mod output_lock;
 pub mod record;
 pub mod runner;
 pub mod scenarios;

@@ -8,8 +8,9 @@ use crate::diagnostics::{Diagnostics, DiagnosticsContext, FrameReport, RunReport
 use crate::engine::boundary::WallSide;
 use crate::engine::particles::species;
 use crate::engine::{Instability, Simulation};
+use crate::output_lock::{LockError, OutputLock};
 use crate::record::layout::{self, scalar};
-use crate::record::{CellBounds, RecordError, Recorder, RecorderOptions, UpAxis};
+use crate::record::{CellBounds, LiveTarget, RecordError, Recorder, RecorderOptions, UpAxis};
 use crate::scenarios::{self, ScenarioFamily, SetupError};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -27,6 +28,12 @@ pub enum RunError {
     Record(#[from] RecordError),
     #[error(transparent)]
     Checkpoint(#[from] CheckpointError),
+    /// Another run writes the same output.
+    #[error(transparent)]
+    Locked(#[from] LockError),
+    /// The scenario is too large for `--max-particles` or the memory.
+    #[error("scenario {name}: {message}")]
+    TooLarge { name: String, message: String },
     /// Stopped on request (SIGINT/SIGTERM) at the end of a step.
     #[error("interrupted at step {} (t = {:.4} s)", .0.steps, .0.sim_time)]
     Interrupted(Box<RunSummary>),
@@ -96,6 +103,12 @@ pub struct RunOptions {
     /// Start from the developed flow of this checkpoint instead of a packing,
     /// inserting the scenario's intruders ([`crate::scenarios::spin_up`]).
     pub start_from: Option<PathBuf>,
+    /// Also stream the recording live (`--spawn`, `--connect`).
+    pub live: Option<LiveTarget>,
+    /// Refuse a scenario estimated to have more spheres than this.
+    pub max_particles: Option<u64>,
+    /// Further outputs to hold locked while the run writes (summary, checkpoint).
+    pub lock_also: Vec<PathBuf>,
 }
 
 /// A scenario being run, with its optional recording.
@@ -119,6 +132,8 @@ pub struct Runner {
     last_frame_clock: (u64, f64),
     /// Set when `run.stop_when` has happened.
     stop_reason: Option<String>,
+    /// Locks on the outputs, held while the run writes.
+    _locks: Vec<OutputLock>,
 }
 
 /// Recording id: name, seed and a hash of the resolved scenario, so the same
@@ -143,11 +158,20 @@ impl Runner {
         out: Option<&Path>,
         options: RunOptions,
     ) -> Result<Self, RunError> {
-        // The file first: a bad --out fails before the packing, not after.
-        let mut recorder = match out {
-            Some(path) => Some(open_recorder(&scenario, path, 0)?),
-            None => None,
-        };
+        let derived_before = Derived::new(&scenario);
+        crate::scenarios::size_guard::check(
+            &scenario,
+            &derived_before,
+            options.max_particles,
+            crate::scenarios::size_guard::available_memory(),
+        )
+        .map_err(|message| RunError::TooLarge {
+            name: scenario.name.clone(),
+            message,
+        })?;
+        // The locks and the file first: a bad or busy --out fails before the packing.
+        let locks = lock_outputs(out, &options.lock_also)?;
+        let mut recorder = open_recorder(&scenario, out, 0, &options)?;
         let family = scenarios::family(scenario.kind);
         let built = match &options.start_from {
             Some(path) => spun_up(&scenario, path),
@@ -156,9 +180,8 @@ impl Runner {
         let setup = match built {
             Ok(setup) => setup,
             Err(e) => {
-                if let (Some(rec), Some(path)) = (recorder.take(), out) {
-                    drop(rec);
-                    let _ = std::fs::remove_file(path);
+                if let Some(rec) = recorder.take() {
+                    rec.discard();
                 }
                 return Err(e);
             }
@@ -198,6 +221,7 @@ impl Runner {
             options,
             (steps_per_frame, steps_per_points),
         );
+        runner._locks = locks;
         runner.record_frame()?;
         Ok(runner)
     }
@@ -227,6 +251,7 @@ impl Runner {
             steps_run: 0,
             last_frame_clock: (0, 0.0),
             stop_reason: None,
+            _locks: Vec::new(),
         }
     }
 
@@ -276,9 +301,9 @@ impl Runner {
                 message,
             })?;
         let (steps_per_frame, steps_per_points) = cadence(&scenario, &derived);
-        let recorder = match out {
-            Some(out) => {
-                let mut rec = open_recorder(&scenario, out, sim.step.max(1))?;
+        let locks = lock_outputs(out, &options.lock_also)?;
+        let recorder = match open_recorder(&scenario, out, sim.step.max(1), &options)? {
+            Some(mut rec) => {
                 log_statics(
                     &mut rec,
                     &scenario,
@@ -302,7 +327,7 @@ impl Runner {
             }
             None => None,
         };
-        Ok(Self::assemble(
+        let mut runner = Self::assemble(
             scenario,
             derived,
             sim,
@@ -310,7 +335,9 @@ impl Runner {
             state.diagnostics,
             options,
             (steps_per_frame, steps_per_points),
-        ))
+        );
+        runner._locks = locks;
+        Ok(runner)
     }
 
     /// Steps from the current one to the end of the scenario's `run.duration`.
@@ -595,15 +622,36 @@ fn cadence(scenario: &Scenario, derived: &Derived) -> (u64, u64) {
     (steps_per_frame, steps_per_frame * frames_per_points)
 }
 
-/// Creates the recording of `scenario` at `path`; `segment` as in [`RecorderOptions::segment`].
-fn open_recorder(scenario: &Scenario, path: &Path, segment: u64) -> Result<Recorder, RecordError> {
+/// Locks the recording `out` and the `also` outputs (see [`OutputLock`]).
+fn lock_outputs(out: Option<&Path>, also: &[PathBuf]) -> Result<Vec<OutputLock>, LockError> {
+    out.into_iter()
+        .chain(also.iter().map(PathBuf::as_path))
+        .map(OutputLock::acquire)
+        .collect()
+}
+
+/// Creates the recording of `scenario` at `path` and/or the live stream of
+/// `run` (none if neither); `segment` as in [`RecorderOptions::segment`].
+fn open_recorder(
+    scenario: &Scenario,
+    path: Option<&Path>,
+    segment: u64,
+    run: &RunOptions,
+) -> Result<Option<Recorder>, RecordError> {
+    if path.is_none() && run.live.is_none() {
+        return Ok(None);
+    }
     let mut opts = RecorderOptions::new(recording_id(scenario));
     opts.up = match scenarios::family(scenario.kind).plan().up_axis {
         2 => UpAxis::Z,
         _ => UpAxis::Y,
     };
     opts.segment = segment;
-    Recorder::create_with(path, opts)
+    opts.live = run.live.clone();
+    if run.reproducible {
+        opts.flush_every = None;
+    }
+    Recorder::open(path, opts).map(Some)
 }
 
 /// Logs the static entities: scenario, derived table, cell, floor, zones.

@@ -1,6 +1,7 @@
 //! The `granular` command line: argument definitions and the commands.
 
 mod analyze;
+mod repair;
 mod study;
 
 use crate::checkpoint::CheckpointError;
@@ -52,6 +53,32 @@ pub struct SessionArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Do not write a recording file (with --spawn/--connect: stream only).
+    #[arg(long)]
+    pub no_record: bool,
+    /// Start the Rerun viewer (`rerun` on PATH) and stream the run to it live.
+    #[arg(long, conflicts_with = "connect")]
+    pub spawn: bool,
+    /// Stream the run live to a running viewer or server.
+    #[arg(
+        long,
+        value_name = "URL",
+        num_args = 0..=1,
+        default_missing_value = crate::record::DEFAULT_CONNECT_URL
+    )]
+    pub connect: Option<String>,
+}
+
+impl SessionArgs {
+    /// The live target of --spawn / --connect.
+    fn live(&self) -> Option<crate::record::LiveTarget> {
+        use crate::record::LiveTarget;
+        match (&self.connect, self.spawn) {
+            (Some(url), _) => Some(LiveTarget::Connect(url.clone())),
+            (None, true) => Some(LiveTarget::Spawn),
+            (None, false) => None,
+        }
+    }
 }
 
 /// Arguments of `granular run`.
@@ -65,9 +92,10 @@ pub struct RunArgs {
     pub scenario: ScenarioArgs,
     #[command(flatten)]
     pub session: SessionArgs,
-    /// Do not write a recording (benchmarking).
-    #[arg(long)]
-    pub no_record: bool,
+    /// Refuse (exit 2) a scenario estimated to have more spheres than N
+    /// (the available memory is always a limit).
+    #[arg(long, value_name = "N")]
+    pub max_particles: Option<u64>,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -135,9 +163,19 @@ pub enum Command {
         out: Option<PathBuf>,
     },
     /// List the entities of a recording: archetypes, row counts, step and sim_time ranges.
+    /// Says whether the file was cut short (a killed run) and what was recovered.
     Inspect {
-        /// Recording file (.rrd).
+        /// Recording file (.rrd), also a killed run's `.partial.rrd`.
         file: PathBuf,
+    },
+    /// Rewrite a cut-short recording (a killed run's `.partial.rrd`) as a
+    /// complete one: every complete message, then rerun's footer.
+    Repair {
+        /// The cut-short recording.
+        file: PathBuf,
+        /// Output (default: FILE without `.partial`, else FILE.repaired.rrd).
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
     /// Benchmark: pack, warm up, time steps without recording (see `bench/run.sh`).
     Bench(BenchArgs),
@@ -210,7 +248,10 @@ impl CliError {
         match self {
             Self::Config(_) | Self::BadArgument(_) | Self::Read(_) => EXIT_BAD_INPUT,
             Self::Run(RunError::Setup(_)) => EXIT_BAD_INPUT,
-            Self::Run(RunError::Record(RecordError::Create { .. })) => EXIT_BAD_INPUT,
+            Self::Run(RunError::Record(RecordError::Create { .. } | RecordError::Live(_))) => {
+                EXIT_BAD_INPUT
+            }
+            Self::Run(RunError::Locked(_) | RunError::TooLarge { .. }) => EXIT_BAD_INPUT,
             Self::Run(RunError::Checkpoint(e)) if !matches!(e, CheckpointError::Write { .. }) => {
                 EXIT_BAD_INPUT
             }
@@ -230,6 +271,7 @@ pub fn execute(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Command::Check { scenario } => check(&scenario),
         Command::Inspect { file } => inspect(&file),
+        Command::Repair { file, out } => repair::repair(&file, out.as_deref()),
         Command::Analyze { file, out } => analyze::analyze(&file, out.as_deref()),
         Command::Bench(args) => bench(args),
         Command::Run(args) => run_scenario(args),
@@ -241,6 +283,18 @@ pub fn execute(cli: Cli) -> Result<(), CliError> {
 /// `granular check SCENARIO`: validates and prints the derived quantities.
 fn check(scenario: &ScenarioArgs) -> Result<(), CliError> {
     let s = Scenario::load(&scenario.scenario, &scenario.overrides)?;
+    let guard = crate::scenarios::size_guard::check(
+        &s,
+        &Derived::new(&s),
+        None,
+        crate::scenarios::size_guard::available_memory(),
+    );
+    if let Err(message) = guard {
+        return Err(CliError::BadArgument(format!(
+            "scenario {}: {message}",
+            s.name
+        )));
+    }
     print_check(&s);
     Ok(())
 }
@@ -250,7 +304,7 @@ fn run_scenario(args: RunArgs) -> Result<(), CliError> {
     let RunArgs {
         scenario,
         session,
-        no_record,
+        max_particles,
         quiet,
         reproducible,
         summary,
@@ -258,6 +312,7 @@ fn run_scenario(args: RunArgs) -> Result<(), CliError> {
         checkpoint,
         from,
     } = args;
+    let live = session.live();
     let mut overrides = scenario.overrides.clone();
     if let Some(d) = session.duration {
         overrides.push(format!("run.duration={d:?}"));
@@ -267,7 +322,7 @@ fn run_scenario(args: RunArgs) -> Result<(), CliError> {
     let checkpoint = (checkpoint.is_some() || checkpoint_every.is_some()).then(|| {
         checkpoint.unwrap_or_else(|| Path::new("recordings").join(format!("{}.checkpoint", s.name)))
     });
-    let out = if no_record {
+    let out = if session.no_record {
         None
     } else {
         Some(
@@ -276,11 +331,14 @@ fn run_scenario(args: RunArgs) -> Result<(), CliError> {
                 .unwrap_or_else(|| Path::new("recordings").join(format!("{}.rrd", s.name))),
         )
     };
+    let summary = summary.or_else(|| out.as_ref().map(|o| o.with_extension("summary.toml")));
     let options = RunOptions {
         start_from: from.clone(),
+        live,
+        max_particles,
+        lock_also: summary.iter().chain(&checkpoint).cloned().collect(),
         ..run_options(reproducible, checkpoint_every.zip(checkpoint.clone()))?
     };
-    let summary = summary.or_else(|| out.as_ref().map(|o| o.with_extension("summary.toml")));
     pool.install(|| {
         match &from {
             Some(f) => eprintln!("granular: {} from {} ...", s.name, f.display()),
@@ -315,21 +373,31 @@ fn resume(args: ResumeArgs) -> Result<(), CliError> {
             "--duration {d}: expected a non-negative number of seconds"
         )));
     }
-    let options = run_options(
-        reproducible,
-        checkpoint_every.map(|e| (e, checkpoint.clone())),
-    )?;
+    let options = RunOptions {
+        live: session.live(),
+        ..run_options(
+            reproducible,
+            checkpoint_every.map(|e| (e, checkpoint.clone())),
+        )?
+    };
     pool.install(|| {
         // Read the checkpoint before creating the recording (a bad one leaves no file).
         let state = crate::checkpoint::load(&checkpoint).map_err(RunError::from)?;
         let name = Scenario::from_toml_str(&state.scenario_toml, "checkpoint", &[])
             .map(|s| s.name)
             .unwrap_or_else(|_| "resumed".into());
-        let out = session.out.unwrap_or_else(|| {
-            Path::new("recordings").join(format!("{name}.from{}.rrd", state.sim.step))
+        let out = (!session.no_record).then(|| {
+            session.out.clone().unwrap_or_else(|| {
+                Path::new("recordings").join(format!("{name}.from{}.rrd", state.sim.step))
+            })
         });
         drop(state);
-        let runner = Runner::resume(&checkpoint, Some(&out), options)?;
+        let summary = out.as_ref().map(|o| o.with_extension("summary.toml"));
+        let options = RunOptions {
+            lock_also: summary.iter().cloned().collect(),
+            ..options
+        };
+        let runner = Runner::resume(&checkpoint, out.as_deref(), options)?;
         let steps = match session.duration {
             Some(d) => (d / runner.derived.dt).round() as u64,
             None => runner.remaining_steps(),
@@ -338,12 +406,11 @@ fn resume(args: ResumeArgs) -> Result<(), CliError> {
             "granular: resuming {} at step {} (t = {:.4} s) for {steps} steps",
             runner.scenario.name, runner.sim.step, runner.sim.time
         );
-        let summary = out.with_extension("summary.toml");
         run(
             runner,
             steps,
-            Some(&out),
-            Some(&summary),
+            out.as_deref(),
+            summary.as_deref(),
             quiet,
             Some(&checkpoint),
         )
@@ -372,6 +439,9 @@ fn run_options(
         stop: Some(stop),
         checkpoint_every,
         start_from: None,
+        live: None,
+        max_particles: None,
+        lock_also: Vec::new(),
     })
 }
 
@@ -477,7 +547,7 @@ fn run(
     let report = runner.report();
     print_report(&report, &runner.family.plan());
     if let Some(path) = summary_path {
-        std::fs::write(path, report.to_toml()).map_err(|e| {
+        crate::atomic_file::write(path, report.to_toml().as_bytes()).map_err(|e| {
             CliError::BadArgument(format!("cannot write summary {}: {e}", path.display()))
         })?;
         println!("summary              {}", path.display());
@@ -568,6 +638,14 @@ fn inspect(file: &Path) -> Result<(), CliError> {
     let (app, id) = rec.store_id();
     let mut out = String::new();
     let _ = writeln!(out, "{}: application {app}, recording {id}", file.display());
+    let completeness = rec.completeness();
+    if completeness.cut_short() {
+        let _ = writeln!(
+            out,
+            "{completeness}; `granular repair {}` writes a complete copy",
+            file.display()
+        );
+    }
     let entities = rec.entities();
     let w = entities
         .iter()

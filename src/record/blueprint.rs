@@ -10,8 +10,11 @@
 //! fixed seeds, and sends it with `RecordingStream::send_blueprint` (made
 //! active and default).
 //!
-//! The blueprint is built when the recording is finished, from the entities
-//! actually logged, so no view is empty:
+//! The blueprint is built from the entities logged so far, so no view is
+//! empty. The recorder sends it after the first frame (the scenario's
+//! diagnostics plan has then logged its entities), again at the first frame
+//! after one that logged new entities (long-term profiles, ...), and at the
+//! end; a live viewer or a cut-short file thus opens in this layout:
 //! - left: the 3-D view of `/world` (flow, walls, cell, intruder path and
 //!   force) above tabs with `/log`, `/scenario` and `/scenario/derived`;
 //! - right, top: one tab per scalar group (intruder, energy, walls, flow,
@@ -432,11 +435,15 @@ fn eye_for(cell: CellBounds, up: UpAxis) -> EyeControls3D {
         .with_eye_up(eye_up)
 }
 
-/// The blueprint store's messages (store info first) and its activation command.
+/// The blueprint store's messages (store info first) and its activation
+/// command. `edition` counts the blueprints sent before this one: its row
+/// ids and UUIDs start at `edition << 32` (see [`edition_of`]), so a later
+/// blueprint overrides an earlier one and never shares its ids.
 pub fn blueprint_messages(
     recording_store: &StoreId,
     store_source: rerun::external::re_log_types::StoreSource,
     seed: u64,
+    edition: u64,
     input: &BlueprintInput<'_>,
 ) -> Result<
     (
@@ -452,13 +459,13 @@ pub fn blueprint_messages(
         recording_store.application_id().clone(),
         format!("{}-blueprint", recording_store.recording_id()),
     );
-    let mut ids = IdSource::new(seed);
+    let mut ids = IdSource::starting_at(seed, edition << 32);
     let mut msgs = vec![LogMsg::SetStoreInfo(SetStoreInfo {
         row_id: ids.store_info_tuid(),
         info: StoreInfo::new(store_id.clone(), store_source),
     })];
     let mut tree = Tree {
-        uuids: Uuids(u128::from(seed) << 64),
+        uuids: Uuids((u128::from(seed) << 64) | (u128::from(edition) << 32)),
     };
     let root = layout_tree(input, &mut tree);
 
@@ -508,6 +515,11 @@ pub fn blueprint_messages(
         make_default: true,
     };
     Ok((msgs, activation))
+}
+
+/// The edition (see [`blueprint_messages`]) a blueprint row id belongs to.
+pub fn edition_of(row_id: rerun::log::RowId) -> u64 {
+    (row_id.as_u128() as u64) >> 32
 }
 
 /// Rows for `node` and its children (children first, as the official API does).

@@ -32,7 +32,7 @@ use chunks::{FrameTime, IdSource, ScalarColumn};
 use rerun::external::re_chunk_store::external::re_chunk::ChunkBuilder;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 pub use trail::Trail;
 
 /// Annotation class ids (match [`crate::engine::particles::species`]).
@@ -50,6 +50,35 @@ const INTRUDER_CLASS: u16 = 1;
 /// How long a flush may wait for the file writer.
 const FLUSH_TIMEOUT: Duration = Duration::from_secs(60);
 
+/// How long closing waits for a live viewer to receive what is queued.
+const LIVE_DRAIN_TIMEOUT: Duration = Duration::from_secs(20);
+
+/// Default address of `--connect`: a viewer's or server's proxy on this machine.
+pub const DEFAULT_CONNECT_URL: &str = "rerun+http://127.0.0.1:9876/proxy";
+
+/// Where a recording is streamed live, besides (or instead of) its file.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum LiveTarget {
+    /// Start a viewer (`rerun` on PATH) and stream to it.
+    Spawn,
+    /// Stream to a running viewer or server at this `rerun+http://HOST:PORT/proxy` address.
+    Connect(String),
+}
+
+/// The file a recording is written to until it is closed: `X.partial.rrd`
+/// for `X.rrd` (so the viewer still opens it), `X.partial` otherwise. On
+/// close it is renamed to the target; a killed run leaves it behind.
+pub fn partial_path(target: &Path) -> PathBuf {
+    match target.extension().and_then(|e| e.to_str()) {
+        Some("rrd") => target.with_extension("partial.rrd"),
+        _ => {
+            let mut name = target.as_os_str().to_owned();
+            name.push(".partial");
+            PathBuf::from(name)
+        }
+    }
+}
+
 /// Errors of the recording.
 #[derive(Debug, thiserror::Error)]
 pub enum RecordError {
@@ -62,6 +91,16 @@ pub enum RecordError {
     /// Rerun refused the data or could not write it.
     #[error("recording: {0}")]
     Rerun(String),
+    /// The finished file could not be moved to its target.
+    #[error("recording {path}: cannot rename {partial} to it: {source}")]
+    Rename {
+        path: PathBuf,
+        partial: PathBuf,
+        source: std::io::Error,
+    },
+    /// The live viewer could not be started or reached.
+    #[error("live view: {0}")]
+    Live(String),
     /// The recorder was called out of order (a bug in the caller).
     #[error("recording: {0}")]
     Usage(&'static str),
@@ -93,6 +132,13 @@ pub struct RecorderOptions {
     /// uses its start step): row and chunk ids of segment `s` start at
     /// `s << 32`, so files of the same recording id never share ids.
     pub segment: u64,
+    /// Send the buffered rows at the first frame after this much wall-clock
+    /// time, so a crash loses at most about that much. Chunks are then cut
+    /// by time, not only every `batch_frames` frames: `None` keeps files
+    /// byte-identical (`--reproducible`).
+    pub flush_every: Option<Duration>,
+    /// Also stream to a viewer while recording.
+    pub live: Option<LiveTarget>,
 }
 
 impl RecorderOptions {
@@ -104,6 +150,8 @@ impl RecorderOptions {
             up: UpAxis::Y,
             footer: true,
             segment: 0,
+            flush_every: Some(Duration::from_secs(2)),
+            live: None,
         }
     }
 }
@@ -150,6 +198,22 @@ pub struct Recorder {
     zones: Option<Bins>,
     trails: Vec<Trail>,
     finished: bool,
+    /// The file being written (closed before the rename), if any.
+    file: Option<FileTarget>,
+    live: Option<sink::LiveSink>,
+    last_send: Instant,
+    /// Entities covered by the last blueprint sent, and how many were sent.
+    blueprint_entities: usize,
+    blueprint_edition: u64,
+}
+
+/// The recording's file: written at `partial`, renamed to `target` on close.
+struct FileTarget {
+    slot: sink::FileSlot,
+    partial: PathBuf,
+    target: PathBuf,
+    /// Delete the partial file on close instead (a run that failed to start).
+    discard: bool,
 }
 
 impl Recorder {
@@ -160,30 +224,36 @@ impl Recorder {
 
     /// Creates `path` (and its directory).
     pub fn create_with(path: &Path, options: RecorderOptions) -> Result<Self, RecordError> {
-        let create_err = |source| RecordError::Create {
-            path: path.to_owned(),
-            source,
-        };
-        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).map_err(create_err)?;
-        }
+        Self::open(Some(path), options)
+    }
+
+    /// A recording to the file `path` (written at [`partial_path`] until
+    /// closed), to the live target of `options`, or both.
+    pub fn open(path: Option<&Path>, options: RecorderOptions) -> Result<Self, RecordError> {
         let seed = fnv1a(options.recording_id.as_bytes());
         let ids = IdSource::starting_at(seed, (options.segment & 0xffff_ffff) << 32);
-        let file_options = rerun::sink::FileSinkOptions {
-            write_footer: options.footer,
+        let mut sinks: Vec<Box<dyn rerun::sink::LogSink>> = Vec::new();
+        let file = match path {
+            Some(path) => {
+                let (file, sink) = open_file(path, &options, ids.store_info_tuid())?;
+                sinks.push(Box::new(sink));
+                Some(file)
+            }
+            None => None,
         };
-        let file =
-            rerun::sink::FileSink::with_options(path, file_options).map_err(|e| match e {
-                rerun::sink::FileSinkError::CreateFile { source, .. } => create_err(source),
-                other => RecordError::rerun(other),
-            })?;
-        let sink: Box<dyn rerun::sink::LogSink> =
-            Box::new(sink::ReproducibleFileSink::new(file, ids.store_info_tuid()));
+        let live = match &options.live {
+            Some(target) => {
+                let live = open_live(target, ids.store_info_tuid())?;
+                sinks.push(Box::new(live.clone()));
+                Some(live)
+            }
+            None => None,
+        };
         let rec = rerun::RecordingStreamBuilder::new(layout::APPLICATION_ID)
             .recording_id(options.recording_id.as_str())
             .enabled(true)
             .send_properties(false)
-            .set_sinks(vec![sink])
+            .set_sinks(sinks)
             .map_err(RecordError::rerun)?;
         rec.set_log_time_enabled(false);
         let store_id = rec
@@ -207,6 +277,11 @@ impl Recorder {
             zones: None,
             trails: Vec::new(),
             finished: false,
+            file,
+            live,
+            last_send: Instant::now(),
+            blueprint_entities: 0,
+            blueprint_edition: 0,
         };
         recorder.log_static_header()?;
         Ok(recorder)
@@ -344,15 +419,29 @@ impl Recorder {
         self.send(layout::FLOOR, None, &floor, Some(EntityKind::Spatial))
     }
 
-    /// Starts a frame: what follows is logged at this step and simulated time [s].
+    /// Starts a frame: what follows is logged at this step and simulated
+    /// time [s]. Before it, the rows buffered so far are sent when
+    /// `batch_frames` frames are buffered or `flush_every` has passed, and
+    /// the blueprint is sent again when the last frame logged new entities.
     pub fn set_time(&mut self, step: u64, sim_time: f64) -> Result<(), RecordError> {
         let time = FrameTime::new(step, sim_time);
-        if self.time != Some(time) {
+        if self.time.is_some_and(|t| t != time) {
+            let timed_out = self
+                .options
+                .flush_every
+                .is_some_and(|every| self.last_send.elapsed() >= every);
             self.frames_buffered += 1;
-            if self.frames_buffered > self.options.batch_frames.max(1) {
+            if self.entities.len() != self.blueprint_entities {
+                self.send_pending()?;
+                self.drain_batcher()?;
+                self.send_blueprint()?;
+                self.frames_buffered = 1;
+            } else if self.frames_buffered > self.options.batch_frames.max(1) || timed_out {
                 self.send_pending()?;
                 self.frames_buffered = 1;
             }
+        } else if self.time.is_none() {
+            self.frames_buffered = 1;
         }
         self.time = Some(time);
         Ok(())
@@ -566,7 +655,16 @@ impl Recorder {
             chunks.push(builder.build().map_err(RecordError::rerun)?);
         }
         self.rec.send_chunks(chunks);
+        self.last_send = Instant::now();
         Ok(())
+    }
+
+    /// Waits until the chunks sent so far have passed rerun's batcher, so
+    /// what is sent directly (the blueprint) follows them in a fixed order.
+    fn drain_batcher(&self) -> Result<(), RecordError> {
+        self.rec
+            .flush_with_timeout(FLUSH_TIMEOUT)
+            .map_err(RecordError::rerun)
     }
 
     /// Sends the buffered rows and waits until everything is on disk.
@@ -585,6 +683,15 @@ impl Recorder {
         self.close()
     }
 
+    /// Closes the recording and deletes its file: for a run that failed
+    /// before it started, so no empty recording is left.
+    pub fn discard(mut self) {
+        if let Some(file) = &mut self.file {
+            file.discard = true;
+        }
+        let _ = self.close();
+    }
+
     fn close(&mut self) -> Result<(), RecordError> {
         if self.finished {
             return Ok(());
@@ -592,18 +699,36 @@ impl Recorder {
         let scalars = self.send_pending();
         // Chunks reach the file through the batcher thread, the blueprint
         // messages directly: drain the chunks first so the order is fixed.
-        let drained = self
-            .rec
-            .flush_with_timeout(FLUSH_TIMEOUT)
-            .map_err(RecordError::rerun);
-        let blueprint = self.send_blueprint();
+        let drained = self.drain_batcher();
+        let blueprint =
+            if self.entities.len() != self.blueprint_entities || self.blueprint_edition == 0 {
+                self.send_blueprint()
+            } else {
+                Ok(())
+            };
         self.finished = true;
-        let flushed = self
-            .rec
-            .flush_with_timeout(FLUSH_TIMEOUT)
-            .map_err(RecordError::rerun);
-        // Dropping the stream (right after) drops the file sink, which writes the footer.
-        scalars.and(drained).and(blueprint).and(flushed)
+        let flushed = self.drain_batcher();
+        let renamed = self.file.take().map_or(Ok(()), finish_file);
+        let dropped = self.live.as_ref().map_or(0, |l| {
+            l.dropped().load(std::sync::atomic::Ordering::Relaxed)
+        });
+        if dropped > 0 {
+            eprintln!(
+                "granular: the live viewer did not keep up; {dropped} messages were left out of the stream (the file has them)"
+            );
+        }
+        if let Some(live) = self.live.take()
+            && !live.drain(LIVE_DRAIN_TIMEOUT)
+        {
+            eprintln!(
+                "granular: the live viewer did not take the whole recording (the file has it)"
+            );
+        }
+        scalars
+            .and(drained)
+            .and(blueprint)
+            .and(flushed)
+            .and(renamed)
     }
 
     fn send_blueprint(&mut self) -> Result<(), RecordError> {
@@ -617,9 +742,16 @@ impl Recorder {
             cell: self.cell,
             up: self.options.up,
         };
-        let (msgs, activation) =
-            blueprint::blueprint_messages(&self.store_id, source, self.seed, &input)?;
+        let (msgs, activation) = blueprint::blueprint_messages(
+            &self.store_id,
+            source,
+            self.seed,
+            self.blueprint_edition,
+            &input,
+        )?;
         self.rec.send_blueprint(msgs, activation);
+        self.blueprint_entities = self.entities.len();
+        self.blueprint_edition += 1;
         Ok(())
     }
 
@@ -633,6 +765,80 @@ impl Drop for Recorder {
     fn drop(&mut self) {
         let _ = self.close();
     }
+}
+
+/// Creates the directory of `path` and a file sink at its partial path.
+fn open_file(
+    path: &Path,
+    options: &RecorderOptions,
+    store_info_id: rerun::external::re_tuid::Tuid,
+) -> Result<(FileTarget, sink::ReproducibleFileSink), RecordError> {
+    let create_err = |source| RecordError::Create {
+        path: path.to_owned(),
+        source,
+    };
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(create_err)?;
+    }
+    let partial = partial_path(path);
+    let file_options = rerun::sink::FileSinkOptions {
+        write_footer: options.footer,
+    };
+    let file =
+        rerun::sink::FileSink::with_options(&partial, file_options).map_err(|e| match e {
+            rerun::sink::FileSinkError::CreateFile { source, .. } => create_err(source),
+            other => RecordError::rerun(other),
+        })?;
+    let slot: sink::FileSlot = std::sync::Arc::new(std::sync::Mutex::new(Some(file)));
+    let sink = sink::ReproducibleFileSink::new(std::sync::Arc::clone(&slot), store_info_id);
+    let target = FileTarget {
+        slot,
+        partial,
+        target: path.to_owned(),
+        discard: false,
+    };
+    Ok((target, sink))
+}
+
+/// Closes the file (footer) and renames it to its target, or deletes it.
+fn finish_file(file: FileTarget) -> Result<(), RecordError> {
+    sink::close_file(&file.slot);
+    if file.discard {
+        let _ = std::fs::remove_file(&file.partial);
+        return Ok(());
+    }
+    std::fs::rename(&file.partial, &file.target).map_err(|source| RecordError::Rename {
+        path: file.target.clone(),
+        partial: file.partial.clone(),
+        source,
+    })?;
+    // Make the rename durable too (best effort: not every platform opens directories).
+    let dir = file.target.parent().filter(|d| !d.as_os_str().is_empty());
+    if let Some(d) = dir.and_then(|d| std::fs::File::open(d).ok()) {
+        let _ = d.sync_all();
+    }
+    Ok(())
+}
+
+/// Starts the viewer if asked, and a live sink to it.
+fn open_live(
+    target: &LiveTarget,
+    store_info_id: rerun::external::re_tuid::Tuid,
+) -> Result<sink::LiveSink, RecordError> {
+    let url = match target {
+        LiveTarget::Connect(url) => url.clone(),
+        LiveTarget::Spawn => {
+            let opts = rerun::SpawnOptions::default();
+            rerun::spawn(&opts).map_err(|e| {
+                RecordError::Live(format!(
+                    "--spawn: cannot start the viewer `{}`: {e}",
+                    opts.executable_name
+                ))
+            })?;
+            format!("rerun+http://127.0.0.1:{}/proxy", opts.port)
+        }
+    };
+    sink::LiveSink::connect(&url, store_info_id).map_err(RecordError::Live)
 }
 
 /// FNV-1a, a stable 64-bit hash (ids and recording ids must not change

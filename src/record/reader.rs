@@ -7,8 +7,12 @@
 
 use super::layout;
 use rerun::external::arrow::array::{Array, ListArray};
+use rerun::external::re_log_encoding::DecoderApp;
 use rerun::log::Chunk;
-use rerun::{ChunkStore, ChunkStoreConfig, ComponentIdentifier, EntityPath, Loggable, StoreKind};
+use rerun::log::LogMsg;
+use rerun::{
+    ChunkStore, ChunkStoreConfig, ComponentIdentifier, EntityPath, Loggable, StoreId, StoreKind,
+};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -108,30 +112,152 @@ pub struct BlueprintInfo {
     pub views: Vec<(String, String, String)>,
 }
 
+/// How completely a file was read.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Completeness {
+    /// Rerun's RRD footer was found (a run that closed its recording writes one).
+    pub footer: bool,
+    /// Bytes after the last complete message (a message cut by a crash), ignored.
+    pub trailing_bytes: u64,
+    /// Why decoding stopped before the end of the file, if it did.
+    pub stopped_by: Option<String>,
+    /// Chunks recovered (all stores).
+    pub chunks: usize,
+}
+
+impl Completeness {
+    /// The file ends without a footer or with a broken message: a run that
+    /// was killed, or a file still being written.
+    pub fn cut_short(&self) -> bool {
+        !self.footer || self.trailing_bytes > 0 || self.stopped_by.is_some()
+    }
+}
+
+impl std::fmt::Display for Completeness {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if !self.cut_short() {
+            return write!(f, "complete ({} chunks)", self.chunks);
+        }
+        write!(
+            f,
+            "cut short: {} chunks recovered, no RRD footer",
+            self.chunks
+        )?;
+        if self.trailing_bytes > 0 {
+            write!(
+                f,
+                ", {} trailing bytes of an incomplete message ignored",
+                self.trailing_bytes
+            )?;
+        }
+        if let Some(why) = &self.stopped_by {
+            write!(f, ", decoding stopped: {why}")?;
+        }
+        Ok(())
+    }
+}
+
 /// A recording loaded in memory.
 pub struct Recording {
     path: PathBuf,
     recording: ChunkStore,
     blueprint: Option<ChunkStore>,
+    completeness: Completeness,
+}
+
+/// Every complete message of the file at `path`, in order, and how far
+/// the file could be read: the whole file is scanned, as rerun's own reader
+/// does, so a file cut short by a crash gives all its complete messages.
+pub fn read_messages(path: &Path) -> Result<(Vec<LogMsg>, Completeness), ReadError> {
+    let file = std::fs::File::open(path).map_err(|source| ReadError::Open {
+        path: path.to_owned(),
+        source,
+    })?;
+    let len = file.metadata().map(|m| m.len()).unwrap_or(0);
+    let decode = |message: String| ReadError::Decode {
+        path: path.to_owned(),
+        message,
+    };
+    // The decoder must never take the process down on a corrupt file.
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        let reader = std::io::BufReader::new(file);
+        let mut decoder = DecoderApp::decode_eager(reader).map_err(|e| decode(e.to_string()))?;
+        let mut messages = Vec::new();
+        let mut stopped_by = None;
+        for msg in decoder.by_ref() {
+            match msg {
+                Ok(msg) => messages.push(msg),
+                Err(e) => {
+                    stopped_by = Some(e.to_string());
+                    break;
+                }
+            }
+        }
+        let footer = decoder
+            .rrd_manifests()
+            .map(|m| !m.is_empty())
+            .unwrap_or(false);
+        let trailing_bytes = if stopped_by.is_none() {
+            len.saturating_sub(decoder.num_bytes_processed())
+        } else {
+            0
+        };
+        let chunks = messages
+            .iter()
+            .filter(|m| matches!(m, LogMsg::ArrowMsg(..)))
+            .count();
+        let completeness = Completeness {
+            footer,
+            trailing_bytes,
+            stopped_by,
+            chunks,
+        };
+        Ok((messages, completeness))
+    }))
+    .map_err(|_| decode("the decoder panicked".into()))?
+}
+
+/// The stores of `messages`, as `ChunkStore::from_rrd_reader` builds them.
+fn into_stores(
+    messages: Vec<LogMsg>,
+    path: &Path,
+) -> Result<BTreeMap<StoreId, ChunkStore>, ReadError> {
+    let config = ChunkStoreConfig::COMPACTION_DISABLED;
+    let decode = |message: String| ReadError::Decode {
+        path: path.to_owned(),
+        message,
+    };
+    let mut stores = BTreeMap::new();
+    for msg in messages {
+        match msg {
+            LogMsg::SetStoreInfo(info) => {
+                let id = info.info.store_id;
+                stores
+                    .entry(id.clone())
+                    .or_insert_with(|| ChunkStore::new(id, config.clone()));
+            }
+            LogMsg::ArrowMsg(store_id, msg) => {
+                let store = stores
+                    .get_mut(&store_id)
+                    .ok_or_else(|| decode(format!("chunk of unknown store {store_id:?}")))?;
+                let chunk = Chunk::from_arrow_msg(&msg).map_err(|e| decode(e.to_string()))?;
+                store
+                    .insert_chunk(&Arc::new(chunk))
+                    .map_err(|e| decode(e.to_string()))?;
+            }
+            LogMsg::BlueprintActivationCommand(_) => {}
+        }
+    }
+    Ok(stores)
 }
 
 impl Recording {
     /// Loads `path`; the first recording store is the one read.
+    /// A file without a footer (cut short) gives what it holds; see
+    /// [`Self::completeness`].
     pub fn open(path: &Path) -> Result<Self, ReadError> {
-        let mut file = std::fs::File::open(path).map_err(|source| ReadError::Open {
-            path: path.to_owned(),
-            source,
-        })?;
-        let decode = |message: String| ReadError::Decode {
-            path: path.to_owned(),
-            message,
-        };
-        // The decoder must never take the process down on a corrupt file.
-        let stores = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            ChunkStore::from_rrd_reader(&ChunkStoreConfig::COMPACTION_DISABLED, &mut file)
-        }))
-        .map_err(|_| decode("the decoder panicked".into()))?
-        .map_err(|e| decode(e.root_cause().to_string()))?;
+        let (messages, completeness) = read_messages(path)?;
+        let stores = into_stores(messages, path)?;
         let n_stores = stores.len();
         let mut recording = None;
         let mut blueprint = None;
@@ -150,7 +276,13 @@ impl Recording {
             path: path.to_owned(),
             recording,
             blueprint,
+            completeness,
         })
+    }
+
+    /// Whether the file was complete, or cut short (and what was recovered).
+    pub fn completeness(&self) -> &Completeness {
+        &self.completeness
     }
 
     /// The file this was loaded from.
@@ -460,9 +592,16 @@ impl Recording {
         let class_c = ViewBlueprint::descriptor_class_identifier().component;
         let name_c = ViewBlueprint::descriptor_display_name().component;
         let origin_c = ViewBlueprint::descriptor_space_origin().component;
+        // Only the views of the last blueprint sent (a file holds one per edition).
+        let edition = |c: &Chunk| c.row_ids().map(super::blueprint::edition_of).max();
+        let latest = store
+            .iter_physical_chunks()
+            .filter_map(|c| edition(c.as_ref()))
+            .max();
         let mut views = Vec::new();
         for chunk in store.iter_physical_chunks() {
-            if !chunk.components().contains_component(class_c) {
+            if !chunk.components().contains_component(class_c) || edition(chunk.as_ref()) != latest
+            {
                 continue;
             }
             let first = |c| chunk.components().get_array(c).filter(|a| !a.is_empty());

@@ -9,6 +9,7 @@ pub mod binary;
 pub mod couette;
 pub mod periodic_box;
 pub mod setup;
+pub mod size_guard;
 pub mod spin_up;
 
 pub use setup::{Setup, SetupError};

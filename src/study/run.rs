@@ -172,6 +172,7 @@ fn simulate(
         stop: Some(stop),
         checkpoint_every: study.spec.checkpoint_every.map(|e| (e, checkpoint.clone())),
         start_from: study.spec.start_from.clone(),
+        ..Default::default()
     };
     let mut runner = match start(study, run, dir, options) {
         Ok(runner) => runner,

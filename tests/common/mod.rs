@@ -141,21 +141,67 @@ pub fn smoke_study_dir() -> tempfile::TempDir {
     dir
 }
 
-/// Waits until `path` holds the first frames (200 kB), sends SIGINT to
-/// `child` (spawned with piped output) and returns its output.
+/// Waits until the recording `path` (still at its partial name) holds the
+/// first frames (200 kB), sends SIGINT to `child` (spawned with piped
+/// output) and returns its output.
 pub fn interrupt_once_written(
     child: std::process::Child,
     path: &std::path::Path,
 ) -> std::process::Output {
+    wait_for_bytes(&granular::record::partial_path(path), 200_000);
+    signal(&child, "-INT");
+    child.wait_with_output().expect("child exits")
+}
+
+/// Waits (at most 2 min) until the file at `path` holds `bytes` bytes.
+pub fn wait_for_bytes(path: &Path, bytes: u64) {
     let start = std::time::Instant::now();
-    while std::fs::metadata(path).map_or(0, |m| m.len()) < 200_000 {
+    while std::fs::metadata(path).map_or(0, |m| m.len()) < bytes {
         assert!(start.elapsed().as_secs() < 120, "no recording after 2 min");
         std::thread::sleep(std::time::Duration::from_millis(100));
     }
+}
+
+/// Sends `signal` (e.g. `-INT`, `-9`) to `child`.
+pub fn signal(child: &std::process::Child, signal: &str) {
     let kill = std::process::Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
+        .args([signal, &child.id().to_string()])
         .status()
         .expect("kill runs");
     assert!(kill.success());
-    child.wait_with_output().expect("child exits")
+}
+
+/// The official `rerun` CLI (rerun-sdk 0.36.3): `$RERUN_BIN`, else `rerun`
+/// on PATH, else the virtual environment `.ci/run` installs. Panics with
+/// how to install it when there is none (tests never skip silently).
+pub fn rerun_bin() -> PathBuf {
+    let venv =
+        std::env::var_os("HOME").map(|h| Path::new(&h).join(".cache/rerun-sdk-0.36.3/bin/rerun"));
+    let on_path = std::env::var_os("PATH").and_then(|paths| {
+        std::env::split_paths(&paths)
+            .map(|p| p.join("rerun"))
+            .find(|p| p.is_file())
+    });
+    std::env::var_os("RERUN_BIN")
+        .map(PathBuf::from)
+        .or(on_path)
+        .or(venv.filter(|v| v.is_file()))
+        .expect(
+            "this test needs the rerun CLI: pip install rerun-sdk==0.36.3 (or set RERUN_BIN); .ci/run installs it",
+        )
+}
+
+/// `rerun rrd verify FILE`: (passed, output).
+pub fn rrd_verify(file: &Path) -> (bool, String) {
+    let out = std::process::Command::new(rerun_bin())
+        .args(["rrd", "verify"])
+        .arg(file)
+        .output()
+        .expect("rerun runs");
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    (out.status.success(), text)
 }
