@@ -43,7 +43,7 @@ fn official_chunks(file: &std::path::Path) -> usize {
         String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr);
     let line = text
         .lines()
-        .find(|l| l.trim_start().starts_with("chunks"))
+        .find(|l| l.trim_start().starts_with("num_chunks ="))
         .unwrap_or_else(|| panic!("no chunk count in `rerun rrd stats`: {text}"));
     line.split_whitespace()
         .find_map(|w| w.replace(',', "").parse().ok())
