@@ -172,7 +172,8 @@ fn the_size_guard_refuses_a_huge_cell_before_packing() {
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(
         err.contains("geometry.length_x_d = 100000")
-            && err.contains("e10 spheres")
+            // 1e5 x 16 x 1e5 d^3 at 0.4 solids fraction, plus wall spheres: ~1.4e11
+            && err.contains("e11 spheres")
             && err.contains("GiB"),
         "{err}"
     );

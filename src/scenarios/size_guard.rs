@@ -74,7 +74,7 @@ pub fn check(
         ));
     }
     if let Some(free) = available
-        && !(e.bytes <= free)
+        && (e.bytes > free || e.bytes.is_nan())
     {
         return Err(format!(
             "{what}: more than the {} of memory available; make the cell smaller",

@@ -171,8 +171,8 @@ pub fn signal(child: &std::process::Child, signal: &str) {
     assert!(kill.success());
 }
 
-/// The official `rerun` CLI (rerun-sdk 0.36.3): `$RERUN_BIN`, else `rerun`
-/// on PATH, else the virtual environment `.ci/run` installs. Panics with
+/// The official `rerun` CLI (rerun-sdk 0.36.3): `$RERUN_BIN`, else the
+/// virtual environment `.ci/run` installs, else `rerun` on PATH. Panics with
 /// how to install it when there is none (tests never skip silently).
 pub fn rerun_bin() -> PathBuf {
     let venv =
@@ -184,8 +184,8 @@ pub fn rerun_bin() -> PathBuf {
     });
     std::env::var_os("RERUN_BIN")
         .map(PathBuf::from)
-        .or(on_path)
         .or(venv.filter(|v| v.is_file()))
+        .or(on_path)
         .expect(
             "this test needs the rerun CLI: pip install rerun-sdk==0.36.3 (or set RERUN_BIN); .ci/run installs it",
         )
