@@ -26,21 +26,30 @@ pub fn needs_analysis(study: &Study) -> bool {
         .any(|m| m.starts_with("analysis."))
 }
 
-/// The run's recordings in order: `run.rrd`, then `run.resumed-1.rrd`, `-2`, ...
+/// The run's recordings in order: `run.rrd`, then `run.resumed-1.rrd`, `-2`,
+/// ...; a killed segment is read from its `.partial.rrd` (footer-less: the
+/// reader recovers its complete chunks).
 pub fn recordings_of(dir: &Path) -> Vec<PathBuf> {
-    let first = dir.join("run.rrd");
-    let resumed = (1..).map(|k| dir.join(format!("run.resumed-{k}.rrd")));
-    std::iter::once(first)
-        .chain(resumed)
-        .take_while(|p| p.exists())
+    std::iter::once("run".to_string())
+        .chain((1..).map(|k| format!("run.resumed-{k}")))
+        .map_while(|stem| segment(dir, &stem))
         .collect()
+}
+
+/// `<stem>.rrd`, else `<stem>.partial.rrd`, if either exists.
+fn segment(dir: &Path, stem: &str) -> Option<PathBuf> {
+    [format!("{stem}.rrd"), format!("{stem}.partial.rrd")]
+        .into_iter()
+        .map(|name| dir.join(name))
+        .find(|p| p.exists())
 }
 
 /// The next free name for a resumed run's recording.
 pub fn next_resumed_recording(dir: &Path) -> PathBuf {
     (1..)
-        .map(|k| dir.join(format!("run.resumed-{k}.rrd")))
-        .find(|p| !p.exists())
+        .map(|k| format!("run.resumed-{k}"))
+        .find(|stem| segment(dir, stem).is_none())
+        .map(|stem| dir.join(format!("{stem}.rrd")))
         .unwrap_or_else(|| dir.join("run.resumed.rrd"))
 }
 
@@ -92,7 +101,7 @@ pub fn analyse_done_runs(study: &Study, runs: &[RunRef]) -> usize {
     runs.iter()
         .filter(|r| study.status(**r) == RunStatus::Done)
         .map(|r| (*r, study.run_dir(*r)))
-        .filter(|(_, d)| !d.join(ANALYSIS_FILE).exists() && d.join("run.rrd").exists())
+        .filter(|(_, d)| !d.join(ANALYSIS_FILE).exists() && !recordings_of(d).is_empty())
         .filter(|(r, d)| {
             let ok = analyse_run(d).is_ok();
             drop_unkept_recordings(study, *r, d);
