@@ -96,6 +96,9 @@ enum LiveCommand {
 #[derive(Clone)]
 pub struct LiveSink {
     queue: SyncSender<LiveCommand>,
+    /// Shared with the live thread, to ask the connection state while it
+    /// may be blocked in a send (the gRPC client's queue is bounded).
+    sink: Arc<GrpcSink>,
     dropped: Arc<AtomicU64>,
     store_info_id: Tuid,
 }
@@ -107,12 +110,15 @@ impl LiveSink {
             .parse()
             .map_err(|e| format!("{url:?} is not a rerun proxy address ({e}); expected e.g. rerun+http://127.0.0.1:9876/proxy"))?;
         let (queue, commands) = std::sync::mpsc::sync_channel(LIVE_QUEUE_MESSAGES);
+        let sink = Arc::new(GrpcSink::new(uri));
+        let forwarded = Arc::clone(&sink);
         std::thread::Builder::new()
             .name("live_stream".into())
-            .spawn(move || forward(&GrpcSink::new(uri), &commands))
+            .spawn(move || forward(&forwarded, &commands))
             .map_err(|e| format!("cannot start the live-stream thread: {e}"))?;
         Ok(Self {
             queue,
+            sink,
             dropped: Arc::new(AtomicU64::new(0)),
             store_info_id,
         })
@@ -123,10 +129,30 @@ impl LiveSink {
         Arc::clone(&self.dropped)
     }
 
-    /// Waits at most `timeout` for the queued messages to reach the viewer.
+    /// Waits at most `timeout` for the queued messages to reach the viewer;
+    /// false at once (after at most 5 s of connecting) when no viewer is there.
     pub fn drain(&self, timeout: Duration) -> bool {
+        if !wait_connected(&self.sink, Duration::from_secs(5)) {
+            return false;
+        }
         let (done, wait) = std::sync::mpsc::sync_channel(1);
         self.queue.try_send(LiveCommand::Flush(done)).is_ok() && wait.recv_timeout(timeout).is_ok()
+    }
+}
+
+/// True once `sink` is connected, polling for at most `patience` while it
+/// is still connecting (a spawned viewer takes seconds to start); false at
+/// once when it gave up, so closing a run with no viewer does not wait.
+fn wait_connected(sink: &GrpcSink, patience: Duration) -> bool {
+    use rerun::external::re_grpc_client::write::ClientConnectionState as State;
+    let start = std::time::Instant::now();
+    loop {
+        match sink.status() {
+            State::Connected => return true,
+            State::Disconnected(_) => return false,
+            State::Connecting { .. } if start.elapsed() >= patience => return false,
+            State::Connecting { .. } => std::thread::sleep(Duration::from_millis(50)),
+        }
     }
 }
 
@@ -136,7 +162,9 @@ fn forward(sink: &GrpcSink, commands: &Receiver<LiveCommand>) {
         match command {
             LiveCommand::Send(msg) => sink.send(msg),
             LiveCommand::Flush(done) => {
-                let _ = sink.flush_blocking(Duration::from_secs(10));
+                if wait_connected(sink, Duration::from_secs(5)) {
+                    let _ = sink.flush_blocking(Duration::from_secs(10));
+                }
                 let _ = done.send(());
             }
         }

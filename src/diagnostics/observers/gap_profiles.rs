@@ -211,7 +211,10 @@ mod tests {
         // The window after a snapshot holds only the later frames: one velocity, T = 0.
         let snapshot = g.clone();
         g.accumulate(&frame(20, Vec3::new(0.0, 2.0, 0.0)));
-        let t = g.since(&snapshot).temperature_about_long_term_mean(1.0).unwrap();
+        let t = g
+            .since(&snapshot)
+            .temperature_about_long_term_mean(1.0)
+            .unwrap();
         assert!(t[0].abs() < 1e-15, "{t:?}");
     }
 }
