@@ -263,6 +263,9 @@ fn write_synthetic(path: &Path, footer: bool) {
     let mut options = RecorderOptions::new("synthetic");
     options.batch_frames = 3;
     options.footer = footer;
+    // Chunks cut every 3 frames only, never by wall-clock time (as
+    // `--reproducible` does): a loaded machine must not change the bytes.
+    options.flush_every = None;
     let mut rec = Recorder::create_with(path, options).unwrap();
     rec.log_cell(
         CellBounds {
