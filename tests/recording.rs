@@ -396,9 +396,13 @@ fn identical_recordings_are_byte_identical() {
     let (a, b) = (dir.path().join("a.rrd"), dir.path().join("b.rrd"));
     write_synthetic(&a, false);
     write_synthetic(&b, false);
+    let (ba, bb) = (std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+    let first = ba.iter().zip(&bb).position(|(x, y)| x != y);
     assert!(
-        std::fs::read(&a).unwrap() == std::fs::read(&b).unwrap(),
-        "bytes differ"
+        ba == bb,
+        "bytes differ: {} vs {} bytes, first at {first:?}",
+        ba.len(),
+        bb.len()
     );
     // With rerun's footer the contents are still equal.
     let (c, d) = (dir.path().join("c.rrd"), dir.path().join("d.rrd"));

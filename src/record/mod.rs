@@ -431,7 +431,11 @@ impl Recorder {
                 .flush_every
                 .is_some_and(|every| self.last_send.elapsed() >= every);
             self.frames_buffered += 1;
-            if self.entities.len() != self.blueprint_entities {
+            // Mid-run blueprints (for live views and files cut short) only
+            // when chunks are cut by time anyway: the reproducible mode sends
+            // it once, at close, so identical runs give identical bytes.
+            let early_blueprint = self.options.flush_every.is_some() || self.live.is_some();
+            if early_blueprint && self.entities.len() != self.blueprint_entities {
                 self.send_pending()?;
                 self.drain_batcher()?;
                 self.send_blueprint()?;
