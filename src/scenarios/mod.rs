@@ -113,12 +113,16 @@ pub fn stop_reason(when: StopWhen, diagnostics: &Diagnostics) -> Option<String> 
 /// The metrics every family reports: slips, mean temperature, and per
 /// intruder `intruder.<k>.critical_time`, rise time and RMS figures.
 pub fn common_metrics(r: &RunReport) -> Vec<(String, f64)> {
-    let mut m = vec![
-        ("simulated_time".to_string(), r.simulated_time),
-        ("slip_lower".into(), r.slip_lower),
-        ("slip_upper".into(), r.slip_upper),
-        ("mean_temperature".into(), r.mean_temperature),
-    ];
+    let mut m = vec![("simulated_time".to_string(), r.simulated_time)];
+    // Long-term means exist only over averaged frames: a run whose steady
+    // state never came reports none (not the zeros of an empty average).
+    if r.frames_averaged > 0 {
+        m.extend([
+            ("slip_lower".to_string(), r.slip_lower),
+            ("slip_upper".into(), r.slip_upper),
+            ("mean_temperature".into(), r.mean_temperature),
+        ]);
+    }
     for (k, i) in r.intruders.iter().enumerate() {
         let key = |q: &str| format!("intruder.{k}.{q}");
         m.push((key("final_y_star"), i.final_y_star));
@@ -162,5 +166,35 @@ pub(crate) fn require(
         Ok(())
     } else {
         Err(ConfigError::invalid(key, value, allowed))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::common_metrics;
+    use crate::diagnostics::observer::RunReport;
+
+    #[test]
+    fn a_run_without_averaged_frames_reports_no_long_term_means() {
+        let names = |r: &RunReport| -> Vec<String> {
+            common_metrics(r).into_iter().map(|(k, _)| k).collect()
+        };
+        let mut r = RunReport {
+            slip_lower: 0.0,
+            ..RunReport::default()
+        };
+        assert_eq!(names(&r), ["simulated_time"]);
+        r.frames_averaged = 10;
+        r.slip_lower = 0.35;
+        assert_eq!(
+            names(&r),
+            [
+                "simulated_time",
+                "slip_lower",
+                "slip_upper",
+                "mean_temperature"
+            ]
+        );
+        assert_eq!(common_metrics(&r)[1].1, 0.35);
     }
 }
