@@ -425,7 +425,8 @@ fn report_sets_each_claim_beside_our_mean_and_a_verdict() {
     };
     let slip = mean_of("p001", "slip_lower");
     // Claim 1 sits on our mean (reproduced), claim 2 far from it (not
-    // reproduced), claim 3 has no number (qualitative), claim 4 no runs.
+    // reproduced), claim 3 has no number (qualitative), claim 4 no runs,
+    // claim 5 an error bar wider than its (zero) tolerance and value / 4.
     let claims = format!(
         "[[claim]]\nsection = \"7.1\"\nclaim = \"slip at U = 0.64\"\nsource = \"{slip}\"\n\
          study = \"studies/smoke.toml\"\nmetric = \"slip_lower\"\n\
@@ -435,17 +436,19 @@ fn report_sets_each_claim_beside_our_mean_and_a_verdict() {
          [[claim]]\nsection = \"7.1\"\nclaim = \"temperature\"\nsource = \"words\"\n\
          study = \"studies/smoke.toml\"\nmetric = \"mean_temperature\"\n\
          [[claim]]\nsection = \"7.2\"\nclaim = \"T_c\"\nsource = \"words\"\n\
-         study = \"studies/smoke.toml\"\nmetric = \"intruder.0.crossing_time\"\n"
+         study = \"studies/smoke.toml\"\nmetric = \"intruder.0.crossing_time\"\n\
+         [[claim]]\nsection = \"7.1\"\nclaim = \"slip against zero\"\nsource = \"0\"\n\
+         study = \"studies/smoke.toml\"\nmetric = \"slip_lower\"\nvalue = 0.0\n"
     );
     std::fs::write(dir.path().join("claims.toml"), claims).unwrap();
     let stdout = ok(
         dir.path(),
         &["study", "report", "claims.toml", "--out", "R.md"],
     );
-    assert!(stdout.contains("4 claims, 1 reproduced"), "{stdout}");
+    assert!(stdout.contains("5 claims, 1 reproduced"), "{stdout}");
     let md = read(&dir.path().join("R.md"));
     let rows: Vec<&str> = md.lines().filter(|l| l.starts_with("| 7.")).collect();
-    assert_eq!(rows.len(), 4, "{md}");
+    assert_eq!(rows.len(), 5, "{md}");
     assert!(rows[0].contains("(n 2) | reproduced |"), "{}", rows[0]);
     assert!(rows[1].contains("(n 4) | not reproduced |"), "{}", rows[1]);
     assert!(
@@ -454,6 +457,11 @@ fn report_sets_each_claim_beside_our_mean_and_a_verdict() {
         rows[2]
     );
     assert!(rows[3].contains("| – | no data yet |"), "{}", rows[3]);
+    assert!(
+        rows[4].contains("| inconclusive (error bar too wide) |"),
+        "{}",
+        rows[4]
+    );
     assert!(
         dir.path()
             .join("studies/results/smoke/aggregate.csv")

@@ -74,13 +74,15 @@ pub enum Ours {
 }
 
 impl Ours {
-    fn value_and_error(&self) -> Option<(f64, f64)> {
+    /// The value and its standard error (None when unknown: one run, or a
+    /// fit of two points); None without data.
+    fn value_and_error(&self) -> Option<(f64, Option<f64>)> {
         match self {
             Self::NotRun => None,
-            Self::Mean(a) => Some((a.mean, if a.sem.is_finite() { a.sem } else { 0.0 })),
+            Self::Mean(a) => Some((a.mean, a.sem.is_finite().then_some(a.sem))),
             Self::Fit {
                 value, std_error, ..
-            } => Some((*value, std_error.unwrap_or(0.0))),
+            } => Some((*value, *std_error)),
         }
     }
 
@@ -101,13 +103,27 @@ impl Ours {
     }
 }
 
-/// The verdict on one claim.
+/// The verdict on one claim with a number: reproduced when
+/// `|ours - value| <= tolerance + 2 s.e.`, not reproduced otherwise; but
+/// inconclusive while the error is unknown (one run) or so large that the
+/// test says little: `2 s.e. > max(tolerance, |value| / 4)`.
 pub fn verdict(claim: &Claim, ours: &Ours) -> &'static str {
-    match (ours.value_and_error(), claim.value) {
-        (None, _) => "no data yet",
-        (Some(_), None) => "measured (qualitative claim: see note)",
-        (Some((v, e)), Some(src)) if (v - src).abs() <= claim.tolerance + 2.0 * e => "reproduced",
-        (Some(_), Some(_)) => "not reproduced",
+    let Some((v, e)) = ours.value_and_error() else {
+        return "no data yet";
+    };
+    let Some(src) = claim.value else {
+        return "measured (qualitative claim: see note)";
+    };
+    let Some(e) = e else {
+        return "inconclusive (no error bar yet)";
+    };
+    if 2.0 * e > claim.tolerance.max(src.abs() / 4.0) {
+        return "inconclusive (error bar too wide)";
+    }
+    if (v - src).abs() <= claim.tolerance + 2.0 * e {
+        "reproduced"
+    } else {
+        "not reproduced"
     }
 }
 
