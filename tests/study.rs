@@ -364,6 +364,22 @@ fn collect_draws_study_rrd_and_figures_from_the_aggregate() {
         ok(dir.path(), &["study", "collect", "studies/smoke.toml"])
     };
     assert!(stdout.contains("figures              8 files"), "{stdout}");
+    assert!(
+        stdout.contains("s CPU") && stdout.contains("over 4 runs"),
+        "{stdout}"
+    );
+    // One thread runs the whole run: its CPU time is positive and at most the wall time.
+    let timing: toml::Table = read(&out_file(dir.path(), "p000/seed1/timing.toml"))
+        .parse()
+        .unwrap();
+    let (cpu, wall) = (
+        timing["cpu_s"].as_float().unwrap(),
+        timing["wall_s"].as_float().unwrap(),
+    );
+    assert!(
+        cpu > 0.0 && cpu <= wall * 1.01 + 0.01,
+        "cpu {cpu} s, wall {wall} s"
+    );
     // The table in study.rrd holds the aggregate's mean ± s.e. of each point.
     let rec = granular::record::reader::Recording::open(&out_file(dir.path(), "study.rrd"))
         .expect("study.rrd reads");

@@ -171,10 +171,13 @@ fn collect_study(path: &std::path::Path) -> Result<(), CliError> {
         c.figures.len(),
         study.out_dir.join("figures").display()
     );
-    let (seconds, runs) = c.run_time_s;
+    let t = c.run_time;
     println!(
-        "run time             {seconds:.0} s wall-clock over {runs} runs ({:.2} h; CPU time at one thread per run)",
-        seconds / 3600.0
+        "run time             {:.0} s CPU ({:.2} h), {:.0} s wall-clock, over {} runs",
+        t.cpu_s,
+        t.cpu_s / 3600.0,
+        t.wall_s,
+        t.runs
     );
     Ok(())
 }

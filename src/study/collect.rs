@@ -35,8 +35,16 @@ pub struct Collected {
     pub figures: Vec<PathBuf>,
     /// `study.rrd`.
     pub recording: PathBuf,
-    /// Wall-clock seconds of the done runs (`timing.toml`), and how many had one.
-    pub run_time_s: (f64, usize),
+    /// What the done runs cost (`timing.toml`).
+    pub run_time: RunTime,
+}
+
+/// Summed cost of a study's done runs.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RunTime {
+    pub wall_s: f64,
+    pub cpu_s: f64,
+    pub runs: usize,
 }
 
 /// Reads every run's status and metrics; writes both CSV files.
@@ -64,7 +72,7 @@ pub fn collect(study: &Study) -> Result<Collected, StudyError> {
         &means_table(study, &rows),
     )?;
     Ok(Collected {
-        run_time_s: run_time(study, &rows),
+        run_time: run_time(study, &rows),
         rows,
         results,
         aggregate,
@@ -73,16 +81,24 @@ pub fn collect(study: &Study) -> Result<Collected, StudyError> {
     })
 }
 
-/// The summed `wall_s` of the done runs' `timing.toml`, and their count.
-fn run_time(study: &Study, rows: &[RunRow]) -> (f64, usize) {
+/// The summed `(wall_s, cpu_s)` of the done runs' `timing.toml` and how
+/// many had one (runs finished before `cpu_s` was recorded count their
+/// wall-clock time as CPU time).
+fn run_time(study: &Study, rows: &[RunRow]) -> RunTime {
     rows.iter()
         .filter(|r| r.status == RunStatus::Done)
         .filter_map(|r| {
             let text = std::fs::read_to_string(study.run_dir(r.run).join("timing.toml")).ok()?;
             let table: toml::Table = text.parse().ok()?;
-            table.get("wall_s")?.as_float()
+            let wall = table.get("wall_s")?.as_float()?;
+            let cpu = table.get("cpu_s").and_then(toml::Value::as_float);
+            Some((wall, cpu.unwrap_or(wall)))
         })
-        .fold((0.0, 0), |(sum, n), s| (sum + s, n + 1))
+        .fold(RunTime::default(), |t, (wall, cpu)| RunTime {
+            wall_s: t.wall_s + wall,
+            cpu_s: t.cpu_s + cpu,
+            runs: t.runs + 1,
+        })
 }
 
 /// A markdown table of the point means: `mean ± s.e. (n)` per metric.

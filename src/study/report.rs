@@ -152,7 +152,7 @@ pub fn report(claims_path: &Path, out: &Path) -> Result<(usize, usize), StudyErr
             copy_results(&study)?;
             studies.insert(
                 c.study.clone(),
-                (study, collected.rows, collected.run_time_s.0),
+                (study, collected.rows, collected.run_time.cpu_s),
             );
         }
     }
@@ -297,8 +297,8 @@ fn markdown(claims: &ClaimsFile, evaluated: &[Evaluated<'_>], path: &Path, cpu_s
     md += "<!-- Generated: do not edit. Edit the claims file and rerun the command below. -->\n\n";
     md += &format!(
         "Regenerate: `granular study report {}` (after `granular study run` of each study \
-         below). Machine: {}. Run time of all the studies' runs: {:.0} s ({:.2} CPU hours at \
-         one thread per run).\n\n",
+         below). Machine: {}. CPU time of all the studies' runs: {:.0} s ({:.2} h; runs \
+         finished before CPU time was recorded count their wall-clock time).\n\n",
         path.display(),
         machine(),
         cpu_s,

@@ -171,6 +171,8 @@ fn simulate(
     stop: Arc<AtomicBool>,
 ) -> Result<Outcome, StudyError> {
     let started = std::time::Instant::now();
+    // This thread runs the whole simulation at --threads-per-run 1.
+    let cpu_started = cpu_time::ThreadTime::now();
     let checkpoint = dir.join("checkpoint");
     let options = RunOptions {
         reproducible: true,
@@ -189,7 +191,12 @@ fn simulate(
             if let Err(e) = runner.finish() {
                 return fail(dir, &e.to_string());
             }
-            write_results(&runner, dir, started.elapsed().as_secs_f64(), steps)?;
+            let timing = Timing {
+                wall_s: started.elapsed().as_secs_f64(),
+                cpu_s: cpu_started.elapsed().as_secs_f64(),
+                steps,
+            };
+            write_results(&runner, dir, &timing)?;
             let _ = std::fs::remove_file(&checkpoint);
             if analysis::needs_analysis(study) {
                 // A failed analysis is in analysis_error.txt; the run stays done.
@@ -242,16 +249,27 @@ fn keeps_recording(study: &Study, run: RunRef) -> bool {
         }
 }
 
-/// `summary.toml`, `metrics.toml`, `timing.toml` (wall-clock seconds and
-/// steps of the execution that finished it, which is all of the run unless
-/// it was resumed; not a result, so kept apart), then the
-/// `done` marker.
-fn write_results(runner: &Runner, dir: &Path, wall_s: f64, steps: u64) -> Result<(), StudyError> {
+/// What the execution that finished a run cost (all of the run unless it
+/// was resumed).
+struct Timing {
+    wall_s: f64,
+    /// CPU seconds of the run's thread: all of its CPU time at
+    /// `--threads-per-run 1`, that of one thread otherwise.
+    cpu_s: f64,
+    steps: u64,
+}
+
+/// `summary.toml`, `metrics.toml`, `timing.toml` (not a result, so kept
+/// apart), then the `done` marker.
+fn write_results(runner: &Runner, dir: &Path, t: &Timing) -> Result<(), StudyError> {
     let report = runner.report();
     write_file(
         &dir.join("timing.toml"),
         &format!(
-            "wall_s = {wall_s}\nsteps = {steps}\nthreads = {}\n",
+            "wall_s = {}\ncpu_s = {}\nsteps = {}\nthreads = {}\n",
+            t.wall_s,
+            t.cpu_s,
+            t.steps,
             rayon::current_num_threads()
         ),
     )?;
