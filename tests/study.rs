@@ -550,3 +550,36 @@ fn analysis_metrics_equal_granular_analyze_of_the_run() {
         assert!(cells[3].parse::<f64>().is_ok_and(|x| x > 0.0), "{row}");
     }
 }
+
+#[test]
+fn every_study_file_and_every_claim_is_valid() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let claims_path = root.join("studies/reproduction.toml");
+    for entry in std::fs::read_dir(root.join("studies")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") && path != claims_path {
+            granular::study::Study::load(&path)
+                .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        }
+    }
+    let claims: granular::study::report::ClaimsFile =
+        toml::from_str(&read(&claims_path)).expect("reproduction.toml parses");
+    assert!(claims.claim.len() >= 30);
+    for c in &claims.claim {
+        let study = granular::study::Study::load(&root.join(&c.study))
+            .unwrap_or_else(|e| panic!("{}: {e}", c.study.display()));
+        assert!(
+            study.spec.metrics.contains(&c.metric),
+            "{}: {}",
+            c.claim,
+            c.metric
+        );
+        for key in c.point.keys() {
+            assert!(
+                study.keys.contains(key),
+                "{}: point key {key} not an axis key",
+                c.claim
+            );
+        }
+    }
+}
