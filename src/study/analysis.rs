@@ -5,7 +5,6 @@
 //! (`keep_recording`) are deleted once analysed.
 
 use super::plan::{RunRef, RunStatus, Study};
-use super::spec::KeepRecording;
 use super::write_file;
 use crate::analysis::input::from_recordings;
 use crate::analysis::pipeline::{analyse, analysis_toml};
@@ -80,12 +79,7 @@ pub fn analyse_run(dir: &Path) -> Result<(), String> {
 
 /// Deletes the run's recordings unless the study keeps them.
 pub fn drop_unkept_recordings(study: &Study, run: RunRef, dir: &Path) {
-    let keep = match study.spec.keep_recording {
-        KeepRecording::None => false,
-        KeepRecording::All => true,
-        KeepRecording::First => run.replica == 0,
-    };
-    if !keep {
+    if !study.spec.keep_recording.keeps(run.replica) {
         for f in recordings_of(dir) {
             let _ = std::fs::remove_file(f);
         }

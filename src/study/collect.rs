@@ -193,11 +193,6 @@ fn read_table(path: &std::path::Path) -> Result<toml::Table, StudyError> {
 /// metrics are flat keys with dots), else table keys and array indices,
 /// e.g. `steady_state.time` or `intruders.0.critical_time`.
 pub fn lookup(table: &toml::Table, path: &str) -> Option<f64> {
-    let number = |v: &toml::Value| match v {
-        toml::Value::Float(x) => Some(*x),
-        toml::Value::Integer(i) => Some(*i as f64),
-        _ => None,
-    };
     if let Some(v) = table.get(path) {
         return number(v);
     }
@@ -282,6 +277,11 @@ pub(crate) fn axis_number(study: &Study, point: usize, key: &str) -> Option<f64>
         .assignments
         .iter()
         .find(|(k, _)| k == key)?;
+    number(v)
+}
+
+/// A TOML float or integer as a number (None for anything else).
+pub fn number(v: &toml::Value) -> Option<f64> {
     v.as_float().or_else(|| v.as_integer().map(|i| i as f64))
 }
 

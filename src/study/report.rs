@@ -5,7 +5,7 @@
 //! regenerates the number and the study's figure. The studies' tables and
 //! figures are copied to `studies/results/<study>/` to be committed.
 
-use super::collect::{Aggregate, aggregate, collect, mean_text, significant};
+use super::collect::{Aggregate, aggregate, collect, mean_text, number, significant};
 use super::plan::Study;
 use super::{StudyError, create_dir, read_file, write_file};
 use serde::Deserialize;
@@ -224,8 +224,7 @@ fn matches_point(study: &Study, point: usize, filter: &toml::Table) -> bool {
 }
 
 fn values_equal(a: &toml::Value, b: &toml::Value) -> bool {
-    let num = |v: &toml::Value| v.as_float().or_else(|| v.as_integer().map(|i| i as f64));
-    match (num(a), num(b)) {
+    match (number(a), number(b)) {
         (Some(x), Some(y)) => x == y,
         _ => a == b,
     }

@@ -8,7 +8,6 @@
 
 use super::analysis;
 use super::plan::{RunRef, RunStatus, Study};
-use super::spec::KeepRecording;
 use super::{StudyError, create_dir, write_file};
 use crate::runner::{RunError, RunOptions, Runner};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -241,12 +240,7 @@ fn start(study: &Study, run: RunRef, dir: &Path, options: RunOptions) -> Result<
 /// Whether the run writes a recording: kept ones, and every run of a study
 /// with `analysis.<q>` metrics (deleted after the analysis unless kept).
 fn keeps_recording(study: &Study, run: RunRef) -> bool {
-    analysis::needs_analysis(study)
-        || match study.spec.keep_recording {
-            KeepRecording::None => false,
-            KeepRecording::All => true,
-            KeepRecording::First => run.replica == 0,
-        }
+    analysis::needs_analysis(study) || study.spec.keep_recording.keeps(run.replica)
 }
 
 /// What the execution that finished a run cost (all of the run unless it

@@ -86,6 +86,17 @@ pub enum KeepRecording {
     First,
 }
 
+impl KeepRecording {
+    /// Whether the run of replica `replica` keeps its recording.
+    pub fn keeps(self, replica: usize) -> bool {
+        match self {
+            Self::None => false,
+            Self::All => true,
+            Self::First => replica == 0,
+        }
+    }
+}
+
 /// Metric names every family may report.
 const COMMON_METRICS: &[&str] = &[
     "simulated_time",
