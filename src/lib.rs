@@ -18,3 +18,4 @@ pub mod record;
 pub mod runner;
 pub mod scenarios;
 pub mod study;
+pub mod theory;

@@ -126,6 +126,30 @@ fn intruder_resume_is_bit_identical_with_diagnostics() {
     assert_eq!(whole.report().intruders.len(), 1);
 }
 
+#[test]
+fn uniform_shear_resume_is_bit_identical() {
+    // A small dense cell sheared fast: spheres cross y through the sliding
+    // images within the 0.1 s, and the images' offset is part of the state.
+    let s = scenario(
+        "scenarios/uniform_shear.toml",
+        &[
+            "geometry.length_x_d=6.0",
+            "geometry.gap_y_d=6.0",
+            "geometry.depth_z_d=6.0",
+            "packing.solids_fraction=0.4",
+            "lees_edwards.shear_rate=20.0",
+            "run.average_from=0.02",
+        ],
+    );
+    let whole = resume_matches_uninterrupted(s);
+    assert!(whole.sim.boundaries.domain.sliding.offset != 0.0);
+    assert!(
+        whole.sim.bodies.image.iter().any(|k| k[1] != 0),
+        "a sphere crossed y"
+    );
+    assert!(whole.report().uniform_shear.is_some());
+}
+
 /// A small checkpoint file and its bytes.
 fn small_checkpoint(dir: &Path) -> (PathBuf, Vec<u8>) {
     let s = scenario(

@@ -17,6 +17,7 @@ fn gas(n: usize, solids_fraction: f64, seed: u64) -> Simulation {
         lo: Vec3::zeros(),
         lengths: Vec3::repeat(side),
         periodic: [true; 3],
+        sliding: Default::default(),
     };
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let radii = vec![0.5 * D; n];

@@ -125,6 +125,7 @@ fn floor_domain() -> Domain {
         lo: Vec3::new(-1.0, -1.0, 0.0),
         lengths: Vec3::new(2.0, 2.0, 2.0),
         periodic: [false; 3],
+        sliding: Default::default(),
     }
 }
 

@@ -31,6 +31,7 @@ fn lattice(n: usize, a: f64) -> Simulation {
         lo: Vec3::zeros(),
         lengths: Vec3::repeat(n as f64 * a),
         periodic: [true; 3],
+        sliding: Default::default(),
     };
     simulation(
         b,
@@ -159,6 +160,7 @@ fn static_compressed_pair_gives_exact_collisional_stress() {
         lo: Vec3::zeros(),
         lengths: Vec3::repeat(0.1),
         periodic: [true; 3],
+        sliding: Default::default(),
     };
     let mut sim = simulation(
         b,
@@ -245,6 +247,7 @@ fn intruder_contacts_angles_and_critical_time() {
         lo: Vec3::zeros(),
         lengths: Vec3::repeat(0.2),
         periodic: [true; 3],
+        sliding: Default::default(),
     };
     let mut sim = simulation(
         b,

@@ -85,6 +85,7 @@ fn drifting_collision(x0: f64, skin: f64) -> (Vec3, Vec3, Vec3, u64) {
         lo: Vec3::new(0.0, -0.5, -0.5),
         lengths: Vec3::new(lx, 1.0, 1.0),
         periodic: [true, false, false],
+        sliding: Default::default(),
     };
     let mut b = Bodies::default();
     // Approach along y; drift and sliding along x.

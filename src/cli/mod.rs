@@ -3,6 +3,7 @@
 mod analyze;
 mod repair;
 mod study;
+mod theory;
 
 use crate::checkpoint::CheckpointError;
 use crate::config::{ConfigError, Derived, Scenario};
@@ -179,6 +180,9 @@ pub enum Command {
     /// Ensembles and parameter sweeps of a scenario (studies/*.toml).
     #[command(subcommand)]
     Study(study::StudyCommand),
+    /// Theory to compare flows with (kinetic theory of simple shear).
+    #[command(subcommand)]
+    Theory(theory::TheoryCommand),
     /// Validate a scenario and print its derived quantities.
     Check {
         #[command(flatten)]
@@ -278,6 +282,7 @@ pub fn execute(cli: Cli) -> Result<(), CliError> {
         Command::Run(args) => run_scenario(args),
         Command::Resume(args) => resume(args),
         Command::Study(command) => study::execute(command),
+        Command::Theory(command) => theory::execute(command),
     }
 }
 

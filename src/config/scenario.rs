@@ -32,6 +32,9 @@ pub struct Scenario {
     /// Optional intruders (one table per intruder).
     #[serde(default)]
     pub intruder: Vec<Intruder>,
+    /// Homogeneous shear through Lees–Edwards sliding images (`kind = "uniform_shear"`).
+    #[serde(default)]
+    pub lees_edwards: Option<LeesEdwardsShear>,
     /// Gravity vector [m/s^2].
     #[serde(default)]
     pub gravity: [f64; 3],
@@ -59,6 +62,26 @@ pub enum ScenarioKind {
     Annulus,
     /// Periodic box without walls (tests, gases).
     Box,
+    /// Fully periodic cell in homogeneous simple shear with Lees–Edwards
+    /// images (kinetic-theory checks).
+    UniformShear,
+}
+
+/// Homogeneous simple shear `u_x = gamma_dot (y - L_y/2)` driven by
+/// Lees–Edwards images in y sliding at `gamma_dot L_y` along x.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct LeesEdwardsShear {
+    /// Shear rate gamma_dot [1/s].
+    pub shear_rate: f64,
+    /// Initial Maxwellian velocities about the linear profile, with
+    /// `T / (d gamma_dot)^2` this value.
+    #[serde(default = "default_initial_temperature_star")]
+    pub initial_temperature_star: f64,
+}
+
+fn default_initial_temperature_star() -> f64 {
+    1.0
 }
 
 /// Flow-particle material (SPEC §2).

@@ -38,6 +38,7 @@ impl Scenario {
         self.validate_contact()?;
         self.validate_geometry()?;
         self.validate_walls()?;
+        self.validate_lees_edwards()?;
         self.validate_family_geometry()?;
         self.validate_gravity()?;
         self.validate_packing()?;
@@ -141,6 +142,18 @@ impl Scenario {
         positive("walls.sphere_diameter_d", w.sphere_diameter_d)?;
         finite("walls.lower_velocity", w.lower_velocity)?;
         finite("walls.upper_velocity", w.upper_velocity)?;
+        Ok(())
+    }
+
+    /// `lees_edwards`: a positive shear rate, a non-negative initial temperature.
+    fn validate_lees_edwards(&self) -> Result<(), ConfigError> {
+        if let Some(le) = &self.lees_edwards {
+            positive("lees_edwards.shear_rate", le.shear_rate)?;
+            non_negative(
+                "lees_edwards.initial_temperature_star",
+                le.initial_temperature_star,
+            )?;
+        }
         Ok(())
     }
 

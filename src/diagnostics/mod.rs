@@ -4,6 +4,7 @@
 
 pub mod context;
 pub mod energy;
+pub mod homogeneous_shear;
 pub mod intruder;
 pub mod msd;
 pub mod normalised;

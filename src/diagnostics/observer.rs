@@ -6,6 +6,7 @@
 
 use super::context::DiagnosticsContext;
 use super::energy::Energies;
+use super::homogeneous_shear::{ShearCellFigures, ShearCellFrame, Tensor};
 use super::intruder::{IntruderSample, IntruderStats};
 use super::normalised::NormalisedProfiles;
 use super::observers::AnyObserver;
@@ -77,6 +78,8 @@ pub struct FrameReport {
     pub bed_height: Option<f64>,
     /// A steady state detected (or moved) at this frame.
     pub steady_state: Option<Detected>,
+    /// Homogeneous shear cell: the frame's sums and the free-sphere count.
+    pub uniform_shear: Option<(ShearCellFrame, usize)>,
 }
 
 /// Stateful diagnostics of a run: the context and the plan's observers.
@@ -216,7 +219,7 @@ impl Diagnostics {
                     .collect(),
                 time: detected.as_ref().map(|d| d.time),
                 set_by: detected.as_ref().map(|d| d.set_by.clone()),
-                rule: "MSER-5 (White 1997) on kinetic energy, wall slips and wall shear stresses"
+                rule: "MSER-5 (White 1997) on kinetic energy and, where the run has them, the shear cell temperature, wall slips and wall shear stresses"
                     .into(),
             }),
             shear_rate: self.ctx.shear_rate,
@@ -279,6 +282,20 @@ pub struct IntruderReport {
     pub rise_speed: Option<f64>,
 }
 
+/// Long-term bulk figures of a homogeneous shear cell.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct UniformShearReport {
+    pub frames: usize,
+    /// Normalised by `d`, `gamma_dot` and `rho_p`.
+    pub mean: ShearCellFigures,
+    /// Collisions begun over the averaged frames.
+    pub collisions: u64,
+    /// `P / (rho_p d^2 gamma_dot^2)`, and its kinetic and contact parts.
+    pub stress_star: Tensor,
+    pub kinetic_stress_star: Tensor,
+    pub contact_stress_star: Tensor,
+}
+
 /// Diffusion coefficients of one species [m^2/s].
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct DiffusionReport {
@@ -323,6 +340,9 @@ pub struct RunReport {
     pub long_term_species: Vec<(String, NormalisedProfiles)>,
     pub intruders: Vec<IntruderReport>,
     pub diffusion: Vec<DiffusionReport>,
+    /// Homogeneous shear cell: the long-term bulk figures.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub uniform_shear: Option<UniformShearReport>,
 }
 
 impl RunReport {

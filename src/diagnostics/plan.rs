@@ -32,6 +32,9 @@ pub enum ObserverKind {
     /// Bed height, intruder height and rise time, profiles over height and
     /// the long-term YZ map of the mean-removed velocity (SPEC §7.5).
     Bed,
+    /// Bulk stress tensor, temperature, collision frequency and velocity
+    /// moments of a homogeneous (Lees–Edwards) shear cell.
+    UniformShear,
 }
 
 /// The diagnostics a family records.

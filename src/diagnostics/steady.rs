@@ -48,6 +48,9 @@ pub struct SteadyTracker {
 /// the slips and the wall shear stresses.
 fn frame_series(frame: &FrameReport, slip: bool) -> Vec<(String, f64)> {
     let mut v = vec![("kinetic energy".to_string(), frame.energies.kinetic)];
+    if let Some((f, _)) = &frame.uniform_shear {
+        v.push(("temperature".into(), f.temperature));
+    }
     if slip {
         v.push(("slip lower".into(), frame.slip_lower));
         v.push(("slip upper".into(), frame.slip_upper));

@@ -81,13 +81,16 @@ pub fn contact_record(
     }
 }
 
-/// Largest overlaps found by a force evaluation [m].
+/// Largest overlaps found by a force evaluation [m], and the collisions begun.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ForceReport {
     /// Sphere–sphere.
     pub max_pair_overlap: f64,
     /// Sphere–floor.
     pub max_floor_overlap: f64,
+    /// Sphere–sphere contacts that touch now and did not at the last
+    /// evaluation (collision events, free–free and free–wall).
+    pub collisions_begun: u64,
 }
 
 impl ForceReport {
@@ -95,6 +98,7 @@ impl ForceReport {
         Self {
             max_pair_overlap: a.max_pair_overlap.max(b.max_pair_overlap),
             max_floor_overlap: a.max_floor_overlap.max(b.max_floor_overlap),
+            collisions_begun: a.collisions_begun + b.collisions_begun,
         }
     }
 }
@@ -104,6 +108,8 @@ struct Shared<'a, L> {
     law: &'a L,
     bodies: &'a Bodies,
     domain: Domain,
+    /// `L_y / 2` (infinite on a non-periodic y) [m].
+    half_y: f64,
     partner: &'a [u32],
     row_start: &'a [u32],
     floor_z: Option<f64>,
@@ -150,6 +156,7 @@ pub fn compute_contact_forces<L: ContactLaw>(
         law,
         bodies,
         domain: *domain,
+        half_y: domain.half_y(),
         partner,
         row_start,
         floor_z,
@@ -235,7 +242,9 @@ fn block_forces<L: ContactLaw>(s: &Shared<L>, b: BlockSlices) -> ForceReport {
             let dist2 = d.norm_squared();
             if (dist2 < rsum * rsum) | (slots[m] != NO_HISTORY) {
                 let ids = (i, j, r0 + m);
+                let begins = slots[m] == NO_HISTORY;
                 let overlap = pair_contact(s, pool, &mut slots[m], contacts, ids, d);
+                report.collisions_begun += u64::from(begins & (overlap > 0.0));
                 if overlap > 0.0 && j < n_free {
                     free_partners.push([(contacts.len() - 1) as u32, j as u32]);
                 }
@@ -264,12 +273,18 @@ fn pair_contact<L: ContactLaw>(
 ) -> f64 {
     let b = s.bodies;
     let reduced_mass = 1.0 / (b.inv_mass[i] + b.inv_mass[j]);
+    // Through y to a sliding image, j moves at +-gamma_dot L_y more along x.
+    let mut vj = b.velocity[j];
+    let image_vx = (s.domain.sliding).image_velocity_x(b.position[j].y - b.position[i].y, s.half_y);
+    if image_vx != 0.0 {
+        vj.x += image_vx;
+    }
     match sphere_kinematics(
         d,
         b.radius[i],
         b.radius[j],
         b.velocity[i],
-        b.velocity[j],
+        vj,
         b.angular_velocity[i],
         b.angular_velocity[j],
         reduced_mass,

@@ -54,7 +54,9 @@ pub fn advance_walls(bodies: &mut Bodies, domain: &Domain, dt: f64) -> f64 {
                 fastest = fastest.max(v.norm_squared());
                 *p += v * dt;
                 let mut image = [0; 3];
-                domain.wrap(p, &mut image);
+                // Walls are not sheared through y: the imposed velocity stays.
+                let mut v_image = *v;
+                domain.wrap(p, &mut v_image, &mut image);
             }
             fastest
         })
@@ -194,7 +196,7 @@ pub fn drift(
                 // NaN fails every comparison, so the box test also catches a non-finite p.
                 let mut ok = in_box(p, &box_lo, &box_hi);
                 if !ok {
-                    ctx.domain.wrap(p, &mut ims[k]);
+                    ctx.domain.wrap(p, v, &mut ims[k]);
                     ok = all_finite(p) && inside(p, &ctx);
                 }
                 // Non-finite (or absurdly large) velocity. Squared here, one

@@ -182,6 +182,13 @@ impl Grid {
         self.n[0] * self.n[1] * self.n[2]
     }
 
+    /// Whether neighbour row `cy` of row `c1` is reached through y into a
+    /// sliding image (every row, when there are fewer than 3).
+    #[inline]
+    fn slides_through(&self, domain: &Domain, c1: usize, cy: usize) -> bool {
+        domain.sliding.is_active() && (self.n[1] < 3 || c1.abs_diff(cy) > 1)
+    }
+
     /// Neighbour coordinates along one axis (deduplicated).
     #[inline]
     fn axis_neighbours(&self, c: usize, a: usize, periodic: bool) -> ([usize; 3], usize) {
@@ -247,21 +254,28 @@ impl RowChunk {
             let (xs, nx) = grid.axis_neighbours(c[0], 0, domain.periodic[0]);
             let (ys, ny) = grid.axis_neighbours(c[1], 1, domain.periodic[1]);
             let (zs, nz) = grid.axis_neighbours(c[2], 2, domain.periodic[2]);
+            let mut scan = |cx: usize, cy: usize, cz: usize| {
+                let cell = grid.index([cx, cy, cz]);
+                let range = cells.start[cell] as usize..cells.start[cell + 1] as usize;
+                for &j in &cells.bodies[range] {
+                    if (j as usize) <= i {
+                        continue;
+                    }
+                    let d = domain.min_image_wrapped(bodies.position[j as usize] - pi);
+                    let reach = ri + bodies.radius[j as usize] + skin;
+                    if d.norm_squared() < reach * reach {
+                        row.push(j);
+                    }
+                }
+            };
             for &cz in &zs[..nz] {
                 for &cy in &ys[..ny] {
-                    for &cx in &xs[..nx] {
-                        let cell = grid.index([cx, cy, cz]);
-                        let range = cells.start[cell] as usize..cells.start[cell + 1] as usize;
-                        for &j in &cells.bodies[range] {
-                            if (j as usize) <= i {
-                                continue;
-                            }
-                            let d = domain.min_image_wrapped(bodies.position[j as usize] - pi);
-                            let reach = ri + bodies.radius[j as usize] + skin;
-                            if d.norm_squared() < reach * reach {
-                                row.push(j);
-                            }
-                        }
+                    if grid.slides_through(domain, c[1], cy) {
+                        // The row lies across y in a sliding image: its
+                        // neighbours can be in any x cell.
+                        (0..grid.n[0]).for_each(|cx| scan(cx, cy, cz));
+                    } else {
+                        xs[..nx].iter().for_each(|&cx| scan(cx, cy, cz));
                     }
                 }
             }

@@ -41,6 +41,9 @@ pub struct Simulation {
     pub peak_overlap: f64,
     /// Extra reach from radius growth since the last build (packing) [m].
     pub growth_since_build: f64,
+    /// Sphere–sphere collisions begun since the start (contacts that touch
+    /// at a step and did not at the one before).
+    pub collisions: u64,
     /// Time spent per stage since the start (or a reset).
     #[serde(skip)]
     pub counters: StepCounters,
@@ -55,6 +58,8 @@ pub struct Simulation {
     #[serde(skip)]
     incoming: Vec<Vec<[u32; 2]>>,
     wall_shift_since_build: f64,
+    /// Distance the sliding images moved since the last build [m].
+    sliding_shift_since_build: f64,
     needs_rebuild: bool,
 }
 
@@ -87,11 +92,13 @@ impl Simulation {
             last_max_overlap: 0.0,
             peak_overlap: 0.0,
             growth_since_build: 0.0,
+            collisions: 0,
             counters: StepCounters::default(),
             build_position: Vec::new(),
             free_reach: 0.0,
             incoming: Vec::new(),
             wall_shift_since_build: 0.0,
+            sliding_shift_since_build: 0.0,
             needs_rebuild: true,
         };
         sim.rebuild_neighbours();
@@ -182,6 +189,7 @@ impl Simulation {
             .extend_from_slice(&self.bodies.position[..self.bodies.n_dynamic]);
         self.free_reach = 0.0;
         self.wall_shift_since_build = 0.0;
+        self.sliding_shift_since_build = 0.0;
         self.growth_since_build = 0.0;
         self.needs_rebuild = false;
     }
@@ -272,6 +280,7 @@ impl Simulation {
         self.time += self.params.dt;
         self.step += 1;
 
+        self.collisions += forces.collisions_begun;
         let max_overlap = forces.max_pair_overlap.max(forces.max_floor_overlap);
         self.last_max_overlap = max_overlap;
         self.peak_overlap = self.peak_overlap.max(max_overlap);
@@ -285,7 +294,10 @@ impl Simulation {
             .max_displacement
             .unwrap_or(self.free_reach + report.max_speed * self.params.dt);
         let reach = self.free_reach.max(self.wall_shift_since_build) + self.growth_since_build;
-        if 2.0 * reach > self.neighbours.skin {
+        // A pair through y closes by both displacements and the images'
+        // slide s; a sphere that crossed y since the build has its measured
+        // displacement off by up to s more: 2 (reach + s) + s.
+        if 2.0 * reach + 3.0 * self.sliding_shift_since_build > self.neighbours.skin {
             self.needs_rebuild = true;
         }
         Ok(())
@@ -310,6 +322,7 @@ impl Simulation {
             self.params.dt,
         );
         laps.lap(&mut self.counters.pairs);
+        self.advance_sliding_images();
         index_partner_impulses(&self.neighbours, self.n_dynamic(), &mut self.incoming);
         let ctx = StepContext {
             domain: &self.boundaries.domain,
@@ -328,6 +341,17 @@ impl Simulation {
             &ctx,
         );
         (forces, report)
+    }
+
+    /// Slides the Lees–Edwards images to the end of the step (before the
+    /// drift, which wraps positions with the new offset).
+    fn advance_sliding_images(&mut self) {
+        let domain = &mut self.boundaries.domain;
+        if domain.sliding.is_active() {
+            let dt = self.params.dt;
+            domain.sliding.advance(dt, domain.lengths.x);
+            self.sliding_shift_since_build += domain.sliding.image_velocity.abs() * dt;
+        }
     }
 
     /// Moves wall spheres with their imposed velocity, wrapping on periodic axes.

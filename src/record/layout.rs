@@ -177,6 +177,8 @@ const fn series(
 pub mod scalar {
     use super::{ScalarSeries, series};
 
+    /// Blueprint tab of the homogeneous shear cell series.
+    pub const GROUP_SHEAR: &str = "Shear cell";
     /// Blueprint tab of the annulus series (bed and intruder heights, rise).
     pub const GROUP_RISE: &str = "Rise";
     /// Blueprint tab of the binary-mixture series.
@@ -192,7 +194,8 @@ pub mod scalar {
     /// Blueprint tab of run-health series (overlap, neighbour list, speed).
     pub const GROUP_RUN: &str = "Run";
     /// Tabs in display order (unknown groups follow): a family's own first.
-    pub const GROUPS: [&str; 7] = [
+    pub const GROUPS: [&str; 8] = [
+        GROUP_SHEAR,
         GROUP_RISE,
         GROUP_SEGREGATION,
         GROUP_INTRUDER,
@@ -346,6 +349,36 @@ pub mod scalar {
         GROUP_RUN,
         "Steady-state time [s]",
     );
+    pub const SHEAR_TEMPERATURE_STAR: ScalarSeries = series(
+        "/scalars/uniform_shear/temperature_star",
+        "T / (d gamma_dot)^2 about u = gamma_dot (y - L_y/2)",
+        GROUP_SHEAR,
+        "T*",
+    );
+    pub const SHEAR_PRESSURE_STAR: ScalarSeries = series(
+        "/scalars/uniform_shear/pressure_star",
+        "p / (rho d^2 gamma_dot^2), kinetic + contact",
+        GROUP_SHEAR,
+        "Stresses / (rho d^2 gamma_dot^2)",
+    );
+    pub const SHEAR_STRESS_STAR: ScalarSeries = series(
+        "/scalars/uniform_shear/shear_stress_star",
+        "tau = -P_xy / (rho d^2 gamma_dot^2)",
+        GROUP_SHEAR,
+        "Stresses / (rho d^2 gamma_dot^2)",
+    );
+    pub const SHEAR_STRESS_RATIO: ScalarSeries = series(
+        "/scalars/uniform_shear/stress_ratio",
+        "tau / p",
+        GROUP_SHEAR,
+        "tau / p",
+    );
+    pub const SHEAR_COLLISION_FREQUENCY_STAR: ScalarSeries = series(
+        "/scalars/uniform_shear/collision_frequency_star",
+        "collisions per sphere per second / gamma_dot",
+        GROUP_SHEAR,
+        "Collision frequency / gamma_dot",
+    );
     /// Wall-clock derived: left out of reproducible recordings.
     pub const PARTICLE_STEPS_PER_SECOND: ScalarSeries = series(
         "/scalars/performance/particle_steps_per_second",
@@ -355,7 +388,12 @@ pub mod scalar {
     );
 
     /// Every documented scalar series.
-    pub const ALL: [ScalarSeries; 25] = [
+    pub const ALL: [ScalarSeries; 30] = [
+        SHEAR_TEMPERATURE_STAR,
+        SHEAR_PRESSURE_STAR,
+        SHEAR_STRESS_STAR,
+        SHEAR_STRESS_RATIO,
+        SHEAR_COLLISION_FREQUENCY_STAR,
         BED_HEIGHT,
         INTRUDER_HEIGHT,
         INTRUDER_HEIGHT_OVER_BED,
@@ -398,6 +436,7 @@ pub mod scalar {
             .trim_start_matches(super::SCALARS)
             .trim_start_matches('/');
         match rel.split('/').next() {
+            Some("uniform_shear") => GROUP_SHEAR,
             Some("bed") => GROUP_RISE,
             Some("segregation") => GROUP_SEGREGATION,
             Some("intruder") => GROUP_INTRUDER,

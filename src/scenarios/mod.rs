@@ -11,6 +11,7 @@ pub mod periodic_box;
 pub mod setup;
 pub mod size_guard;
 pub mod spin_up;
+pub mod uniform_shear;
 
 pub use setup::{Setup, SetupError};
 
@@ -31,6 +32,12 @@ pub trait ScenarioFamily: Sync {
 
     /// The diagnostics the family records.
     fn plan(&self) -> DiagnosticsPlan;
+
+    /// Whether the family shears its cell through Lees–Edwards images (the
+    /// only families that take a `[lees_edwards]` table).
+    fn slides_images(&self) -> bool {
+        false
+    }
 
     /// The stop conditions (`run.stop_when`) the family supports.
     fn stop_conditions(&self) -> &'static [StopWhen] {
@@ -62,6 +69,7 @@ pub fn family(kind: ScenarioKind) -> &'static dyn ScenarioFamily {
         ScenarioKind::Binary => &binary::Binary,
         ScenarioKind::Annulus => &annulus::Annulus,
         ScenarioKind::Box => &periodic_box::PeriodicBox,
+        ScenarioKind::UniformShear => &uniform_shear::UniformShear,
     }
 }
 
@@ -69,6 +77,15 @@ pub fn family(kind: ScenarioKind) -> &'static dyn ScenarioFamily {
 /// family supports `run.stop_when`.
 pub fn check(s: &Scenario) -> Result<(), ConfigError> {
     let f = family(s.kind);
+    require(
+        s.lees_edwards.is_none() || f.slides_images(),
+        "lees_edwards",
+        format!("{:?}", s.lees_edwards),
+        &format!(
+            "a [lees_edwards] table needs kind = \"uniform_shear\" (this is kind = {:?})",
+            s.kind
+        ),
+    )?;
     f.check(s)?;
     let allowed = f.stop_conditions();
     let name = |w: &StopWhen| format!("\"{}\"", w.key());

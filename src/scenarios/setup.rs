@@ -79,6 +79,7 @@ pub fn periodic_cell(s: &Scenario, d: &Derived) -> Cell {
             lo: Vec3::zeros(),
             lengths: Vec3::new(lx, h, lz),
             periodic: [axis("x"), axis("y"), axis("z")],
+            sliding: Default::default(),
         },
         walls: Vec::new(),
         wall_bodies: Bodies::default(),

@@ -17,6 +17,7 @@ pub mod report;
 pub mod run;
 pub mod slurm;
 pub mod spec;
+pub mod verification;
 
 pub use plan::{RunRef, RunStatus, Study};
 pub use spec::StudySpec;

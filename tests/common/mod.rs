@@ -22,6 +22,7 @@ pub fn open_box(size: f64) -> Domain {
         lo: Vec3::repeat(-0.5 * size),
         lengths: Vec3::repeat(size),
         periodic: [false; 3],
+        sliding: Default::default(),
     }
 }
 

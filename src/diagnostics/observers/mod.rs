@@ -8,6 +8,7 @@ pub mod intruders;
 pub mod msd;
 pub mod secondary_flow;
 pub mod species;
+pub mod uniform_shear;
 pub mod walls;
 
 use super::context::DiagnosticsContext;
@@ -27,6 +28,7 @@ pub enum AnyObserver {
     Msd(msd::Msd),
     Species(species::SpeciesProfiles),
     Bed(bed::Bed),
+    UniformShear(uniform_shear::UniformShear),
 }
 
 impl AnyObserver {
@@ -42,6 +44,7 @@ impl AnyObserver {
             ObserverKind::Msd => Self::Msd(msd::Msd::new(ctx, sim)),
             ObserverKind::Species => Self::Species(Default::default()),
             ObserverKind::Bed => Self::Bed(bed::Bed::new(ctx, sim)),
+            ObserverKind::UniformShear => Self::UniformShear(uniform_shear::UniformShear::new(sim)),
         }
     }
 
@@ -65,6 +68,7 @@ impl AnyObserver {
             (Self::SecondaryFlow(a), Self::SecondaryFlow(b)) => Self::SecondaryFlow(a.since(b)),
             (Self::Species(a), Self::Species(b)) => Self::Species(a.since(b)),
             (Self::Bed(a), Self::Bed(b)) => Self::Bed(a.since(b)),
+            (Self::UniformShear(a), Self::UniformShear(b)) => Self::UniformShear(a.since(b)),
             _ => self.clone(),
         }
     }
@@ -89,6 +93,7 @@ macro_rules! each_kind {
             AnyObserver::Msd($o) => $body,
             AnyObserver::Species($o) => $body,
             AnyObserver::Bed($o) => $body,
+            AnyObserver::UniformShear($o) => $body,
         }
     };
 }

@@ -1,16 +1,19 @@
-//! Boundaries: the periodic cell, bumpy walls of moving spheres, a flat floor.
+//! Boundaries: the periodic cell (optionally with Lees–Edwards sliding
+//! images), bumpy walls of moving spheres, a flat floor.
 
 pub mod bumpy_wall;
 pub mod floor;
+pub mod lees_edwards;
 pub mod periodic;
 
 pub use bumpy_wall::{BumpyWall, WallSide};
 pub use floor::Floor;
+pub use lees_edwards::LeesEdwards;
 pub use periodic::Domain;
 
 /// Every boundary of a simulation: the cell with its periodic axes, the
-/// bumpy walls, and an optional floor. A sheared-image (Lees–Edwards)
-/// boundary would join here, entering through `Domain::min_image` and `wrap`.
+/// bumpy walls, and an optional floor. Sliding (Lees–Edwards) images are
+/// part of the domain: they enter through `Domain::min_image` and `wrap`.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Boundaries {
     pub domain: Domain,

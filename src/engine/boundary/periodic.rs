@@ -1,5 +1,7 @@
-//! The simulation cell: bounds, periodic axes, minimum image and wrapping.
+//! The simulation cell: bounds, periodic axes, minimum image and wrapping,
+//! with Lees–Edwards sliding images in y when the cell is sheared.
 
+use super::lees_edwards::LeesEdwards;
 use crate::engine::particles::Vec3;
 
 /// Axis-aligned cell `[lo, lo + lengths)`, periodic on selected axes.
@@ -11,6 +13,8 @@ pub struct Domain {
     pub lengths: Vec3,
     /// Periodic flags for x, y, z.
     pub periodic: [bool; 3],
+    /// Sliding images in y (inactive unless the cell is sheared).
+    pub sliding: LeesEdwards,
 }
 
 impl Domain {
@@ -21,7 +25,28 @@ impl Domain {
     /// `|d| = L/2`, where both are minimal.
     #[inline(always)]
     pub fn min_image_wrapped(&self, mut d: Vec3) -> Vec3 {
-        for a in 0..3 {
+        // y first: crossing to a sliding image shifts x by its offset.
+        if self.periodic[1] {
+            let l = self.lengths.y;
+            let h = 0.5 * l;
+            let mut images = 0.0;
+            if d.y > h {
+                d.y -= l;
+                images = -1.0;
+            } else if d.y < -h {
+                d.y += l;
+                images = 1.0;
+            }
+            if d.y.abs() > h {
+                let k = (d.y / l).round();
+                d.y -= l * k;
+                images -= k;
+            }
+            if images != 0.0 && self.sliding.is_active() {
+                d.x += images * self.sliding.offset;
+            }
+        }
+        for a in [0, 2] {
             if self.periodic[a] {
                 let l = self.lengths[a];
                 let h = 0.5 * l;
@@ -45,10 +70,19 @@ impl Domain {
         WrappedImage::new(self)
     }
 
-    /// Minimum-image separation vector (`r_j - r_i` reduced on periodic axes).
+    /// Minimum-image separation vector (`r_j - r_i` reduced on periodic
+    /// axes; through y to the sliding image, shifted by its offset in x).
     #[inline]
     pub fn min_image(&self, mut d: Vec3) -> Vec3 {
-        for a in 0..3 {
+        if self.periodic[1] {
+            let l = self.lengths.y;
+            let k = (d.y / l).round();
+            d.y -= l * k;
+            if k != 0.0 && self.sliding.is_active() {
+                d.x -= k * self.sliding.offset;
+            }
+        }
+        for a in [0, 2] {
             if self.periodic[a] {
                 let l = self.lengths[a];
                 d[a] -= l * (d[a] / l).round();
@@ -57,41 +91,67 @@ impl Domain {
         d
     }
 
-    /// Wraps a position into the cell on periodic axes; updates the image counters.
+    /// `L_y / 2` on a periodic y axis, infinite otherwise [m].
+    pub fn half_y(&self) -> f64 {
+        if self.periodic[1] {
+            0.5 * self.lengths.y
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// Wraps a position into the cell on periodic axes; updates the image
+    /// counters, and through y with sliding images the x position and
+    /// velocity `v` (Lees–Edwards).
     #[inline(always)]
-    pub fn wrap(&self, p: &mut Vec3, image: &mut [i32; 3]) {
+    pub fn wrap(&self, p: &mut Vec3, v: &mut Vec3, image: &mut [i32; 3]) {
         let outside = |a: usize| {
             self.periodic[a] & ((p[a] < self.lo[a]) | (p[a] >= self.lo[a] + self.lengths[a]))
         };
         if outside(0) | outside(1) | outside(2) {
-            self.wrap_slow(p, image);
+            self.wrap_slow(p, v, image);
         }
     }
 
-    /// The wrapping itself, for a position found outside the cell.
+    /// The wrapping itself, for a position found outside the cell: y first,
+    /// since a sliding image moves x.
     #[cold]
     #[inline(never)]
-    fn wrap_slow(&self, p: &mut Vec3, image: &mut [i32; 3]) {
-        for a in 0..3 {
-            if self.periodic[a] {
-                let l = self.lengths[a];
-                let lo = self.lo[a];
-                if p[a] >= lo + l {
-                    let k = ((p[a] - lo) / l).floor();
-                    p[a] -= k * l;
-                    image[a] += k as i32;
-                } else if p[a] < lo {
-                    let k = ((lo - p[a]) / l).ceil();
-                    p[a] += k * l;
-                    image[a] -= k as i32;
-                }
-                // Guard against p == lo + l after rounding.
-                if p[a] >= lo + l {
-                    p[a] -= l;
-                    image[a] += 1;
-                }
+    fn wrap_slow(&self, p: &mut Vec3, v: &mut Vec3, image: &mut [i32; 3]) {
+        for a in [1, 0, 2] {
+            if !self.periodic[a] {
+                continue;
+            }
+            let k = self.wrap_axis(p, a);
+            image[a] += k;
+            if a == 1 && k != 0 && self.sliding.is_active() {
+                // Leaving through the top (k > 0) into the image below.
+                p.x -= k as f64 * self.sliding.offset;
+                v.x -= k as f64 * self.sliding.image_velocity;
             }
         }
+    }
+
+    /// Wraps axis `a` of `p` into `[lo, lo + L)`; returns the lengths moved.
+    fn wrap_axis(&self, p: &mut Vec3, a: usize) -> i32 {
+        let l = self.lengths[a];
+        let lo = self.lo[a];
+        let mut moved = 0;
+        if p[a] >= lo + l {
+            let k = ((p[a] - lo) / l).floor();
+            p[a] -= k * l;
+            moved += k as i32;
+        } else if p[a] < lo {
+            let k = ((lo - p[a]) / l).ceil();
+            p[a] += k * l;
+            moved -= k as i32;
+        }
+        // Guard against p == lo + l after rounding.
+        if p[a] >= lo + l {
+            p[a] -= l;
+            moved += 1;
+        }
+        moved
     }
 
     /// Cell volume [m^3].
@@ -102,12 +162,15 @@ impl Domain {
 
 /// Minimum image for positions wrapped into the cell, branch-free: per
 /// axis, `d -= L` if `d > L/2`, `d += L` if `d < -L/2` (`L/2 = inf` on a
-/// non-periodic axis). Equals [`Domain::min_image_wrapped`] for wrapped positions
-/// (without its fallback for unwrapped ones); built by [`Domain::wrapped_image`].
+/// non-periodic axis), y first with the sliding-image offset added to x.
+/// Equals [`Domain::min_image_wrapped`] for wrapped positions (without its
+/// fallback for unwrapped ones); built by [`Domain::wrapped_image`].
 #[derive(Clone, Copy, Debug)]
 pub struct WrappedImage {
     length: Vec3,
     half: Vec3,
+    /// x offset of the sliding image above [m] (0 without).
+    offset: f64,
 }
 
 impl WrappedImage {
@@ -120,23 +183,32 @@ impl WrappedImage {
                 half[a] = 0.5 * domain.lengths[a];
             }
         }
-        Self { length, half }
+        let offset = if domain.sliding.is_active() {
+            domain.sliding.offset
+        } else {
+            0.0
+        };
+        Self {
+            length,
+            half,
+            offset,
+        }
+    }
+
+    #[inline(always)]
+    fn images(&self, d: &Vec3, a: usize) -> f64 {
+        let up = if d[a] < -self.half[a] { 1.0 } else { 0.0 };
+        let down = if d[a] > self.half[a] { 1.0 } else { 0.0 };
+        up - down
     }
 
     #[inline(always)]
     pub fn apply(&self, mut d: Vec3) -> Vec3 {
-        for a in 0..3 {
-            let up = if d[a] < -self.half[a] {
-                self.length[a]
-            } else {
-                0.0
-            };
-            let down = if d[a] > self.half[a] {
-                self.length[a]
-            } else {
-                0.0
-            };
-            d[a] += up - down;
+        let sy = self.images(&d, 1);
+        d.y += sy * self.length.y;
+        d.x += sy * self.offset;
+        for a in [0, 2] {
+            d[a] += self.images(&d, a) * self.length[a];
         }
         d
     }
