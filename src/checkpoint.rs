@@ -23,7 +23,7 @@ use std::path::{Path, PathBuf};
 /// First bytes of every checkpoint file.
 pub const MAGIC: &[u8; 8] = b"GRANCKPT";
 /// Version of the payload layout; bumped whenever a saved struct changes.
-pub const FORMAT_VERSION: u32 = 4;
+pub const FORMAT_VERSION: u32 = 5;
 
 /// Why a checkpoint could not be written or read.
 #[derive(Debug, thiserror::Error)]

@@ -364,6 +364,7 @@ impl Runner {
             self.log_stop("ERROR", &e.to_string());
             return Err(e.into());
         }
+        self.diagnostics.after_step(&self.sim);
         if self.sim.step.is_multiple_of(self.steps_per_frame) {
             self.record_frame()?;
             if self.stop_reason.is_none() {

@@ -123,6 +123,10 @@ fn intruder_resume_is_bit_identical_with_diagnostics() {
     let whole = resume_matches_uninterrupted(s);
     assert_eq!(whole.sim.intruders.len(), 1);
     assert!(!whole.diagnostics.intruder_stats()[0].series.is_empty());
+    // Collision events were counted, so the partners touching at the
+    // checkpoint were restored (else the resumed run counts them again).
+    let events = &whole.diagnostics.intruder_stats()[0].events;
+    assert!(events.upper.iter().chain(&events.lower).sum::<f64>() > 0.0);
     assert_eq!(whole.report().intruders.len(), 1);
 }
 

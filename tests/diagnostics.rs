@@ -3,7 +3,7 @@
 mod common;
 use common::*;
 use granular::analysis::synthetic::standard_normal_pair;
-use granular::diagnostics::intruder::{IntruderStats, sample_intruder};
+use granular::diagnostics::intruder::{CollisionEvents, IntruderStats, sample_intruder};
 use granular::diagnostics::msd::MsdAccumulator;
 use granular::diagnostics::profiles::{
     Zones, collisional_stress, sphere_slab_volume, zone_profiles_of,
@@ -275,4 +275,109 @@ fn intruder_contacts_angles_and_critical_time() {
     above.position.y = 0.16;
     stats.add(1.5, &above, Some(3), 0.15);
     assert_eq!(stats.critical_time, Some(1.5));
+}
+
+#[test]
+fn collision_events_count_first_touches_per_strip_and_side() {
+    let dt = 0.5;
+    let mut e = CollisionEvents::new(4);
+    // (partner, above): 5 and 9 above, 7 below.
+    e.add_step(Some(2), dt, &[(5, true), (7, false)]); // 5, 7 touch first: 2 events
+    e.add_step(Some(2), dt, &[(7, false), (5, true), (9, true)]); // 9 is new
+    e.add_step(Some(2), dt, &[(9, true)]); // still touching: none
+    e.add_step(Some(2), dt, &[(5, true), (9, true)]); // 5 touches again: one more
+    e.add_step(Some(3), dt, &[(5, true), (9, true), (7, false)]); // 7 again, in strip 3
+    e.add_step(None, dt, &[(11, false)]); // outside the strips: no count, but remembered
+    e.add_step(Some(1), dt, &[(11, false)]); // 11 still touching: none
+    assert_eq!(e.upper, [0.0, 0.0, 3.0, 0.0]);
+    assert_eq!(e.lower, [0.0, 0.0, 1.0, 1.0]);
+    assert_eq!(e.seconds, [0.0, 0.5, 2.0, 0.5]);
+    let (up, low) = e.per_second();
+    assert_eq!(up, [0.0, 0.0, 1.5, 0.0]);
+    assert_eq!(low, [0.0, 0.0, 0.5, 2.0]);
+    // Delta = 2 (3 - 1) / (3 + 1) = 1 in strip 2, -2 in strip 3 (lower only).
+    assert_eq!(e.asymmetry(), [0.0, 0.0, 1.0, -2.0]);
+}
+
+#[test]
+fn a_collision_between_frames_is_an_event_but_no_frame_contact() {
+    // A pinned intruder (index 1, radius D) with a pinned partner touching it
+    // from above (index 2), and two partners that hit it and bounce off
+    // between the frames: one from below (index 0: the intruder is the pair's
+    // second member) and one from above (index 3: its first).
+    let centre = Vec3::new(0.1, 0.1, 0.1);
+    let gap = 1e-5;
+    let mut b = Bodies::default();
+    let below = b.push_dynamic(
+        centre - Vec3::new(0.0, 1.5 * D + gap, 0.0),
+        0.5 * D,
+        RHO,
+        species::FLOW,
+    );
+    let big = b.push_dynamic(centre, D, RHO, species::INTRUDER);
+    let resting = b.push_dynamic(
+        centre + Vec3::new(0.0, 1.5 * D - 1e-4, 0.0),
+        0.5 * D,
+        RHO,
+        species::FLOW,
+    );
+    // At 45 degrees above the intruder's centre.
+    let diagonal = Vec3::new(1.0, 1.0, 0.0).normalize();
+    let above = b.push_dynamic(
+        centre + diagonal * (1.5 * D + gap),
+        0.5 * D,
+        RHO,
+        species::FLOW,
+    );
+    for k in [big, resting] {
+        b.inv_mass[k] = 0.0;
+        b.inv_inertia[k] = 0.0;
+    }
+    let v = 0.1;
+    b.velocity[below] = Vec3::new(0.0, v, 0.0);
+    b.velocity[above] = -diagonal * v;
+    let domain = Domain {
+        lo: Vec3::zeros(),
+        lengths: Vec3::repeat(0.2),
+        periodic: [true; 3],
+    };
+    let mut sim = simulation(
+        b,
+        domain,
+        ContactModel::walton(K1, 0.9, 2.0 / 7.0 * K1, 0.0),
+        1e-5,
+    );
+    sim.intruders = vec![big];
+    let mut stats = IntruderStats::new(2);
+    let mut most_contacts = 0;
+    for step in 1..=600 {
+        sim.step().unwrap();
+        stats.events.observe_step(&sim, big, Some(1));
+        let s = sample_intruder(&sim, big);
+        most_contacts = most_contacts.max(s.contacts);
+        if step == 1 || step == 600 {
+            assert_eq!(
+                s.upper_lower(),
+                (1, 0),
+                "frame at step {step}: only the resting one"
+            );
+            stats.add(sim.time, &s, Some(1), 0.0);
+        }
+    }
+    assert_eq!(
+        most_contacts, 3,
+        "both movers hit the intruder between the frames"
+    );
+    let e = &stats.events;
+    assert_eq!(
+        (e.upper[1], e.lower[1]),
+        (2.0, 1.0),
+        "resting + upper hit, lower hit"
+    );
+    assert_eq!(e.seconds[1], (0..600).fold(0.0, |t, _| t + 1e-5));
+    // Frames see one upper contact each: T_up = 1, T_low = 0, Delta = 2;
+    // events give Delta = 2 (2 - 1) / (2 + 1).
+    assert_eq!(stats.contacts_per_frame(), (vec![0.0, 1.0], vec![0.0, 0.0]));
+    assert_eq!(stats.asymmetry(), [0.0, 2.0]);
+    assert_eq!(e.asymmetry(), [0.0, 2.0 / 3.0]);
 }

@@ -43,8 +43,8 @@ fn large_intruder_migrates_from_the_wall_toward_the_centre() {
             > 0.0
     );
     eprintln!(
-        "contact asymmetry Delta per strip: {:?}",
-        r.intruders[0].contact_asymmetry
+        "contact asymmetry Delta per strip: contacts per frame {:?}, events {:?}",
+        r.intruders[0].contacts_per_frame.asymmetry, r.intruders[0].events_per_second.asymmetry
     );
 }
 

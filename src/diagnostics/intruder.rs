@@ -1,8 +1,10 @@
 //! Intruder diagnostics (SPEC §5): position, Y*, velocity, net contact force,
-//! contacts, collision angles in the XY plane, upper/lower contacts per strip,
-//! critical time T_c.
+//! contacts, collision angles in the XY plane, upper/lower contacts per strip
+//! (sampled at frames) and collision events per strip (counted at every
+//! step), critical time T_c.
 
 use crate::engine::Simulation;
+use crate::engine::neighbours::{Contact, FLOOR, FORCE_BLOCK, NeighbourList};
 use crate::engine::particles::Vec3;
 
 /// Number of collision-angle bins (12 degrees each).
@@ -115,6 +117,8 @@ pub struct IntruderStats {
     start_side: Option<bool>,
     /// Time series: (time, y, v_y, F_y, contacts).
     pub series: Vec<[f64; 5]>,
+    /// Collision events per strip, counted at every step.
+    pub events: CollisionEvents,
 }
 
 impl IntruderStats {
@@ -127,6 +131,7 @@ impl IntruderStats {
             critical_time: None,
             start_side: None,
             series: Vec::new(),
+            events: CollisionEvents::new(strips),
         }
     }
 
@@ -170,18 +175,173 @@ impl IntruderStats {
         (per(&self.upper), per(&self.lower))
     }
 
-    /// `Delta(k) = 2 (T_up - T_low) / (T_up + T_low)` per strip (0 where no contacts).
+    /// `Delta(k) = 2 (T_up - T_low) / (T_up + T_low)` per strip of the
+    /// contacts per frame (0 where no contacts).
     pub fn asymmetry(&self) -> Vec<f64> {
         let (up, low) = self.contacts_per_frame();
-        up.iter()
-            .zip(&low)
-            .map(|(u, l)| {
-                if u + l > 0.0 {
-                    2.0 * (u - l) / (u + l)
-                } else {
-                    0.0
-                }
-            })
-            .collect()
+        asymmetry(&up, &low)
     }
+}
+
+/// `Delta(k) = 2 (T_up(k) - T_low(k)) / (T_up(k) + T_low(k))` per strip (0 where both are 0).
+pub fn asymmetry(upper: &[f64], lower: &[f64]) -> Vec<f64> {
+    upper
+        .iter()
+        .zip(lower)
+        .map(|(u, l)| {
+            if u + l > 0.0 {
+                2.0 * (u - l) / (u + l)
+            } else {
+                0.0
+            }
+        })
+        .collect()
+}
+
+/// Collision events of one intruder, counted at every step: an event is the
+/// first touch of a partner sphere j (flow or wall), a j whose contact with
+/// the intruder exists after this step's force evaluation and did not after
+/// the previous one. It is upper when j's centre is above the intruder's
+/// (`y_j > y`, minimum image), lower otherwise, and counts in the strip of
+/// the intruder's y at that step. Partners are tracked by sphere index, which
+/// neighbour-list rebuilds keep (pair indices they do not).
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct CollisionEvents {
+    /// Upper-half events per strip.
+    pub upper: Vec<f64>,
+    /// Lower-half events per strip.
+    pub lower: Vec<f64>,
+    /// Time spent in each strip [s] (the time steps taken there).
+    pub seconds: Vec<f64>,
+    /// Partners touching after the previous step, sorted by index (saved in
+    /// checkpoints: a resumed run must not count them again).
+    touching: Vec<u32>,
+    /// Scratch: partners touching now, with whether each is above (empty between steps).
+    #[serde(skip)]
+    now: Vec<(u32, bool)>,
+    /// Scratch: where to look for the intruder's contacts.
+    #[serde(skip)]
+    finder: PartnerFinder,
+}
+
+impl CollisionEvents {
+    pub fn new(strips: usize) -> Self {
+        Self {
+            upper: vec![0.0; strips],
+            lower: vec![0.0; strips],
+            seconds: vec![0.0; strips],
+            ..Default::default()
+        }
+    }
+
+    /// Counts the first touches of free sphere `i` after the step just taken
+    /// by `sim`, in `strip` (the strip of its y). No allocation once the
+    /// buffers have grown to the intruder's largest number of neighbours.
+    pub fn observe_step(&mut self, sim: &Simulation, i: usize, strip: Option<usize>) {
+        let (now, finder) = (&mut self.now, &mut self.finder);
+        now.clear();
+        let domain = &sim.boundaries.domain;
+        let p = &sim.bodies.position;
+        finder.for_each_partner(&sim.neighbours, i, |j| {
+            now.push((j as u32, domain.min_image(p[j] - p[i]).y > 0.0));
+        });
+        self.count_first_touches(strip, sim.params.dt);
+    }
+
+    /// Counts the first touches among `touching` (partner index, whether it
+    /// is above), the partners touching the intruder after a step of `dt`
+    /// seconds taken in `strip`.
+    pub fn add_step(&mut self, strip: Option<usize>, dt: f64, touching: &[(u32, bool)]) {
+        self.now.clear();
+        self.now.extend_from_slice(touching);
+        self.count_first_touches(strip, dt);
+    }
+
+    /// Events among `self.now` against the previous step's partners; then
+    /// `now` becomes the previous step's.
+    fn count_first_touches(&mut self, strip: Option<usize>, dt: f64) {
+        if let Some(k) = strip {
+            for &(j, above) in &self.now {
+                if self.touching.binary_search(&j).is_err() {
+                    let side = if above {
+                        &mut self.upper
+                    } else {
+                        &mut self.lower
+                    };
+                    side[k] += 1.0;
+                }
+            }
+            self.seconds[k] += dt;
+        }
+        self.touching.clear();
+        self.touching.extend(self.now.iter().map(|&(j, _)| j));
+        self.touching.sort_unstable();
+        self.now.clear();
+    }
+
+    /// Upper and lower events per second spent in each strip (0 where the
+    /// intruder never was).
+    pub fn per_second(&self) -> (Vec<f64>, Vec<f64>) {
+        let per = |v: &[f64]| -> Vec<f64> {
+            v.iter()
+                .zip(&self.seconds)
+                .map(|(c, t)| if *t > 0.0 { c / t } else { 0.0 })
+                .collect()
+        };
+        (per(&self.upper), per(&self.lower))
+    }
+
+    /// `Delta(k)` of the events: with rates per unit time in the strip, the
+    /// time cancels, so it is `2 (N_up - N_low) / (N_up + N_low)`.
+    pub fn asymmetry(&self) -> Vec<f64> {
+        asymmetry(&self.upper, &self.lower)
+    }
+}
+
+/// Where the contacts of a free sphere i lie in the last force evaluation:
+/// its own row (partners j > i) in its block's contacts, and the rows of the
+/// free spheres k < i that list i, found once per neighbour-list rebuild.
+#[derive(Clone, Debug, Default, PartialEq)]
+struct PartnerFinder {
+    /// The sphere and the rebuild count the rows were found for.
+    built_for: Option<(usize, u64)>,
+    /// Free spheres k < i whose rows list i.
+    lower_rows: Vec<u32>,
+}
+
+impl PartnerFinder {
+    /// Calls `f(j)` for every sphere j touching free sphere `i` (the floor left out).
+    fn for_each_partner(&mut self, nl: &NeighbourList, i: usize, mut f: impl FnMut(usize)) {
+        if nl.row_start.len() <= i + 1 {
+            return; // No list built yet.
+        }
+        if self.built_for != Some((i, nl.rebuilds)) {
+            self.lower_rows.clear();
+            self.lower_rows.extend(
+                (0..i)
+                    .filter(|&k| nl.find(k, i).is_some())
+                    .map(|k| k as u32),
+            );
+            self.built_for = Some((i, nl.rebuilds));
+        }
+        contacts_as_first(nl, i)
+            .filter(|c| c.j != FLOOR)
+            .for_each(|c| f(c.j as usize));
+        for &k in &self.lower_rows {
+            if contacts_as_first(nl, k as usize).any(|c| c.j as usize == i) {
+                f(k as usize);
+            }
+        }
+    }
+}
+
+/// Contacts of the last force evaluation with free sphere `i` as first
+/// member (its block's contacts are in pair order, so sorted by i).
+fn contacts_as_first(nl: &NeighbourList, i: usize) -> impl Iterator<Item = &Contact> + '_ {
+    let block = nl
+        .contact_blocks
+        .get(i / FORCE_BLOCK)
+        .map_or(&[][..], Vec::as_slice);
+    let start = block.partition_point(|c| (c.i as usize) < i);
+    block[start..].iter().take_while(move |c| c.i as usize == i)
 }

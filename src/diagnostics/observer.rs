@@ -1,6 +1,7 @@
 //! The per-run diagnostics as a list of observers built from the family's
-//! plan (as MercuryDPM builds CG objects in a cgHandler): each frame every
-//! observer adds its part to the [`FrameReport`], from `run.average_from` on
+//! plan (as MercuryDPM builds CG objects in a cgHandler): after every step an
+//! observer may count what frames would miss (collision events); each frame
+//! every observer adds its part to the [`FrameReport`], from `run.average_from` on
 //! adds it to its long-term averages, logs it, and at the end adds its
 //! numbers to the [`RunReport`].
 
@@ -25,6 +26,9 @@ pub type Logged = Result<(), RecordError>;
 
 /// One diagnostic of a run (SPEC §5).
 pub trait Observer {
+    /// Counts what happens between frames, after every step (cheap and
+    /// allocation-free in steady state; most observers do nothing).
+    fn after_step(&mut self, _sim: &Simulation, _ctx: &DiagnosticsContext) {}
     /// Diagnoses the state at a frame into its part of `frame`.
     fn observe(&mut self, sim: &Simulation, ctx: &DiagnosticsContext, frame: &mut FrameReport);
     /// Adds the frame to the long-term averages (frames from `run.average_from` on).
@@ -104,6 +108,13 @@ impl Diagnostics {
             slip: plan.has(ObserverKind::Walls { slip: true }),
             ctx,
             observers,
+        }
+    }
+
+    /// Lets every observer count the step just taken (call after every step).
+    pub fn after_step(&mut self, sim: &Simulation) {
+        for o in &mut self.observers {
+            o.after_step(sim, &self.ctx);
         }
     }
 
@@ -271,12 +282,48 @@ pub struct IntruderReport {
     pub mean_contacts: f64,
     /// Cumulative collision-angle counts, 30 bins of 12 deg.
     pub collision_angle_histogram: Vec<f64>,
-    /// Delta(k) per strip.
-    pub contact_asymmetry: Vec<f64>,
+    /// Upper/lower contacts per strip sampled at frames: T = contacts per
+    /// frame spent in the strip.
+    pub contacts_per_frame: StripAsymmetry,
+    /// Upper/lower collision events (first touches) per strip, counted at
+    /// every step: T = events per second spent in the strip.
+    pub events_per_second: StripAsymmetry,
     /// Annulus: time to reach the free surface [s].
     pub rise_time: Option<f64>,
     /// Annulus: mean rise speed up to the surface [m/s].
     pub rise_speed: Option<f64>,
+}
+
+/// The intruder's upper and lower contact counts per strip k across the
+/// gap by one definition, `T_up(k)`, `T_low(k)`, and
+/// `Delta(k) = 2 (T_up - T_low) / (T_up + T_low)` (0 where both are 0).
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct StripAsymmetry {
+    pub upper: Vec<f64>,
+    pub lower: Vec<f64>,
+    pub asymmetry: Vec<f64>,
+    /// What T is per, in each strip: frames sampled there (contacts per
+    /// frame), or seconds spent there (events per second).
+    pub exposure: Vec<f64>,
+}
+
+impl StripAsymmetry {
+    /// From `T_up`, `T_low` and the exposure of each strip.
+    pub fn new(upper: Vec<f64>, lower: Vec<f64>, exposure: Vec<f64>) -> Self {
+        Self {
+            asymmetry: super::intruder::asymmetry(&upper, &lower),
+            upper,
+            lower,
+            exposure,
+        }
+    }
+
+    /// `(k, Delta(k))` of the strips the intruder was in with a count on either half.
+    pub fn measured(&self) -> impl Iterator<Item = (usize, f64)> + '_ {
+        (0..self.asymmetry.len())
+            .filter(|&k| self.exposure[k] > 0.0 && self.upper[k] + self.lower[k] > 0.0)
+            .map(|k| (k, self.asymmetry[k]))
+    }
 }
 
 /// Diffusion coefficients of one species [m^2/s].

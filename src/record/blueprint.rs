@@ -628,6 +628,10 @@ mod tests {
             layout::HISTOGRAM_COLLISION_ANGLE,
             layout::HISTOGRAM_CONTACTS_UPPER,
             layout::HISTOGRAM_CONTACTS_LOWER,
+            layout::HISTOGRAM_ASYMMETRY,
+            layout::HISTOGRAM_EVENTS_UPPER,
+            layout::HISTOGRAM_EVENTS_LOWER,
+            layout::HISTOGRAM_ASYMMETRY_EVENTS,
         ] {
             entities.insert(h.into(), EntityKind::BarChart);
         }

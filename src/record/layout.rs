@@ -141,6 +141,15 @@ pub const COLLISION_ANGLE_BINS: usize = 30;
 pub const HISTOGRAM_CONTACTS_UPPER: &str = "/histograms/contacts_upper";
 /// Contacts on the lower half (180-360 deg) of the intruder per strip across the gap.
 pub const HISTOGRAM_CONTACTS_LOWER: &str = "/histograms/contacts_lower";
+/// `Delta(k) = 2 (T_up - T_low) / (T_up + T_low)` per strip of the contacts per frame.
+pub const HISTOGRAM_ASYMMETRY: &str = "/histograms/asymmetry";
+/// Collision events (first touches) on the upper half of the intruder per
+/// second spent in each strip, counted at every step.
+pub const HISTOGRAM_EVENTS_UPPER: &str = "/histograms/events_upper";
+/// Collision events on the lower half of the intruder per second spent in each strip.
+pub const HISTOGRAM_EVENTS_LOWER: &str = "/histograms/events_lower";
+/// `Delta(k)` per strip of the collision events.
+pub const HISTOGRAM_ASYMMETRY_EVENTS: &str = "/histograms/asymmetry_events";
 
 /// Root of the Scalars time series.
 pub const SCALARS: &str = "/scalars";

@@ -111,7 +111,9 @@ pub fn stop_reason(when: StopWhen, diagnostics: &Diagnostics) -> Option<String> 
 }
 
 /// The metrics every family reports: slips, mean temperature, and per
-/// intruder `intruder.<k>.critical_time`, rise time and RMS figures.
+/// intruder `intruder.<k>.critical_time`, rise time, RMS figures and, per
+/// strip s it was in, the contact asymmetry `intruder.<k>.asymmetry.<s>`
+/// (contacts per frame) and `intruder.<k>.asymmetry_events.<s>` (events).
 pub fn common_metrics(r: &RunReport) -> Vec<(String, f64)> {
     let mut m = vec![("simulated_time".to_string(), r.simulated_time)];
     // Long-term means exist only over averaged frames: a run whose steady
@@ -136,6 +138,16 @@ pub fn common_metrics(r: &RunReport) -> Vec<(String, f64)> {
         }
         if let Some(t) = i.rise_time {
             m.push((key("rise_time"), t));
+        }
+        for (name, strips) in [
+            ("asymmetry", &i.contacts_per_frame),
+            ("asymmetry_events", &i.events_per_second),
+        ] {
+            m.extend(
+                strips
+                    .measured()
+                    .map(|(s, delta)| (key(&format!("{name}.{s}")), delta)),
+            );
         }
     }
     m

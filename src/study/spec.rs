@@ -116,6 +116,18 @@ const INTRUDER_METRICS: &[&str] = &[
     "rise_time",
 ];
 
+/// Per-intruder, per-strip metric names, as `intruder.<k>.<name>.<strip>`:
+/// Delta of the contacts per frame and of the collision events.
+const INTRUDER_STRIP_METRICS: &[&str] = &["asymmetry", "asymmetry_events"];
+
+/// Whether `q` (after `intruder.<k>.`) names a per-intruder metric.
+fn is_intruder_metric(q: &str) -> bool {
+    INTRUDER_METRICS.contains(&q)
+        || q.rsplit_once('.').is_some_and(|(name, strip)| {
+            INTRUDER_STRIP_METRICS.contains(&name) && strip.parse::<usize>().is_ok()
+        })
+}
+
 fn one() -> u64 {
     1
 }
@@ -332,7 +344,7 @@ fn check_metric(name: &str) -> Result<(), StudyError> {
     let intruder = name
         .strip_prefix("intruder.")
         .and_then(|rest| rest.split_once('.'))
-        .is_some_and(|(k, q)| k.parse::<usize>().is_ok() && INTRUDER_METRICS.contains(&q));
+        .is_some_and(|(k, q)| k.parse::<usize>().is_ok() && is_intruder_metric(q));
     if COMMON_METRICS.contains(&name) || intruder {
         return Ok(());
     }
@@ -340,10 +352,12 @@ fn check_metric(name: &str) -> Result<(), StudyError> {
         "metrics",
         format!("{name:?}"),
         &format!(
-            "one of {}, intruder.<k>.<q> with q one of {}, summary.<path> (a number in \
-             summary.toml, e.g. summary.steady_state.time) or analysis.<q> with q one of {}",
+            "one of {}, intruder.<k>.<q> with q one of {} or <name>.<strip> with name one \
+             of {}, summary.<path> (a number in summary.toml, e.g. \
+             summary.steady_state.time) or analysis.<q> with q one of {}",
             COMMON_METRICS.join(", "),
             INTRUDER_METRICS.join(", "),
+            INTRUDER_STRIP_METRICS.join(", "),
             ANALYSIS_METRICS.join(", ")
         ),
     ))

@@ -1,12 +1,13 @@
 //! Intruders (SPEC §5): position, Y*, V/U, net contact force, contacts, the
 //! trail and force arrow in the 3-D view; in the Couette cell also the
-//! collision-angle histogram, contacts per y-strip, Delta(k) and T_c.
+//! collision-angle histogram, contacts per y-strip at frames and collision
+//! events per y-strip at every step, Delta(k) of both, and T_c.
 
 use crate::analysis::stats::rms;
 use crate::diagnostics::context::DiagnosticsContext;
 use crate::diagnostics::intruder::{IntruderStats, sample_intruder};
 use crate::diagnostics::observer::{
-    FrameReport, IntruderFrame, IntruderReport, Logged, Observer, RunReport,
+    FrameReport, IntruderFrame, IntruderReport, Logged, Observer, RunReport, StripAsymmetry,
 };
 use crate::engine::Simulation;
 use crate::record::layout::{self, scalar};
@@ -80,13 +81,31 @@ fn intruder_report(
         rms_fy_nonzero_normalised: rms(&nonzero).unwrap_or(0.0) / ctx.force_scale(),
         mean_contacts: st.series.iter().map(|s| s[4]).sum::<f64>() / st.series.len().max(1) as f64,
         collision_angle_histogram: st.angle_histogram.clone(),
-        contact_asymmetry: st.asymmetry(),
+        contacts_per_frame: {
+            let (up, low) = st.contacts_per_frame();
+            StripAsymmetry::new(up, low, st.samples.clone())
+        },
+        events_per_second: {
+            let (up, low) = st.events.per_second();
+            StripAsymmetry::new(up, low, st.events.seconds.clone())
+        },
         rise_time: None,
         rise_speed: None,
     }
 }
 
 impl Observer for Intruders {
+    /// With strips: the collision events of every intruder at this step.
+    fn after_step(&mut self, sim: &Simulation, ctx: &DiagnosticsContext) {
+        if !self.strips {
+            return;
+        }
+        for (st, &i) in self.stats.iter_mut().zip(&sim.intruders) {
+            let strip = ctx.zones.index(sim.bodies.position[i].y);
+            st.events.observe_step(sim, i, strip);
+        }
+    }
+
     fn observe(&mut self, sim: &Simulation, ctx: &DiagnosticsContext, frame: &mut FrameReport) {
         frame.intruders = sim
             .intruders
@@ -139,7 +158,8 @@ impl Observer for Intruders {
     }
 }
 
-/// Collision-angle histogram and contacts per strip of the first intruder.
+/// Collision-angle histogram, contacts per frame and events per second per
+/// strip of the first intruder, and Delta(k) of both.
 fn log_strips(rec: &mut Recorder, stats: &IntruderStats) -> Result<(), RecordError> {
     rec.log_histogram(
         layout::HISTOGRAM_COLLISION_ANGLE,
@@ -148,5 +168,14 @@ fn log_strips(rec: &mut Recorder, stats: &IntruderStats) -> Result<(), RecordErr
     )?;
     let (up, low) = stats.contacts_per_frame();
     rec.log_histogram(layout::HISTOGRAM_CONTACTS_UPPER, &up, (0.0, 1.0))?;
-    rec.log_histogram(layout::HISTOGRAM_CONTACTS_LOWER, &low, (0.0, 1.0))
+    rec.log_histogram(layout::HISTOGRAM_CONTACTS_LOWER, &low, (0.0, 1.0))?;
+    rec.log_histogram(layout::HISTOGRAM_ASYMMETRY, &stats.asymmetry(), (0.0, 1.0))?;
+    let (up, low) = stats.events.per_second();
+    rec.log_histogram(layout::HISTOGRAM_EVENTS_UPPER, &up, (0.0, 1.0))?;
+    rec.log_histogram(layout::HISTOGRAM_EVENTS_LOWER, &low, (0.0, 1.0))?;
+    rec.log_histogram(
+        layout::HISTOGRAM_ASYMMETRY_EVENTS,
+        &stats.events.asymmetry(),
+        (0.0, 1.0),
+    )
 }

@@ -94,6 +94,10 @@ macro_rules! each_kind {
 }
 
 impl Observer for AnyObserver {
+    fn after_step(&mut self, sim: &Simulation, ctx: &DiagnosticsContext) {
+        each_kind!(self, o => o.after_step(sim, ctx))
+    }
+
     fn observe(&mut self, sim: &Simulation, ctx: &DiagnosticsContext, frame: &mut FrameReport) {
         each_kind!(self, o => o.observe(sim, ctx, frame))
     }
