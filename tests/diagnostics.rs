@@ -226,6 +226,28 @@ fn slip_from_an_interpolated_profile() {
     assert!((slip(&centres, &u, 4.0, 1.0, 1.0, false) - 0.7).abs() < 1e-15);
 }
 
+/// `bodies` in a periodic 0.2 m box (dt 1e-5 s), sphere `intruder` the
+/// intruder, the spheres of `pinned` held in place.
+fn intruder_cell(mut bodies: Bodies, intruder: usize, pinned: &[usize]) -> Simulation {
+    for &k in pinned {
+        bodies.inv_mass[k] = 0.0;
+        bodies.inv_inertia[k] = 0.0;
+    }
+    let domain = Domain {
+        lo: Vec3::zeros(),
+        lengths: Vec3::repeat(0.2),
+        periodic: [true; 3],
+    };
+    let mut sim = simulation(
+        bodies,
+        domain,
+        ContactModel::walton(K1, 0.9, 2.0 / 7.0 * K1, 0.0),
+        1e-5,
+    );
+    sim.intruders = vec![intruder];
+    sim
+}
+
 #[test]
 fn intruder_contacts_angles_and_critical_time() {
     // An intruder (pinned) with a partner touching on its lower side (theta = 270 deg).
@@ -237,22 +259,7 @@ fn intruder_contacts_angles_and_critical_time() {
         RHO,
         species::FLOW,
     );
-    for k in [big, small] {
-        b.inv_mass[k] = 0.0;
-        b.inv_inertia[k] = 0.0;
-    }
-    let domain = Domain {
-        lo: Vec3::zeros(),
-        lengths: Vec3::repeat(0.2),
-        periodic: [true; 3],
-    };
-    let mut sim = simulation(
-        b,
-        domain,
-        ContactModel::walton(K1, 0.9, 2.0 / 7.0 * K1, 0.0),
-        1e-5,
-    );
-    sim.intruders = vec![big];
+    let mut sim = intruder_cell(b, big, &[big, small]);
     sim.step().unwrap();
     let s = sample_intruder(&sim, big);
     assert_eq!(s.contacts, 1);
@@ -329,25 +336,10 @@ fn a_collision_between_frames_is_an_event_but_no_frame_contact() {
         RHO,
         species::FLOW,
     );
-    for k in [big, resting] {
-        b.inv_mass[k] = 0.0;
-        b.inv_inertia[k] = 0.0;
-    }
     let v = 0.1;
     b.velocity[below] = Vec3::new(0.0, v, 0.0);
     b.velocity[above] = -diagonal * v;
-    let domain = Domain {
-        lo: Vec3::zeros(),
-        lengths: Vec3::repeat(0.2),
-        periodic: [true; 3],
-    };
-    let mut sim = simulation(
-        b,
-        domain,
-        ContactModel::walton(K1, 0.9, 2.0 / 7.0 * K1, 0.0),
-        1e-5,
-    );
-    sim.intruders = vec![big];
+    let mut sim = intruder_cell(b, big, &[big, resting]);
     let mut stats = IntruderStats::new(2);
     let mut most_contacts = 0;
     for step in 1..=600 {
