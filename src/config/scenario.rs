@@ -67,6 +67,17 @@ pub enum ScenarioKind {
     UniformShear,
 }
 
+impl ScenarioKind {
+    /// Every family.
+    pub const ALL: [ScenarioKind; 5] = [
+        Self::Couette,
+        Self::Binary,
+        Self::Annulus,
+        Self::Box,
+        Self::UniformShear,
+    ];
+}
+
 /// Homogeneous simple shear `u_x = gamma_dot (y - L_y/2)` driven by
 /// Lees–Edwards images in y sliding at `gamma_dot L_y` along x.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]

@@ -55,6 +55,11 @@ pub trait ScenarioFamily: Sync {
         stop_reason(s.run.stop_when, diagnostics)
     }
 
+    /// Names of the metrics the family reports beyond [`common_metrics`].
+    fn metric_names(&self) -> &'static [&'static str] {
+        &[]
+    }
+
     /// Named summary metrics of a finished run (keys as in `summary.toml`),
     /// for studies.
     fn metrics(&self, report: &RunReport) -> Vec<(String, f64)> {
@@ -71,6 +76,13 @@ pub fn family(kind: ScenarioKind) -> &'static dyn ScenarioFamily {
         ScenarioKind::Box => &periodic_box::PeriodicBox,
         ScenarioKind::UniformShear => &uniform_shear::UniformShear,
     }
+}
+
+/// Metric names some family reports beyond [`common_metrics`].
+pub fn family_metric_names() -> impl Iterator<Item = &'static str> {
+    ScenarioKind::ALL
+        .into_iter()
+        .flat_map(|k| family(k).metric_names().iter().copied())
 }
 
 /// Checks the family-specific requirements of a scenario, and that its
@@ -128,7 +140,9 @@ pub fn stop_reason(when: StopWhen, diagnostics: &Diagnostics) -> Option<String> 
 }
 
 /// The metrics every family reports: slips, mean temperature, and per
-/// intruder `intruder.<k>.critical_time`, rise time and RMS figures.
+/// intruder `intruder.<k>.critical_time`, rise time, RMS figures and, per
+/// strip s it was in, the contact asymmetry `intruder.<k>.asymmetry.<s>`
+/// (contacts per frame) and `intruder.<k>.asymmetry_events.<s>` (events).
 pub fn common_metrics(r: &RunReport) -> Vec<(String, f64)> {
     let mut m = vec![("simulated_time".to_string(), r.simulated_time)];
     // Long-term means exist only over averaged frames: a run whose steady
@@ -153,6 +167,16 @@ pub fn common_metrics(r: &RunReport) -> Vec<(String, f64)> {
         }
         if let Some(t) = i.rise_time {
             m.push((key("rise_time"), t));
+        }
+        for (name, strips) in [
+            ("asymmetry", &i.contacts_per_frame),
+            ("asymmetry_events", &i.events_per_second),
+        ] {
+            m.extend(
+                strips
+                    .measured()
+                    .map(|(s, delta)| (key(&format!("{name}.{s}")), delta)),
+            );
         }
     }
     m

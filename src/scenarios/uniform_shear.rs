@@ -19,6 +19,18 @@ use rand_distr::{Distribution, StandardNormal};
 /// The uniform-shear family.
 pub struct UniformShear;
 
+/// The bulk metrics (long-term means, normalised by `rho_p`, `d`, `gamma_dot`).
+const METRICS: [&str; 8] = [
+    "temperature_star",
+    "pressure_star",
+    "pressure_kinetic_star",
+    "pressure_contact_star",
+    "shear_stress_star",
+    "stress_ratio",
+    "collision_frequency_star",
+    "flatness_x",
+];
+
 /// Stream of the velocity draws (the packing uses the scenario seed itself).
 const VELOCITY_STREAM: u64 = 0x5EED_1EE5;
 
@@ -101,26 +113,26 @@ impl ScenarioFamily for UniformShear {
         }
     }
 
-    /// The common metrics and the bulk figures: `temperature_star`,
-    /// `pressure_star`, `shear_stress_star`, `stress_ratio`,
-    /// `collision_frequency_star`, and the kinetic/contact pressures.
+    fn metric_names(&self) -> &'static [&'static str] {
+        &METRICS
+    }
+
+    /// The common metrics and the long-term bulk figures of [`METRICS`].
     fn metrics(&self, report: &RunReport) -> Vec<(String, f64)> {
         let mut m = super::common_metrics(report);
         if let Some(u) = &report.uniform_shear {
             let g = &u.mean;
-            m.extend([
-                ("temperature_star".to_string(), g.temperature_star),
-                ("pressure_star".into(), g.pressure_star),
-                ("pressure_kinetic_star".into(), g.pressure_kinetic_star),
-                ("pressure_contact_star".into(), g.pressure_contact_star),
-                ("shear_stress_star".into(), g.shear_stress_star),
-                ("stress_ratio".into(), g.stress_ratio),
-                (
-                    "collision_frequency_star".into(),
-                    g.collision_frequency_star,
-                ),
-                ("flatness_x".into(), g.flatness[0]),
-            ]);
+            let values = [
+                g.temperature_star,
+                g.pressure_star,
+                g.pressure_kinetic_star,
+                g.pressure_contact_star,
+                g.shear_stress_star,
+                g.stress_ratio,
+                g.collision_frequency_star,
+                g.flatness[0],
+            ];
+            m.extend(METRICS.iter().map(|n| n.to_string()).zip(values));
         }
         m
     }
