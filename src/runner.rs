@@ -56,6 +56,8 @@ pub struct RunSummary {
     /// Largest overlap / d reached.
     pub peak_overlap_d: f64,
     pub neighbour_rebuilds: u64,
+    /// Worker threads of the run's pool.
+    pub threads: usize,
     /// Why the run stopped before `run.duration` (`run.stop_when`), if it did.
     pub stop_reason: Option<String>,
 }
@@ -73,6 +75,7 @@ impl std::fmt::Display for RunSummary {
             self.steps, self.sim_time
         )?;
         writeln!(f, "wall time            {:.2} s", self.wall_time)?;
+        writeln!(f, "threads              {}", self.threads)?;
         writeln!(
             f,
             "particle-steps / s   {:.4e}",
@@ -492,6 +495,7 @@ impl Runner {
             },
             peak_overlap_d: self.sim.peak_overlap / self.sim.params.diameter,
             neighbour_rebuilds: self.sim.neighbours.rebuilds,
+            threads: rayon::current_num_threads(),
             stop_reason: self.stop_reason.clone(),
         }
     }

@@ -51,7 +51,7 @@ pub struct SessionArgs {
     pub out: Option<PathBuf>,
     #[arg(long)]
     pub duration: Option<f64>,
-    /// Worker threads (default: all cores).
+    /// Worker threads (default: one, and one more per 8000 spheres, at most the cores).
     #[arg(long)]
     pub threads: Option<usize>,
     /// Do not write a recording file (with --spawn/--connect: stream only).
@@ -324,7 +324,8 @@ fn run_scenario(args: RunArgs) -> Result<(), CliError> {
         overrides.push(format!("run.duration={d:?}"));
     }
     let s = Scenario::load(&scenario.scenario, &overrides)?;
-    let pool = session_pool(session.threads, checkpoint_every)?;
+    let spheres = crate::scenarios::size_guard::estimate(&s, &Derived::new(&s)).spheres;
+    let pool = session_pool(thread_choice(session.threads, spheres), checkpoint_every)?;
     let checkpoint = (checkpoint.is_some() || checkpoint_every.is_some()).then(|| {
         checkpoint.unwrap_or_else(|| Path::new("recordings").join(format!("{}.checkpoint", s.name)))
     });
@@ -373,7 +374,10 @@ fn resume(args: ResumeArgs) -> Result<(), CliError> {
         reproducible,
         checkpoint_every,
     } = args;
-    let pool = session_pool(session.threads, checkpoint_every)?;
+    let spheres = crate::checkpoint::load(&checkpoint)
+        .map(|state| state.sim.bodies.len() as f64)
+        .map_err(RunError::from)?;
+    let pool = session_pool(thread_choice(session.threads, spheres), checkpoint_every)?;
     if let Some(d) = session.duration.filter(|d| !(d.is_finite() && *d >= 0.0)) {
         return Err(CliError::BadArgument(format!(
             "--duration {d}: expected a non-negative number of seconds"
@@ -449,6 +453,34 @@ fn run_options(
         max_particles: None,
         lock_also: Vec::new(),
     })
+}
+
+/// Spheres that make one more worker thread pay off: below ~8000 the
+/// parallel regions' wake-up and join cost more than they save (couette
+/// cell replicated, `granular bench` of 1 vs 2 threads on 2 cores, see
+/// BENCHMARKS.md "Thread default").
+pub const SPHERES_PER_EXTRA_THREAD: f64 = 8000.0;
+
+/// The threads of a run or resume: `--threads` if given, else
+/// `1 + spheres / SPHERES_PER_EXTRA_THREAD` (rounded down), at most the
+/// cores; says the default's choice on standard error.
+fn thread_choice(threads: Option<usize>, spheres: f64) -> Option<usize> {
+    if threads.is_some() {
+        return threads;
+    }
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let chosen = default_threads(spheres, cores);
+    eprintln!(
+        "granular: {chosen} worker thread(s), the default for ~{spheres:.0} spheres on {cores} \
+         cores (one per {SPHERES_PER_EXTRA_THREAD} spheres; --threads to choose)"
+    );
+    Some(chosen)
+}
+
+/// `1 + floor(spheres / SPHERES_PER_EXTRA_THREAD)`, between 1 and `cores`.
+pub fn default_threads(spheres: f64, cores: usize) -> usize {
+    let wanted = 1.0 + (spheres.max(0.0) / SPHERES_PER_EXTRA_THREAD).floor();
+    (wanted.min(cores as f64) as usize).max(1)
 }
 
 /// A rayon pool of `threads` workers (default: all cores).
@@ -771,5 +803,20 @@ fn print_check(s: &Scenario) {
             println!("  {:32} {}", "intruders", sim.intruders.len());
         }
         Err(e) => println!("  setup failed: {e}"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::default_threads;
+
+    #[test]
+    fn default_threads_add_one_per_8000_spheres_up_to_the_cores() {
+        assert_eq!(default_threads(1821.0, 2), 1); // the default couette cell
+        assert_eq!(default_threads(7999.0, 16), 1);
+        assert_eq!(default_threads(8000.0, 16), 2);
+        assert_eq!(default_threads(25_040.0, 2), 2);
+        assert_eq!(default_threads(250_000.0, 16), 16);
+        assert_eq!(default_threads(1e6, 1), 1);
     }
 }
