@@ -567,7 +567,7 @@ fn new_diagnostics(scenario: &Scenario, derived: &Derived, sim: &Simulation) -> 
     let family = scenarios::family(scenario.kind);
     let scales = family.scales(scenario, derived);
     let ctx = DiagnosticsContext::new(scenario, derived, sim, scales);
-    Diagnostics::new(ctx, &family.plan(), sim)
+    Diagnostics::new(ctx, &family.plan(), sim).with_coarse_grain(scenario, derived)
 }
 
 /// Free spheres, wall spheres and the intruder paths.

@@ -40,6 +40,10 @@ pub struct Scenario {
     pub gravity: [f64; 3],
     #[serde(default)]
     pub run: Run,
+    /// Coarse-grained continuum fields across the gap (`[coarse_grain]`;
+    /// absent: none, and left out of the resolved TOML).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub coarse_grain: Option<CoarseGrain>,
 }
 
 fn default_seed() -> u64 {
@@ -472,6 +476,49 @@ impl Default for Run {
             msd_max_lag: 200,
             vy_strips: 0,
             stop_when: StopWhen::Duration,
+        }
+    }
+}
+
+/// Kernel of the coarse-graining (`coarse_grain.kernel`).
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum CgKernel {
+    /// Lucy polynomial, compact support `c = sqrt(21/2) w`.
+    Lucy,
+    /// Gaussian of standard deviation w, cut off at `3 w` and renormalised.
+    Gaussian,
+}
+
+impl CgKernel {
+    /// The value as written in a scenario file.
+    pub fn key(&self) -> &'static str {
+        match self {
+            Self::Lucy => "lucy",
+            Self::Gaussian => "gaussian",
+        }
+    }
+}
+
+/// `[coarse_grain]`: 1-D coarse-grained fields across the gap (y), averaged
+/// over x, z and time (Goldhirsch 2010; Weinhart et al. 2012).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct CoarseGrain {
+    /// Kernel width w in d: the kernel's standard deviation.
+    pub width_d: f64,
+    pub kernel: CgKernel,
+    /// Output bins across the gap 0..H (the grid goes on beyond the wall
+    /// planes in bins of the same width as far as the kernel reaches).
+    pub bins: usize,
+}
+
+impl Default for CoarseGrain {
+    fn default() -> Self {
+        Self {
+            width_d: 0.25,
+            kernel: CgKernel::Lucy,
+            bins: 64,
         }
     }
 }

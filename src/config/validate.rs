@@ -5,6 +5,9 @@ use super::{ConfigError, Derived, Intruder, IntruderStart, Scenario};
 /// Largest solids fraction the radius-growth packing reaches reliably.
 pub const MAX_SOLIDS_FRACTION: f64 = 0.58;
 
+/// Most output bins of `[coarse_grain]` (the grid is dense: memory and log size).
+pub const MAX_CG_BINS: usize = 100_000;
+
 fn finite(key: &str, v: f64) -> Result<f64, ConfigError> {
     if v.is_finite() {
         Ok(v)
@@ -46,6 +49,7 @@ impl Scenario {
         let largest_d = self.validate_intruders(largest_species_d)?;
         self.validate_periodic_lengths(largest_d)?;
         self.validate_run()?;
+        self.validate_coarse_grain()?;
         crate::scenarios::check(self)?;
         self.validate_frame_interval()
     }
@@ -300,6 +304,36 @@ impl Scenario {
         }
         if r.zones == 0 {
             return Err(ConfigError::invalid("run.zones", 0, "must be >= 1"));
+        }
+        Ok(())
+    }
+
+    /// `[coarse_grain]`: kernel width, bins; on a periodic y the kernel's
+    /// support must fit in half the period (one image each side).
+    fn validate_coarse_grain(&self) -> Result<(), ConfigError> {
+        let Some(cg) = &self.coarse_grain else {
+            return Ok(());
+        };
+        let w = positive("coarse_grain.width_d", cg.width_d)?;
+        if !(1..=MAX_CG_BINS).contains(&cg.bins) {
+            return Err(ConfigError::invalid(
+                "coarse_grain.bins",
+                cg.bins,
+                &format!("must be in 1..={MAX_CG_BINS}"),
+            ));
+        }
+        let support_d = w * crate::diagnostics::coarse_grain::support_per_width(cg.kernel);
+        let gap_d = self.geometry.gap_y_d;
+        if self.geometry.periodic.iter().any(|a| a == "y") && support_d > 0.5 * gap_d {
+            return Err(ConfigError::invalid(
+                "coarse_grain.width_d",
+                w,
+                &format!(
+                    "on a periodic y the {} kernel's support ({support_d} d) must be <= half the period geometry.gap_y_d = {gap_d} d, i.e. width_d <= {} d",
+                    cg.kernel.key(),
+                    0.5 * gap_d / crate::diagnostics::coarse_grain::support_per_width(cg.kernel)
+                ),
+            ));
         }
         Ok(())
     }

@@ -2,6 +2,7 @@
 //! profiles, stresses, energies, walls, intruder, MSD, secondary flow) and
 //! the observers a family's plan builds from them.
 
+pub mod coarse_grain;
 pub mod context;
 pub mod energy;
 pub mod homogeneous_shear;

@@ -11,6 +11,7 @@ use super::homogeneous_shear::{ShearCellFigures, ShearCellFrame, Tensor};
 use super::intruder::{IntruderSample, IntruderStats};
 use super::normalised::NormalisedProfiles;
 use super::observers::AnyObserver;
+use super::observers::coarse_grain::{CoarseGrain, CoarseGrainReport};
 use super::plan::DiagnosticsPlan;
 use super::plan::ObserverKind;
 use super::profiles::ZoneProfiles;
@@ -119,6 +120,23 @@ impl Diagnostics {
         for o in &mut self.observers {
             o.after_step(sim, &self.ctx);
         }
+    }
+
+    /// With `[coarse_grain]` in `scenario`: adds its observer (last, after the plan's).
+    pub fn with_coarse_grain(mut self, scenario: &Scenario, derived: &crate::config::Derived) -> Self {
+        if let Some(cg) = &scenario.coarse_grain {
+            let o = CoarseGrain::new(cg, scenario, derived);
+            self.observers.push(AnyObserver::CoarseGrain(o));
+        }
+        self
+    }
+
+    /// The coarse-grained observers (one with `[coarse_grain]`; tests may add more).
+    pub fn coarse_grain(&self) -> impl Iterator<Item = &CoarseGrain> {
+        self.observers.iter().filter_map(|o| match o {
+            AnyObserver::CoarseGrain(cg) => Some(cg),
+            _ => None,
+        })
     }
 
     /// Diagnoses the current state (call after a step, at frame cadence).
@@ -390,6 +408,9 @@ pub struct RunReport {
     /// Homogeneous shear cell: the long-term bulk figures.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub uniform_shear: Option<UniformShearReport>,
+    /// With `[coarse_grain]`: the long-term coarse-grained fields.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub coarse_grain: Option<CoarseGrainReport>,
 }
 
 impl RunReport {

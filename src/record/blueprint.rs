@@ -22,7 +22,8 @@
 //!   ([`super::layout::ScalarSeries::plot`]) share a plot;
 //! - right, bottom: tabs of tensor and bar-chart grids: a family's own first
 //!   (velocity maps, profiles over height, per-species profiles), then the
-//!   profiles, the long-term profiles, the histograms and the scalograms.
+//!   profiles, the long-term profiles, the coarse-grained profiles
+//!   (`/profiles/cg`), the histograms and the scalograms.
 //!   The scalar tabs also put a family's own first (rise, segregation).
 
 use super::RecordError;
@@ -328,11 +329,12 @@ fn bar_tabs(input: &BlueprintInput<'_>, tree: &mut Tree) -> Vec<Node> {
 
 /// The bar charts by tab, a family's own first: profiles over height, and
 /// per-species profiles (by species name); then the gap profiles, the
-/// long-term profiles and the others (histograms).
+/// long-term profiles, the coarse-grained profiles and the others (histograms).
 fn bar_groups(bars: &[String]) -> Vec<(String, Vec<String>)> {
     let profile_prefix = format!("{}/", layout::PROFILES);
     let long_term_prefix = format!("{}/{}/", layout::PROFILES, layout::PROFILES_LONG_TERM);
     let height_prefix = format!("{}/", layout::HEIGHT_PROFILES);
+    let cg_prefix = format!("{}/", layout::cg::ROOT);
     let select = |keep: &dyn Fn(&String) -> bool| -> Vec<String> {
         bars.iter().filter(|p| keep(p)).cloned().collect()
     };
@@ -344,7 +346,7 @@ fn bar_groups(bars: &[String]) -> Vec<(String, Vec<String>)> {
     for p in bars
         .iter()
         .filter(|p| p.starts_with(&profile_prefix) && !p.starts_with(&long_term_prefix))
-        .filter(|p| p.matches('/').count() == 3)
+        .filter(|p| !p.starts_with(&cg_prefix) && p.matches('/').count() == 3)
     {
         let name = p.split('/').nth(2).unwrap_or_default().to_owned();
         species.entry(name).or_default().push(p.clone());
@@ -363,19 +365,43 @@ fn bar_groups(bars: &[String]) -> Vec<(String, Vec<String>)> {
         select(&|p| p.starts_with(&long_term_prefix)),
     ));
     groups.push((
+        "Coarse-grained profiles".to_owned(),
+        select(&|p| p.starts_with(&cg_prefix)),
+    ));
+    groups.push((
         "Histograms".to_owned(),
         select(&|p| !p.starts_with(&profile_prefix) && !p.starts_with(&height_prefix)),
     ));
     groups
 }
 
-/// Position of a profile quantity in [`layout::profile::ALL`] (unknown last).
+/// Position of a profile quantity in [`layout::profile::ALL`] (or, for a
+/// coarse-grained one, in [`layout::cg::ALL`]; unknown last).
 fn profile_rank(path: &str) -> usize {
     let q = path.rsplit('/').next().unwrap_or_default();
-    layout::profile::ALL
-        .iter()
-        .position(|a| *a == q)
-        .unwrap_or(layout::profile::ALL.len())
+    let all: &[&str] = if is_cg(path) {
+        &layout::cg::ALL
+    } else {
+        &layout::profile::ALL
+    };
+    all.iter().position(|a| *a == q).unwrap_or(all.len())
+}
+
+/// Whether `path` is a coarse-grained profile.
+fn is_cg(path: &str) -> bool {
+    path.strip_prefix(layout::cg::ROOT)
+        .is_some_and(|rest| rest.starts_with('/'))
+}
+
+/// Plot title of the bar chart at `path` (its last segment spelled out when unknown).
+fn bar_title(path: &str) -> String {
+    let q = path.rsplit('/').next().unwrap_or(path);
+    let known = if is_cg(path) {
+        layout::cg::title(q)
+    } else {
+        layout::profile::title(q)
+    };
+    known.map_or_else(|| q.replace('_', " "), str::to_owned)
 }
 
 /// A grid of bar charts named `name`, in profile order; `None` when empty.
@@ -386,12 +412,7 @@ fn bar_grid(tree: &mut Tree, name: &str, mut members: Vec<String>) -> Option<Nod
     members.sort_by_key(|p| (profile_rank(p), p.clone()));
     let views: Vec<Node> = members
         .iter()
-        .map(|p| {
-            let q = p.rsplit('/').next().unwrap_or(p);
-            let title =
-                layout::profile::title(q).map_or_else(|| q.replace('_', " "), str::to_owned);
-            tree.view("BarChart", &title, p, vec!["$origin".into()])
-        })
+        .map(|p| tree.view("BarChart", &bar_title(p), p, vec!["$origin".into()]))
         .collect();
     Some(tree.container(ContainerKind::Grid, Some(name), views, &[]))
 }
@@ -623,6 +644,9 @@ mod tests {
             ] {
                 entities.insert(layout::profile_path(&rel), EntityKind::BarChart);
             }
+        }
+        for q in layout::cg::ALL {
+            entities.insert(layout::cg::path(q), EntityKind::BarChart);
         }
         for h in [
             layout::HISTOGRAM_COLLISION_ANGLE,

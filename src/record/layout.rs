@@ -105,6 +105,59 @@ pub fn species_profile(species: &str, quantity: &str) -> String {
     format!("{species}/{quantity}")
 }
 
+/// Coarse-grained long-term fields across the gap (BarCharts over y [m],
+/// bin centres as abscissa; SI units): `/profiles/cg/long_term/<quantity>`.
+pub mod cg {
+    pub const DENSITY: &str = "density";
+    pub const SOLIDS_FRACTION: &str = "solids_fraction";
+    pub const VELOCITY_X: &str = "velocity_x";
+    pub const TEMPERATURE: &str = "temperature";
+    pub const KINETIC_STRESS_YY: &str = "kinetic_stress_yy";
+    pub const CONTACT_STRESS_YY: &str = "contact_stress_yy";
+    pub const KINETIC_STRESS_XY: &str = "kinetic_stress_xy";
+    pub const CONTACT_STRESS_XY: &str = "contact_stress_xy";
+    pub const STRESS_YY: &str = "stress_yy";
+    pub const STRESS_XY: &str = "stress_xy";
+    /// Root of the coarse-grained profiles.
+    pub const ROOT: &str = "/profiles/cg";
+
+    /// Entity path of a long-term coarse-grained quantity.
+    pub fn path(quantity: &str) -> String {
+        format!("{ROOT}/long_term/{quantity}")
+    }
+
+    /// Plot title of a coarse-grained quantity.
+    pub fn title(quantity: &str) -> Option<&'static str> {
+        Some(match quantity {
+            DENSITY => "CG density [kg/m^3] over y [m]",
+            SOLIDS_FRACTION => "CG solids fraction over y [m]",
+            VELOCITY_X => "CG velocity u_x [m/s] over y [m]",
+            TEMPERATURE => "CG temperature [m^2/s^2] over y [m]",
+            KINETIC_STRESS_YY => "CG kinetic sigma_yy [Pa] over y [m]",
+            CONTACT_STRESS_YY => "CG contact sigma_yy [Pa] over y [m]",
+            KINETIC_STRESS_XY => "CG kinetic sigma_xy [Pa] over y [m]",
+            CONTACT_STRESS_XY => "CG contact sigma_xy [Pa] over y [m]",
+            STRESS_YY => "CG total sigma_yy [Pa] over y [m]",
+            STRESS_XY => "CG total sigma_xy [Pa] over y [m]",
+            _ => return None,
+        })
+    }
+
+    /// All quantities, in display order.
+    pub const ALL: [&str; 10] = [
+        DENSITY,
+        SOLIDS_FRACTION,
+        VELOCITY_X,
+        TEMPERATURE,
+        KINETIC_STRESS_YY,
+        CONTACT_STRESS_YY,
+        STRESS_YY,
+        KINETIC_STRESS_XY,
+        CONTACT_STRESS_XY,
+        STRESS_XY,
+    ];
+}
+
 /// Long-term secondary-flow profile V_y(x) / U in strips along x (BarChart,
 /// abscissa x / d); read back by `granular analyze`.
 pub const SECONDARY_VY_OF_X: &str = "/profiles/long_term/vy_of_x";

@@ -562,6 +562,20 @@ impl Recorder {
         self.log_bars(&layout::profile_path(quantity_path), values, bins)
     }
 
+    /// A BarChart `entity` of `values` over the bins between `edges` [m]
+    /// (`values.len() + 1` edges) at the current time.
+    pub fn log_bars_over(
+        &mut self,
+        entity: &str,
+        values: &[f64],
+        edges: &[f64],
+    ) -> Result<(), RecordError> {
+        if edges.len() != values.len() + 1 {
+            return Err(RecordError::Usage("one more bin edge than values"));
+        }
+        self.log_bars(entity, values, Some(Bins::from_edges(edges)))
+    }
+
     /// A histogram with `counts.len()` equal bins over `range` at the current
     /// time (e.g. [`layout::HISTOGRAM_COLLISION_ANGLE`] over (0, 360) degrees).
     pub fn log_histogram(

@@ -3,6 +3,7 @@
 //! dispatch; frames are rare, but checkpoints need the concrete types).
 
 pub mod bed;
+pub mod coarse_grain;
 pub mod gap_profiles;
 pub mod intruders;
 pub mod msd;
@@ -29,6 +30,8 @@ pub enum AnyObserver {
     Species(species::SpeciesProfiles),
     Bed(bed::Bed),
     UniformShear(uniform_shear::UniformShear),
+    /// Added last: checkpoints without it keep their variant indices.
+    CoarseGrain(coarse_grain::CoarseGrain),
 }
 
 impl AnyObserver {
@@ -69,6 +72,7 @@ impl AnyObserver {
             (Self::Species(a), Self::Species(b)) => Self::Species(a.since(b)),
             (Self::Bed(a), Self::Bed(b)) => Self::Bed(a.since(b)),
             (Self::UniformShear(a), Self::UniformShear(b)) => Self::UniformShear(a.since(b)),
+            (Self::CoarseGrain(a), Self::CoarseGrain(b)) => Self::CoarseGrain(a.since(b)),
             _ => self.clone(),
         }
     }
@@ -94,6 +98,7 @@ macro_rules! each_kind {
             AnyObserver::Species($o) => $body,
             AnyObserver::Bed($o) => $body,
             AnyObserver::UniformShear($o) => $body,
+            AnyObserver::CoarseGrain($o) => $body,
         }
     };
 }
