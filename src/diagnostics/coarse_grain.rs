@@ -15,10 +15,14 @@
 //!   contact point;
 //! - wall force below y, `B(y) = (1/A) sum_(boundary contacts) f C(y - y_w)`
 //!   (`C` the kernel's CDF, `y_w` the wall-sphere centre): the walls' pull on
-//!   the spheres, spread about the wall-sphere centres. These fields satisfy
-//!   `d/dt p + d/dy (M_.y + sigma_c,.y) = dB/dy` exactly, so in steady shear
-//!   `sigma_xy - B_x` and `sigma_yy - B_y` vanish at every y (they are 0 below
-//!   the lowest kernel and above the highest, the total wall force being 0).
+//!   the spheres, spread about the wall-sphere centres;
+//! - momentum below y, `Q(y) = (1/A) sum_i m_i v_i C(y - y_i)`.
+//!
+//! These fields satisfy `d/dt p + d/dy (M_.y + sigma_c,.y) = dB/dy` exactly;
+//! integrated from below the lowest kernel (where all vanish),
+//! `M_.y + sigma_c,.y - B + dQ/dt = 0` at every y and every instant. Over a
+//! window, `dQ/dt` is `(Q(t1) - Q(t0)) / (t1 - t0)`; in steady shear it
+//! tends to 0, and `sigma_xy = B_x`, `sigma_yy = B_y` across the whole gap.
 //!
 //! Output points are bin averages `(1/dy) int_bin field dy`, exact through
 //! the CDF `C` (point quantities) and its antiderivative `D(x) = int C`
@@ -37,7 +41,7 @@ use std::f64::consts::PI;
 
 /// Lucy support over the width: `c = sqrt(21/2) w` (the 1-D Lucy polynomial
 /// of support c has variance `2 c^2 / 21`).
-pub const LUCY_SUPPORT_PER_WIDTH: f64 = 3.240_370_349_203_930_3;
+pub const LUCY_SUPPORT_PER_WIDTH: f64 = 3.240_370_349_203_93;
 /// Gaussian cut-off in widths (standard deviations).
 pub const GAUSSIAN_CUTOFF_PER_WIDTH: f64 = 3.0;
 
@@ -406,6 +410,46 @@ fn add_contacts(sim: &Simulation, kernel: &Kernel, grid: &CgGrid, out: &mut [CgB
     }
 }
 
+/// Adds the bin integrals `A int_bin Q dy` of the momentum below y of the
+/// free spheres to `partial` (inside the kernels' reach) and `step` (the
+/// momenta whose kernel lies wholly below a bin, at the first such bin).
+pub fn add_momentum_below(
+    sim: &Simulation,
+    kernel: &Kernel,
+    grid: &CgGrid,
+    partial: &mut [[f64; 3]],
+    step: &mut [[f64; 3]],
+) {
+    let b = &sim.bodies;
+    for i in 0..b.n_dynamic {
+        let p = b.velocity[i] * b.mass[i];
+        spread_cumulative(kernel, grid, b.position[i].y, |k, w, s| {
+            for a in 0..3 {
+                partial[k][a] += p[a] * w;
+                step[k][a] += p[a] * s;
+            }
+        });
+    }
+}
+
+/// Bin averages of a cumulative field from its bin integrals `partial` and
+/// `step` (see [`spread_cumulative`]), written to `out` [field units].
+pub fn cumulative_averages(
+    grid: &CgGrid,
+    partial: &[[f64; 3]],
+    step: &[[f64; 3]],
+    out: &mut [[f64; 3]],
+) {
+    let scale = 1.0 / grid.bin_volume();
+    let mut running = [0.0; 3];
+    for k in 0..out.len() {
+        for a in 0..3 {
+            running[a] += step[k][a];
+            out[k][a] = (partial[k][a] + running[a] * grid.bin_width) * scale;
+        }
+    }
+}
+
 /// Bin-averaged CG fields (SI), from sums over `frames` frames.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
 pub struct CgFields {
@@ -424,6 +468,9 @@ pub struct CgFields {
     pub temperature: Vec<f64>,
     /// Wall force per area on the spheres below y, B [Pa].
     pub wall_force_below: Vec<[f64; 3]>,
+    /// Rate of change of the momentum below y over the window, dQ/dt [Pa]
+    /// (empty when not known).
+    pub momentum_rate_below: Vec<[f64; 3]>,
 }
 
 impl CgFields {
@@ -434,7 +481,14 @@ impl CgFields {
             centres: grid.centres(),
             ..Default::default()
         };
-        let mut steps = [0.0; 3];
+        let partial: Vec<[f64; 3]> = sums.iter().map(|b| b.wall_force_partial).collect();
+        let step: Vec<[f64; 3]> = sums.iter().map(|b| b.wall_force_step).collect();
+        out.wall_force_below = vec![[0.0; 3]; sums.len()];
+        cumulative_averages(grid, &partial, &step, &mut out.wall_force_below);
+        let per_frame = 1.0 / frames.max(1) as f64;
+        for b in &mut out.wall_force_below {
+            *b = b.map(|x| x * per_frame);
+        }
         for bin in sums {
             let rho = bin.mass * scale;
             let p = bin.momentum.map(|x| x * scale);
@@ -450,19 +504,36 @@ impl CgFields {
             } else {
                 0.0
             });
-            for a in 0..3 {
-                steps[a] += bin.wall_force_step[a];
-            }
-            out.wall_force_below.push(std::array::from_fn(|a| {
-                (bin.wall_force_partial[a] + steps[a] * grid.bin_width) * scale
-            }));
             out.density.push(rho);
             out.solids_fraction.push(bin.volume * scale);
             out.velocity.push(u);
             out.kinetic_stress.push(kinetic);
-            out.contact_stress.push(bin.contact_stress.map(|x| x * scale));
+            out.contact_stress
+                .push(bin.contact_stress.map(|x| x * scale));
         }
         out
+    }
+
+    /// Momentum balance residual `sigma_a,y - B_a + dQ_a/dt` per bin [Pa]
+    /// (0 in every bin but for the sampling of the frames; `dQ/dt` taken as 0
+    /// when not known).
+    pub fn balance_residual(&self, a: usize) -> Vec<f64> {
+        let sigma = self.stress(a, 1);
+        (0..sigma.len())
+            .map(|k| {
+                let rate = self.momentum_rate_below.get(k).map_or(0.0, |q| q[a]);
+                sigma[k] - self.wall_force_below[k][a] + rate
+            })
+            .collect()
+    }
+
+    /// Momentum flux through a y-plane `M_a,y + sigma_c,a,y = sigma_a,y + rho u_a u_y`
+    /// per bin [Pa].
+    pub fn momentum_flux(&self, a: usize) -> Vec<f64> {
+        let sigma = self.stress(a, 1);
+        (0..sigma.len())
+            .map(|k| sigma[k] + self.density[k] * self.velocity[k][a] * self.velocity[k][1])
+            .collect()
     }
 
     /// Total stress component `(a, b)` (kinetic + contact) per bin [Pa].

@@ -123,7 +123,11 @@ impl Diagnostics {
     }
 
     /// With `[coarse_grain]` in `scenario`: adds its observer (last, after the plan's).
-    pub fn with_coarse_grain(mut self, scenario: &Scenario, derived: &crate::config::Derived) -> Self {
+    pub fn with_coarse_grain(
+        mut self,
+        scenario: &Scenario,
+        derived: &crate::config::Derived,
+    ) -> Self {
         if let Some(cg) = &scenario.coarse_grain {
             let o = CoarseGrain::new(cg, scenario, derived);
             self.observers.push(AnyObserver::CoarseGrain(o));

@@ -59,7 +59,15 @@ fn kernel_cdf_and_its_integral_match_quadrature() {
             let variance = simpson(|x| x * x * k.value(x), -inside, inside, 20_000);
             assert!((variance / k.width.powi(2) - 1.0).abs() < 1e-12);
         }
-        for x in [-0.99 * c, -0.4 * c, -1e-3 * c, 0.0, 0.27 * c, 0.8 * c, 1.2 * c] {
+        for x in [
+            -0.99 * c,
+            -0.4 * c,
+            -1e-3 * c,
+            0.0,
+            0.27 * c,
+            0.8 * c,
+            1.2 * c,
+        ] {
             let cdf = simpson(|t| k.value(t), -inside, x.min(inside), 20_000);
             assert!((k.cdf(x) - cdf).abs() < 1e-12, "{kind:?} C({x})");
             let d = simpson(|t| k.cdf(t), -c, x.min(c), 20_000) + (x - c).max(0.0);
@@ -135,7 +143,11 @@ fn density_integrates_to_the_mass_between_walls_and_on_a_periodic_y() {
     let (l, h) = (6.0 * D, 10.0 * D);
     let mut b = Bodies::default();
     for _ in 0..200 {
-        let p = Vec3::new(rng.r#gen::<f64>() * l, rng.r#gen::<f64>() * h, rng.r#gen::<f64>() * l);
+        let p = Vec3::new(
+            rng.r#gen::<f64>() * l,
+            rng.r#gen::<f64>() * h,
+            rng.r#gen::<f64>() * l,
+        );
         let r = (0.3 + 0.4 * rng.r#gen::<f64>()) * D;
         b.push_dynamic(p, r, RHO, species::FLOW);
     }
@@ -192,11 +204,20 @@ fn loaded_chain(f: Vec3) -> (Simulation, f64) {
     let mut y = 0.0;
     for _ in 0..n {
         y += (0.8 + 0.2 * rng.r#gen::<f64>()) * D;
-        let p = Vec3::new((1.5 + rng.r#gen::<f64>()) * D, y, (1.5 + rng.r#gen::<f64>()) * D);
+        let p = Vec3::new(
+            (1.5 + rng.r#gen::<f64>()) * D,
+            y,
+            (1.5 + rng.r#gen::<f64>()) * D,
+        );
         b.push_dynamic(p, 0.5 * D, RHO, species::FLOW);
     }
     let h = y + 0.9 * D;
-    b.push_wall(Vec3::new(2.0 * D, 0.0, 2.0 * D), Vec3::zeros(), 0.5 * D, RHO);
+    b.push_wall(
+        Vec3::new(2.0 * D, 0.0, 2.0 * D),
+        Vec3::zeros(),
+        0.5 * D,
+        RHO,
+    );
     b.push_wall(Vec3::new(2.0 * D, h, 2.0 * D), Vec3::zeros(), 0.5 * D, RHO);
     let mut sim = sim_of(b, Vec3::new(l, h, l), false);
     let link = |i: usize, j: usize, force: Vec3| Contact {

@@ -4,7 +4,9 @@
 //! under `/profiles/cg/long_term/<quantity>` and reported in `summary.toml`.
 
 use crate::config::{self, Derived, Scenario};
-use crate::diagnostics::coarse_grain::{CgBin, CgFields, CgGrid, Kernel, add_state};
+use crate::diagnostics::coarse_grain::{
+    CgBin, CgFields, CgGrid, Kernel, add_momentum_below, add_state, cumulative_averages,
+};
 use crate::diagnostics::context::DiagnosticsContext;
 use crate::diagnostics::observer::{FrameReport, Logged, Observer, RunReport};
 use crate::engine::Simulation;
@@ -27,6 +29,15 @@ pub struct CoarseGrain {
     /// The last frame's sums (scratch, reused).
     #[serde(skip)]
     frame: Vec<CgBin>,
+    /// The last frame's momentum below y: bin integrals (scratch) and bin averages.
+    #[serde(skip)]
+    frame_q: [Vec<[f64; 3]>; 3],
+    /// Momentum below y, Q [kg/(m s)], at the window's first and latest
+    /// frames, and their times [s].
+    first_q: Vec<[f64; 3]>,
+    last_q: Vec<[f64; 3]>,
+    first_time: f64,
+    last_time: f64,
 }
 
 impl CoarseGrain {
@@ -45,6 +56,11 @@ impl CoarseGrain {
             frames: 0,
             sums: vec![CgBin::default(); grid.bins],
             frame: vec![CgBin::default(); grid.bins],
+            frame_q: Default::default(),
+            first_q: vec![],
+            last_q: vec![],
+            first_time: 0.0,
+            last_time: 0.0,
         }
     }
 
@@ -55,17 +71,37 @@ impl CoarseGrain {
         for (a, b) in out.sums.iter_mut().zip(&earlier.sums) {
             a.add_scaled(b, -1.0);
         }
+        if earlier.frames > 0 {
+            // The window starts after the earlier one's latest frame.
+            out.first_q.clone_from(&earlier.last_q);
+            out.first_time = earlier.last_time;
+        }
         out
     }
 
-    /// Long-term mean fields (None before `average_from`).
+    /// Long-term mean fields (None before `average_from`), with `dQ/dt`
+    /// over the window when it spans time.
     pub fn long_term(&self) -> Option<CgFields> {
-        (self.frames > 0).then(|| CgFields::new(&self.grid, &self.sums, self.frames))
+        (self.frames > 0).then(|| {
+            let mut f = CgFields::new(&self.grid, &self.sums, self.frames);
+            let span = self.last_time - self.first_time;
+            if span > 0.0 {
+                f.momentum_rate_below = (self.last_q.iter().zip(&self.first_q))
+                    .map(|(l, e)| std::array::from_fn(|a| (l[a] - e[a]) / span))
+                    .collect();
+            }
+            f
+        })
     }
 
     /// The fields of the last observed frame.
     pub fn last_frame(&self) -> CgFields {
         CgFields::new(&self.grid, &self.frame, 1)
+    }
+
+    /// The last observed frame's momentum below y, Q [kg/(m s)] per bin.
+    pub fn last_frame_momentum_below(&self) -> &[[f64; 3]] {
+        &self.frame_q[2]
     }
 
     /// Sum of the last frame's bin masses [kg].
@@ -76,12 +112,26 @@ impl CoarseGrain {
 
 impl Observer for CoarseGrain {
     fn observe(&mut self, sim: &Simulation, _ctx: &DiagnosticsContext, _frame: &mut FrameReport) {
+        let n = self.grid.bins;
         self.frame.clear();
-        self.frame.resize(self.grid.bins, CgBin::default());
+        self.frame.resize(n, CgBin::default());
         add_state(sim, &self.kernel, &self.grid, &mut self.frame);
+        let [partial, step, q] = &mut self.frame_q;
+        for v in [&mut *partial, &mut *step, &mut *q] {
+            v.clear();
+            v.resize(n, [0.0; 3]);
+        }
+        add_momentum_below(sim, &self.kernel, &self.grid, partial, step);
+        cumulative_averages(&self.grid, partial, step, q);
     }
 
-    fn accumulate(&mut self, _frame: &FrameReport) {
+    fn accumulate(&mut self, frame: &FrameReport) {
+        if self.frames == 0 {
+            self.first_q.clone_from(&self.frame_q[2]);
+            self.first_time = frame.time;
+        }
+        self.last_q.clone_from(&self.frame_q[2]);
+        self.last_time = frame.time;
         self.frames += 1;
         for (a, b) in self.sums.iter_mut().zip(&self.frame) {
             a.add_scaled(b, 1.0);
@@ -114,7 +164,10 @@ impl Observer for CoarseGrain {
     }
 
     fn report(&self, _sim: &Simulation, _ctx: &DiagnosticsContext, report: &mut RunReport) {
-        report.coarse_grain = Some(CoarseGrainReport::new(self));
+        // The scenario's observer is the first; any added later are not reported.
+        if report.coarse_grain.is_none() {
+            report.coarse_grain = Some(CoarseGrainReport::new(self));
+        }
     }
 }
 
@@ -150,6 +203,13 @@ pub struct CoarseGrainReport {
     /// Wall force per area on the spheres below y, x and y components [Pa].
     pub wall_force_below_x: Vec<f64>,
     pub wall_force_below_y: Vec<f64>,
+    /// Rate of change of the momentum below y over the window, x and y [Pa].
+    pub momentum_rate_below_x: Vec<f64>,
+    pub momentum_rate_below_y: Vec<f64>,
+    /// Largest momentum-balance residual `|sigma_.y - B + dQ/dt|` over the
+    /// bins, x and y, over the largest `|sigma_.y|` [-].
+    pub balance_residual_x: f64,
+    pub balance_residual_y: f64,
 }
 
 impl CoarseGrainReport {
@@ -175,9 +235,23 @@ impl CoarseGrainReport {
             contact_stress_xy: comp(&f.contact_stress, 1),
             wall_force_below_x: f.wall_force_below.iter().map(|b| b[0]).collect(),
             wall_force_below_y: f.wall_force_below.iter().map(|b| b[1]).collect(),
+            momentum_rate_below_x: f.momentum_rate_below.iter().map(|q| q[0]).collect(),
+            momentum_rate_below_y: f.momentum_rate_below.iter().map(|q| q[1]).collect(),
+            balance_residual_x: relative_residual(&f, 0),
+            balance_residual_y: relative_residual(&f, 1),
             density: f.density,
             solids_fraction: f.solids_fraction,
             temperature: f.temperature,
         }
     }
+}
+
+/// `max_k |sigma_a,y - B_a + dQ_a/dt| / max_k |sigma_a,y|` (0 without stress).
+pub fn relative_residual(f: &CgFields, a: usize) -> f64 {
+    let largest = f.stress(a, 1).iter().fold(0.0_f64, |m, s| m.max(s.abs()));
+    let worst = f
+        .balance_residual(a)
+        .iter()
+        .fold(0.0_f64, |m, r| m.max(r.abs()));
+    if largest > 0.0 { worst / largest } else { 0.0 }
 }
