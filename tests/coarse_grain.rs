@@ -1,7 +1,13 @@
-//! Coarse-grained fields in steady Couette flow (the default cell started from
-//! `tests/data/couette_spun_up.checkpoint`, averaged over 2 s): momentum
-//! balance across the whole gap, walls included, against the zone stresses;
-//! and the CG density and velocity against the zone profiles as w shrinks.
+//! Coarse-grained fields in the default Couette cell started from its steady
+//! state (`tests/data/couette_spun_up.checkpoint`): the exact instantaneous
+//! momentum balance in every bin; over 2 s, the steady balance across the
+//! whole gap, walls included, against the zone stresses (which fail it near
+//! the walls); the CG density and velocity tending to the zone profiles as w
+//! shrinks; and the recording and summary. Measured (2 s, 4005 frames):
+//! residual / bulk stress CG 0.046 (xy), 0.0068 (yy) in every bin; zones
+//! within 1.5 d of the walls 2.38 (xy), 2.65 (yy), bulk zones 0.15; at
+//! w = 0.05 d density within 0.7 % and u within 5e-4 U of the zone profiles
+//! (w = 0.5 d: 3.2 %, 4.5e-3 U).
 
 use granular::config::{CgKernel, CoarseGrain as CgConfig, Scenario};
 use granular::diagnostics::observers::AnyObserver;
@@ -11,13 +17,13 @@ use granular::engine::Simulation;
 use granular::runner::{RunOptions, Runner};
 use std::path::Path;
 
-/// Simulated averaging time [s] (the test's cost: about 3 s of wall time a simulated second).
+/// Simulated averaging time [s] (about 11 s of wall time on 2 cores).
 const AVERAGE_S: f64 = 2.0;
-/// Zones of the scenario (bins of d across H = 16 d).
+/// Zones of d across H = 16 d for the comparison with the centre-based zone sums.
 const ZONES: usize = 16;
 
 #[test]
-fn couette_coarse_grained_fields() {
+fn steady_couette_momentum_balance_and_the_zone_limit() {
     let s = Scenario::load(
         Path::new("scenarios/couette.toml"),
         &[
@@ -197,4 +203,54 @@ fn instantaneous_momentum_balance_in_every_bin() {
         }
     }
     assert!(wall_forces > 0, "no instant with a wall contact");
+}
+
+/// With `[coarse_grain]` the recording has every `/profiles/cg/long_term`
+/// quantity (density integrating to the mass) and the summary its table.
+#[test]
+fn coarse_grained_fields_are_recorded_and_reported() {
+    let s = Scenario::load(
+        Path::new("scenarios/couette.toml"),
+        &["run.average_from=0.0".into(), "coarse_grain.bins=32".into()],
+    )
+    .unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("cg.rrd");
+    let options = RunOptions {
+        start_from: Some("tests/data/couette_spun_up.checkpoint".into()),
+        reproducible: true,
+        ..Default::default()
+    };
+    let mut runner = Runner::with_options(s, Some(&out), options).unwrap();
+    runner.run_for(0.05, |_| {}).unwrap();
+    let report = runner.report();
+    runner.finish().unwrap();
+    let o = runner.diagnostics.coarse_grain().next().unwrap();
+    let mass: f64 = runner.sim.bodies.mass[..runner.sim.n_dynamic()]
+        .iter()
+        .sum();
+    // The last frame's bins hold the mass (the cell is closed).
+    assert!((o.last_frame_mass() / mass - 1.0).abs() < 1e-12);
+    let rec = granular::record::reader::Recording::open(&out).unwrap();
+    for q in granular::record::layout::cg::ALL {
+        let path = granular::record::layout::cg::path(q);
+        let values = rec.bar_chart_at(&path, i64::MAX).unwrap();
+        assert_eq!(values.len(), o.grid.bins, "{path}");
+    }
+    let density = rec
+        .bar_chart_at(&granular::record::layout::cg::path("density"), i64::MAX)
+        .unwrap();
+    let logged_mass: f64 = density.iter().sum::<f64>() * o.grid.bin_volume();
+    assert!(
+        (logged_mass / mass - 1.0).abs() < 1e-12,
+        "{logged_mass} vs {mass}"
+    );
+    let toml = report.to_toml();
+    assert!(
+        toml.contains("[coarse_grain]") && toml.contains("balance_residual_y"),
+        "{toml}"
+    );
+    let cg = report.coarse_grain.unwrap();
+    assert_eq!(cg.kernel, "lucy");
+    assert_eq!(cg.density.len(), o.grid.bins);
 }

@@ -36,6 +36,8 @@ fn out_of_range_values_name_key_value_and_range() {
         ("geometry.length_x_d=1.5", "geometry.length_x_d", "1.5"),
         ("geometry.periodic=[\"w\"]", "geometry.periodic", "\"w\""),
         ("run.duration=nan", "run.duration", "NaN"),
+        ("coarse_grain.width_d=-0.5", "coarse_grain.width_d", "-0.5"),
+        ("coarse_grain.bins=0", "coarse_grain.bins", "0"),
     ] {
         let m = message(&[set]);
         assert!(
@@ -186,4 +188,28 @@ fn an_output_path_that_cannot_be_written_exits_2() {
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("/proc/granular-no-such-dir/run.rrd"), "{err}");
+}
+
+#[test]
+fn coarse_grain_kernel_and_periodic_width_are_checked() {
+    let m = message(&["coarse_grain.kernel=\"tophat\""]);
+    assert!(
+        m.contains("tophat") && m.contains("lucy") && m.contains("gaussian"),
+        "{m}"
+    );
+    // A periodic y (no walls): the Lucy support 3.24 w must fit in half of 16 d.
+    let m = message(&[
+        "walls.bumpy=false",
+        "geometry.periodic=[\"x\", \"y\", \"z\"]",
+        "coarse_grain.width_d=3.0",
+    ]);
+    assert!(
+        m.contains("coarse_grain.width_d") && m.contains("3") && m.contains("must be <="),
+        "{m}"
+    );
+    couette_with(&[
+        "coarse_grain.width_d=0.5",
+        "coarse_grain.kernel=\"gaussian\"",
+    ])
+    .expect("a valid [coarse_grain]");
 }
