@@ -22,25 +22,32 @@ const AVERAGE_S: f64 = 2.0;
 /// Zones of d across H = 16 d for the comparison with the centre-based zone sums.
 const ZONES: usize = 16;
 
-#[test]
-fn steady_couette_momentum_balance_and_the_zone_limit() {
-    let s = Scenario::load(
-        Path::new("scenarios/couette.toml"),
-        &[
-            "run.average_from=0.0".into(),
-            "coarse_grain.kernel=\"lucy\"".into(),
-            "coarse_grain.width_d=0.25".into(),
-            "coarse_grain.bins=64".into(),
-            "run.zones=64".into(),
-            "run.frame_interval=0.0005".into(),
-        ],
-    )
-    .unwrap();
+/// The default cell with `overrides`, started from its steady state,
+/// recording to `out` (reproducibly) when given.
+fn steady_cell(overrides: &[&str], out: Option<&Path>) -> Runner {
+    let overrides: Vec<String> = overrides.iter().map(|o| o.to_string()).collect();
+    let s = Scenario::load(Path::new("scenarios/couette.toml"), &overrides).unwrap();
     let options = RunOptions {
         start_from: Some("tests/data/couette_spun_up.checkpoint".into()),
+        reproducible: out.is_some(),
         ..Default::default()
     };
-    let mut runner = Runner::with_options(s, None, options).unwrap();
+    Runner::with_options(s, out, options).unwrap()
+}
+
+#[test]
+fn steady_couette_momentum_balance_and_the_zone_limit() {
+    let mut runner = steady_cell(
+        &[
+            "run.average_from=0.0",
+            "coarse_grain.kernel=\"lucy\"",
+            "coarse_grain.width_d=0.25",
+            "coarse_grain.bins=64",
+            "run.zones=64",
+            "run.frame_interval=0.0005",
+        ],
+        None,
+    );
     // Zone-aligned CG observers (bins = zones) of shrinking width.
     let widths_d = [0.5, 0.2, 0.1, 0.05];
     for w in widths_d {
@@ -161,12 +168,7 @@ fn momentum_balance(o: &CoarseGrain, zones: &granular::diagnostics::NormalisedPr
 /// in every bin: `dQ/dt` from two consecutive steps (to O(dt)).
 #[test]
 fn instantaneous_momentum_balance_in_every_bin() {
-    let s = Scenario::load(Path::new("scenarios/couette.toml"), &[]).unwrap();
-    let options = RunOptions {
-        start_from: Some("tests/data/couette_spun_up.checkpoint".into()),
-        ..Default::default()
-    };
-    let mut runner = Runner::with_options(s, None, options).unwrap();
+    let mut runner = steady_cell(&[], None);
     let ctx = runner.diagnostics.ctx.clone();
     let dt = runner.derived.dt;
     let mut frame = FrameReport::default();
@@ -209,19 +211,12 @@ fn instantaneous_momentum_balance_in_every_bin() {
 /// quantity (density integrating to the mass) and the summary its table.
 #[test]
 fn coarse_grained_fields_are_recorded_and_reported() {
-    let s = Scenario::load(
-        Path::new("scenarios/couette.toml"),
-        &["run.average_from=0.0".into(), "coarse_grain.bins=32".into()],
-    )
-    .unwrap();
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("cg.rrd");
-    let options = RunOptions {
-        start_from: Some("tests/data/couette_spun_up.checkpoint".into()),
-        reproducible: true,
-        ..Default::default()
-    };
-    let mut runner = Runner::with_options(s, Some(&out), options).unwrap();
+    let mut runner = steady_cell(
+        &["run.average_from=0.0", "coarse_grain.bins=32"],
+        Some(&out),
+    );
     runner.run_for(0.05, |_| {}).unwrap();
     let report = runner.report();
     runner.finish().unwrap();
@@ -253,4 +248,40 @@ fn coarse_grained_fields_are_recorded_and_reported() {
     let cg = report.coarse_grain.unwrap();
     assert_eq!(cg.kernel, "lucy");
     assert_eq!(cg.density.len(), o.grid.bins);
+}
+
+/// The CG sums are serial, in sphere and contact-list order: bit-identical
+/// on 1 and 2 threads.
+#[test]
+fn coarse_grained_fields_are_bit_identical_on_1_and_2_threads() {
+    let fields = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut runner = steady_cell(
+                &["run.average_from=0.0", "coarse_grain.kernel=\"gaussian\""],
+                None,
+            );
+            runner.run_for(0.05, |_| {}).unwrap();
+            let report = runner.report().coarse_grain.unwrap();
+            [
+                report.density,
+                report.velocity_x,
+                report.kinetic_stress_xy,
+                report.contact_stress_xy,
+                report.contact_stress_yy,
+                report.wall_force_below_y,
+                report.momentum_rate_below_x,
+            ]
+            .concat()
+            .iter()
+            .map(|x| x.to_bits())
+            .collect::<Vec<u64>>()
+        })
+    };
+    let one = fields(1);
+    assert!(one.iter().any(|&b| b != 0));
+    assert_eq!(one, fields(2));
 }
