@@ -102,10 +102,12 @@ fn resume_matches_uninterrupted(s: Scenario) -> Runner {
 
 #[test]
 fn couette_resume_is_bit_identical() {
-    resume_matches_uninterrupted(scenario(
+    // With the coarse-grained observer: its sums and momentum snapshots resume too.
+    let whole = resume_matches_uninterrupted(scenario(
         "scenarios/couette.toml",
-        &["run.average_from=0.02"],
+        &["run.average_from=0.02", "coarse_grain.bins=16"],
     ));
+    assert!(whole.report().coarse_grain.is_some_and(|cg| cg.frames > 0));
 }
 
 #[test]
