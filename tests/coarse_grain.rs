@@ -285,3 +285,42 @@ fn coarse_grained_fields_are_bit_identical_on_1_and_2_threads() {
     assert!(one.iter().any(|&b| b != 0));
     assert_eq!(one, fields(2));
 }
+
+/// On a periodic y with Lees–Edwards images the kernel wraps, and the image
+/// n of a sphere moves at `v + n gamma_dot L_y`: the CG velocity follows the
+/// linear profile `gamma_dot (y - L_y / 2)` into the end bins (where, without
+/// the image velocity, half the kernel would carry the other end's velocity).
+#[test]
+fn uniform_shear_cg_velocity_is_linear_through_the_sliding_images() {
+    let s = Scenario::load(
+        Path::new("scenarios/uniform_shear.toml"),
+        &[
+            "packing.growth_steps=1000".into(),
+            "run.average_from=0.0".into(),
+            "coarse_grain.width_d=0.5".into(),
+            "coarse_grain.bins=16".into(),
+        ],
+    )
+    .unwrap();
+    let mut runner = Runner::new(s, None).unwrap();
+    runner.run_for(0.2, |_| {}).unwrap();
+    let o = runner.diagnostics.coarse_grain().next().unwrap();
+    assert_eq!(o.grid.extension, 0);
+    let mass: f64 = runner.sim.bodies.mass[..runner.sim.n_dynamic()]
+        .iter()
+        .sum();
+    assert!((o.last_frame_mass() / mass - 1.0).abs() < 1e-12);
+    let f = o.long_term().unwrap();
+    let l_y = runner.derived.lengths[1];
+    let v = runner.sim.boundaries.domain.sliding.image_velocity;
+    assert!(v > 0.0);
+    for (k, (&y, u)) in f.centres.iter().zip(&f.velocity).enumerate() {
+        let line = v * (y / l_y - 0.5);
+        eprintln!("bin {k}: u_x {:.4} line {line:.4}", u[0]);
+        assert!(
+            (u[0] - line).abs() < 0.05 * 0.5 * v,
+            "bin {k}: u_x {} vs {line}",
+            u[0]
+        );
+    }
+}

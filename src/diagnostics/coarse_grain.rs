@@ -31,7 +31,9 @@
 //! `sum_k rho_k dy A` is the mass exactly; the grid covers the gap 0..H and
 //! goes on beyond a wall plane in whole bins as far as a kernel reaches (the
 //! smoothed spheres and branches reach past the planes). On a periodic y the
-//! grid is one period and the kernel wraps.
+//! grid is one period and the kernel wraps (with Lees–Edwards images, the
+//! image n of a sphere moving at `v + n V x`, V the images' velocity); `B`
+//! and `Q` need a bounded gap.
 
 use crate::config::CgKernel;
 use crate::engine::Simulation;
@@ -219,12 +221,12 @@ impl CgGrid {
         lo as usize..hi as usize
     }
 
-    /// The shifts of a contribution's periodic images: 0, and `-L, +L` on a periodic y.
+    /// A contribution's periodic images `(n, shift n L)`: n = 0, and -1, +1 on a periodic y.
     #[inline]
-    fn images(&self) -> impl Iterator<Item = f64> {
+    fn images(&self) -> impl Iterator<Item = (f64, f64)> {
         let l = self.period.unwrap_or(0.0);
         let n = if self.period.is_some() { 3 } else { 1 };
-        [0.0, -l, l].into_iter().take(n)
+        [(0.0, 0.0), (-1.0, -l), (1.0, l)].into_iter().take(n)
     }
 }
 
@@ -232,14 +234,26 @@ impl CgGrid {
 /// (the CDF between the bin's edges, so the weights add up to 1).
 #[inline]
 pub fn spread_point(kernel: &Kernel, grid: &CgGrid, y0: f64, mut add: impl FnMut(usize, f64)) {
+    spread_point_images(kernel, grid, y0, |k, w, _| add(k, w));
+}
+
+/// [`spread_point`], with `add(k, w, n)` told the image n (-1, 0, +1) the
+/// weight comes from (on a periodic y, the kernel's part beyond an end).
+#[inline]
+pub fn spread_point_images(
+    kernel: &Kernel,
+    grid: &CgGrid,
+    y0: f64,
+    mut add: impl FnMut(usize, f64, f64),
+) {
     let c = kernel.support;
-    for shift in grid.images() {
+    for (image, shift) in grid.images() {
         let y = y0 + shift;
         let range = grid.range(y - c, y + c);
         let mut below = kernel.cdf(grid.edge(range.start) - y);
         for k in range {
             let next = kernel.cdf(grid.edge(k + 1) - y);
-            add(k, next - below);
+            add(k, next - below, image);
             below = next;
         }
     }
@@ -268,7 +282,7 @@ pub fn spread_branch(
         spread_point(kernel, grid, 0.5 * (yi0 + yj0), |k, w| add(k, w, ry * w));
         return;
     }
-    for shift in grid.images() {
+    for (_, shift) in grid.images() {
         let (yi, yj) = (yi0 + shift, yj0 + shift);
         let range = grid.range(yi.min(yj) - c, yi.max(yj) + c);
         let g = |e: f64| kernel.cdf_integral(e - yj) - kernel.cdf_integral(e - yi);
@@ -294,7 +308,7 @@ pub fn spread_cumulative(
     mut add: impl FnMut(usize, f64, f64),
 ) {
     let c = kernel.support;
-    for shift in grid.images() {
+    for (_, shift) in grid.images() {
         let y = y0 + shift;
         let range = grid.range(y - c, y + c);
         let mut below = kernel.cdf_integral(grid.edge(range.start) - y);
@@ -354,13 +368,17 @@ impl CgBin {
 
 /// Adds the state of `sim` (all free spheres, every contact of the last
 /// force evaluation) to `out` (one [`CgBin`] per grid bin), in a fixed order:
-/// spheres by index, then contacts in list order.
+/// spheres by index, then contacts in list order. With Lees–Edwards images
+/// in y, the image n of a sphere moves at `v + n V x` (V the images' velocity).
 pub fn add_state(sim: &Simulation, kernel: &Kernel, grid: &CgGrid, out: &mut [CgBin]) {
     let b = &sim.bodies;
+    let image_velocity = sim.boundaries.domain.sliding.image_velocity;
     for i in 0..b.n_dynamic {
-        let (m, v) = (b.mass[i], b.velocity[i]);
+        let m = b.mass[i];
         let volume = 4.0 / 3.0 * PI * b.radius[i].powi(3);
-        spread_point(kernel, grid, b.position[i].y, |k, w| {
+        spread_point_images(kernel, grid, b.position[i].y, |k, w, image| {
+            let mut v = b.velocity[i];
+            v.x += image * image_velocity;
             let bin = &mut out[k];
             bin.mass += m * w;
             bin.volume += volume * w;

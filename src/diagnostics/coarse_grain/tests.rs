@@ -31,6 +31,7 @@ fn sim_of(bodies: Bodies, lengths: Vec3, periodic_y: bool) -> Simulation {
         lo: Vec3::zeros(),
         lengths,
         periodic: [true, periodic_y, true],
+        sliding: Default::default(),
     };
     Simulation::new(
         bodies,

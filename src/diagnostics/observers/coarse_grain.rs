@@ -85,7 +85,7 @@ impl CoarseGrain {
         (self.frames > 0).then(|| {
             let mut f = CgFields::new(&self.grid, &self.sums, self.frames);
             let span = self.last_time - self.first_time;
-            if span > 0.0 {
+            if span > 0.0 && self.grid.period.is_none() {
                 f.momentum_rate_below = (self.last_q.iter().zip(&self.first_q))
                     .map(|(l, e)| std::array::from_fn(|a| (l[a] - e[a]) / span))
                     .collect();
@@ -121,8 +121,11 @@ impl Observer for CoarseGrain {
             v.clear();
             v.resize(n, [0.0; 3]);
         }
-        add_momentum_below(sim, &self.kernel, &self.grid, partial, step);
-        cumulative_averages(&self.grid, partial, step, q);
+        if self.grid.period.is_none() {
+            // Momentum below y: a bounded gap only (on a periodic y it has no bottom).
+            add_momentum_below(sim, &self.kernel, &self.grid, partial, step);
+            cumulative_averages(&self.grid, partial, step, q);
+        }
     }
 
     fn accumulate(&mut self, frame: &FrameReport) {
@@ -203,11 +206,13 @@ pub struct CoarseGrainReport {
     /// Wall force per area on the spheres below y, x and y components [Pa].
     pub wall_force_below_x: Vec<f64>,
     pub wall_force_below_y: Vec<f64>,
-    /// Rate of change of the momentum below y over the window, x and y [Pa].
+    /// Rate of change of the momentum below y over the window, x and y [Pa]
+    /// (empty on a periodic y).
     pub momentum_rate_below_x: Vec<f64>,
     pub momentum_rate_below_y: Vec<f64>,
     /// Largest momentum-balance residual `|sigma_.y - B + dQ/dt|` over the
-    /// bins, x and y, over the largest `|sigma_.y|` [-].
+    /// bins, x and y, over the largest `|sigma_.y|` (periodic y: the largest
+    /// `|sigma_.y - mean|`) [-].
     pub balance_residual_x: f64,
     pub balance_residual_y: f64,
 }
@@ -237,8 +242,8 @@ impl CoarseGrainReport {
             wall_force_below_y: f.wall_force_below.iter().map(|b| b[1]).collect(),
             momentum_rate_below_x: f.momentum_rate_below.iter().map(|q| q[0]).collect(),
             momentum_rate_below_y: f.momentum_rate_below.iter().map(|q| q[1]).collect(),
-            balance_residual_x: relative_residual(&f, 0),
-            balance_residual_y: relative_residual(&f, 1),
+            balance_residual_x: relative_residual(&f, 0, o.grid.period.is_some()),
+            balance_residual_y: relative_residual(&f, 1, o.grid.period.is_some()),
             density: f.density,
             solids_fraction: f.solids_fraction,
             temperature: f.temperature,
@@ -246,12 +251,18 @@ impl CoarseGrainReport {
     }
 }
 
-/// `max_k |sigma_a,y - B_a + dQ_a/dt| / max_k |sigma_a,y|` (0 without stress).
-pub fn relative_residual(f: &CgFields, a: usize) -> f64 {
-    let largest = f.stress(a, 1).iter().fold(0.0_f64, |m, s| m.max(s.abs()));
-    let worst = f
-        .balance_residual(a)
-        .iter()
-        .fold(0.0_f64, |m, r| m.max(r.abs()));
+/// `max_k |sigma_a,y - B_a + dQ_a/dt| / max_k |sigma_a,y|` between walls; on
+/// a periodic y (no walls, steady: `d sigma_a,y / dy = 0`) `max_k |sigma_a,y -
+/// mean| / max_k |sigma_a,y|` (0 without stress).
+pub fn relative_residual(f: &CgFields, a: usize, periodic: bool) -> f64 {
+    let sigma = f.stress(a, 1);
+    let largest = sigma.iter().fold(0.0_f64, |m, s| m.max(s.abs()));
+    let residual = if periodic {
+        let mean = sigma.iter().sum::<f64>() / sigma.len().max(1) as f64;
+        sigma.iter().map(|s| s - mean).collect()
+    } else {
+        f.balance_residual(a)
+    };
+    let worst = residual.iter().fold(0.0_f64, |m, r| m.max(r.abs()));
     if largest > 0.0 { worst / largest } else { 0.0 }
 }
