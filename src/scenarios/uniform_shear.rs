@@ -151,9 +151,9 @@ fn start_velocities(sim: &mut Simulation, shear_rate: f64, thermal: f64, seed: u
         .map(|_| Vec3::new(draw(), draw(), draw()) * thermal)
         .collect();
     let mean = c.iter().fold(Vec3::zeros(), |a, x| a + x) / n.max(1) as f64;
-    for i in 0..n {
+    for (i, c) in c.iter().enumerate() {
         let profile = Vec3::new(shear_rate * (b.position[i].y - y_centre), 0.0, 0.0);
-        b.velocity[i] = profile + c[i] - mean;
+        b.velocity[i] = profile + c - mean;
         b.angular_velocity[i] = Vec3::zeros();
     }
 }

@@ -12,8 +12,11 @@ use crate::theory::{RadialDistribution, SimpleShear, simple_shear};
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// The compared quantities: (study metric, label, theory value).
-pub const QUANTITIES: [(&str, &str, fn(&SimpleShear) -> f64); 4] = [
+/// One compared quantity: (study metric, label, its theory value).
+pub type Quantity = (&'static str, &'static str, fn(&SimpleShear) -> f64);
+
+/// The compared quantities.
+pub const QUANTITIES: [Quantity; 4] = [
     ("temperature_star", "T* = T/(d gamma_dot)^2", |t| {
         t.temperature_star
     }),
