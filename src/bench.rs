@@ -69,6 +69,9 @@ pub struct BenchReport {
     pub rebuilds_timed: u64,
     pub pairs: usize,
     pub contacts: usize,
+    /// With a floor: the bed height after the timed steps (95th percentile
+    /// of the flow spheres' z + d/2) [m], for the comparison with LAMMPS.
+    pub bed_height: Option<f64>,
     /// Seconds of the timed steps per phase.
     pub phases: crate::engine::counters::StepCounters,
 }
@@ -96,6 +99,14 @@ impl std::fmt::Display for BenchReport {
         writeln!(f, "rebuilds_timed       {}", self.rebuilds_timed)?;
         writeln!(f, "pairs_listed         {}", self.pairs)?;
         writeln!(f, "contacts             {}", self.contacts)?;
+        writeln!(
+            f,
+            "contacts_per_free    {:.4}",
+            self.contacts as f64 / self.free.max(1) as f64
+        )?;
+        if let Some(h) = self.bed_height {
+            writeln!(f, "bed_height_m         {h:.6}")?;
+        }
         let [(n, pn), (p, pp), (i, pi)] = self.phases.shares();
         writeln!(
             f,
@@ -173,6 +184,11 @@ pub fn run(s: &Scenario, opt: &BenchOptions) -> Result<BenchReport, BenchError> 
         phases: sim.counters,
         pairs: sim.neighbours.len(),
         contacts: sim.neighbours.contacts().count(),
+        bed_height: sim
+            .boundaries
+            .floor
+            .is_some()
+            .then(|| crate::diagnostics::observers::bed::bed_height(&sim)),
     })
 }
 
