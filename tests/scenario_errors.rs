@@ -213,3 +213,48 @@ fn coarse_grain_kernel_and_periodic_width_are_checked() {
     ])
     .expect("a valid [coarse_grain]");
 }
+
+fn uniform_shear_with(overrides: &[&str]) -> String {
+    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    Scenario::load(Path::new("scenarios/uniform_shear.toml"), &o)
+        .expect_err("must be rejected")
+        .to_string()
+}
+
+#[test]
+fn lees_edwards_errors_name_the_key_and_what_is_allowed() {
+    let m = uniform_shear_with(&["lees_edwards.shear_rate=-5.0"]);
+    assert!(
+        m.contains("lees_edwards.shear_rate") && m.contains("-5"),
+        "{m}"
+    );
+    let m = uniform_shear_with(&["lees_edwards.initial_temperature_star=-1.0"]);
+    assert!(m.contains("lees_edwards.initial_temperature_star"), "{m}");
+    // The family needs a fully periodic cell without walls or gravity.
+    let m = uniform_shear_with(&["geometry.periodic=[\"x\", \"z\"]"]);
+    assert!(
+        m.contains("geometry.periodic") && m.contains("x, y and z"),
+        "{m}"
+    );
+    let m = uniform_shear_with(&["walls.bumpy=true"]);
+    assert!(m.contains("walls.bumpy"), "{m}");
+    let m = uniform_shear_with(&["gravity=[0.0, -9.81, 0.0]"]);
+    assert!(m.contains("gravity"), "{m}");
+    // A [lees_edwards] table belongs to kind = "uniform_shear" only.
+    let m = message(&["lees_edwards.shear_rate=5.0"]);
+    assert!(
+        m.contains("lees_edwards") && m.contains("uniform_shear"),
+        "{m}"
+    );
+    // And that kind needs one.
+    let text = std::fs::read_to_string("scenarios/uniform_shear.toml").unwrap();
+    let without: String =
+        text.split("[lees_edwards]").next().unwrap().to_string() + "[run]\nduration = 1.0\n";
+    let m = Scenario::from_toml_str(&without, "inline", &[])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        m.contains("lees_edwards") && m.contains("shear_rate"),
+        "{m}"
+    );
+}
