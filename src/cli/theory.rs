@@ -145,8 +145,10 @@ fn document(rows: &[ComparisonRow], table: &str, args: &UniformShearArgs, comman
     if let Some(dir) = &args.out {
         md += "\n## Figures\n\n";
         for (name, label, _) in QUANTITIES {
-            let png = dir.join("figures").join(format!("{name}_vs_theory.png"));
-            md += &format!("![{label}]({})\n\n", png.display());
+            for (suffix, what) in [("over_theory", "simulation / theory"), ("vs_theory", "")] {
+                let png = dir.join("figures").join(format!("{name}_{suffix}.png"));
+                md += &format!("![{label} {what}]({})\n\n", png.display());
+            }
         }
     }
     md

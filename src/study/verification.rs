@@ -151,8 +151,10 @@ pub fn csv(rows: &[ComparisonRow]) -> String {
     out
 }
 
-/// One figure per quantity against nu: per (e, mu) the simulation's points
-/// with ±1 s.e. and the theory's (no bars).
+/// Per quantity against nu, two figures: `<q>_vs_theory`, per (e, mu) the
+/// simulation's points with ±1 s.e. and the theory's curve (mu = 0; no
+/// bars), and `<q>_over_theory`, the ratio simulation / theory with its
+/// s.e., where 1 is agreement.
 pub fn comparison_figures(rows: &[ComparisonRow]) -> Vec<Figure> {
     let mut groups: Vec<(f64, f64)> = Vec::new();
     for r in rows {
@@ -160,44 +162,55 @@ pub fn comparison_figures(rows: &[ComparisonRow]) -> Vec<Figure> {
             groups.push((r.restitution, r.friction));
         }
     }
-    QUANTITIES
-        .iter()
-        .enumerate()
-        .map(|(q, (name, _, theory))| {
-            let mut curves = Vec::new();
-            for &(e, mu) in &groups {
-                let members = || {
-                    rows.iter()
-                        .filter(move |r| (r.restitution, r.friction) == (e, mu))
+    let mut figures = Vec::new();
+    for (q, (name, _, theory)) in QUANTITIES.iter().enumerate() {
+        let (mut values, mut ratios) = (Vec::new(), Vec::new());
+        for &(e, mu) in &groups {
+            let members: Vec<&ComparisonRow> = rows
+                .iter()
+                .filter(|r| (r.restitution, r.friction) == (e, mu))
+                .collect();
+            let point = |r: &ComparisonRow, scale: f64| {
+                let a = r.simulation[q]?;
+                let stats = Aggregate {
+                    mean: a.mean / scale,
+                    sem: a.sem / scale,
+                    min: a.min / scale,
+                    max: a.max / scale,
+                    n: a.n,
                 };
-                let sim: Vec<PlotPoint> = members()
-                    .filter_map(|r| {
-                        Some(PlotPoint {
-                            x: r.nu,
-                            stats: r.simulation[q]?,
-                        })
+                Some(PlotPoint { x: r.nu, stats })
+            };
+            let label = format!("simulation e = {e}, mu = {mu}");
+            let sim: Vec<PlotPoint> = members.iter().filter_map(|r| point(r, 1.0)).collect();
+            let ratio: Vec<PlotPoint> = members
+                .iter()
+                .filter_map(|r| point(r, theory(&r.theory)))
+                .collect();
+            if !sim.is_empty() {
+                values.push(sorted(label.clone(), sim));
+                ratios.push(sorted(label, ratio));
+            }
+            if mu == 0.0 {
+                let th = members
+                    .iter()
+                    .map(|r| PlotPoint {
+                        x: r.nu,
+                        stats: exact(theory(&r.theory)),
                     })
                     .collect();
-                if !sim.is_empty() {
-                    curves.push(sorted(format!("simulation e = {e}, mu = {mu}"), sim));
-                }
-                if mu == 0.0 {
-                    let th = members()
-                        .map(|r| PlotPoint {
-                            x: r.nu,
-                            stats: exact(theory(&r.theory)),
-                        })
-                        .collect();
-                    curves.push(sorted(format!("Lun et al. 1984, e = {e}"), th));
-                }
+                values.push(sorted(format!("Lun et al. 1984, e = {e}"), th));
             }
-            Figure {
-                metric: format!("{name}_vs_theory"),
+        }
+        for (suffix, curves) in [("vs_theory", values), ("over_theory", ratios)] {
+            figures.push(Figure {
+                metric: format!("{name}_{suffix}"),
                 x_key: "packing.solids_fraction".into(),
                 curves,
-            }
-        })
-        .collect()
+            });
+        }
+    }
+    figures
 }
 
 fn sorted(label: String, mut points: Vec<PlotPoint>) -> Curve {
@@ -244,9 +257,11 @@ mod tests {
         assert!(md.contains("+20.0 % **(out)**"), "{md}");
         assert!(!markdown(&rows, RadialDistribution::CarnahanStarling, 0.25).contains("(out)"));
         let figures = comparison_figures(&rows);
-        assert_eq!(figures.len(), 4);
-        // T*: the simulation's point and the theory's curve.
+        assert_eq!(figures.len(), 8);
+        // T*: the simulation's point and the theory's curve, then their ratio.
         assert_eq!(figures[0].curves.len(), 2);
         assert_eq!(figures[0].curves[1].points[0].stats.mean, t);
+        assert_eq!(figures[1].metric, "temperature_star_over_theory");
+        assert!((figures[1].curves[0].points[0].stats.mean - 1.2).abs() < 1e-12);
     }
 }
