@@ -106,7 +106,8 @@ impl Ours {
 /// The verdict on one claim with a number: reproduced when
 /// `|ours - value| <= tolerance + 2 s.e.`, not reproduced otherwise; but
 /// inconclusive while the error is unknown (one run) or so large that the
-/// test says little: `2 s.e. > max(tolerance, |value| / 4)`.
+/// test says little: `2 s.e. > max(tolerance, |value| / 4)`, and when only
+/// the error bar of fewer than 3 runs brings ours within reach.
 pub fn verdict(claim: &Claim, ours: &Ours) -> &'static str {
     let Some((v, e)) = ours.value_and_error() else {
         return "no data yet";
@@ -120,8 +121,17 @@ pub fn verdict(claim: &Claim, ours: &Ours) -> &'static str {
     if 2.0 * e > claim.tolerance.max(src.abs() / 4.0) {
         return "inconclusive (error bar too wide)";
     }
-    if (v - src).abs() <= claim.tolerance + 2.0 * e {
+    let diff = (v - src).abs();
+    if diff <= claim.tolerance {
         "reproduced"
+    } else if diff <= claim.tolerance + 2.0 * e {
+        // Within the error bar only: with two runs the bar itself is too
+        // uncertain to decide on.
+        if matches!(ours, Ours::Mean(a) if a.n < 3) {
+            "inconclusive (within 2 s.e. of n < 3)"
+        } else {
+            "reproduced"
+        }
     } else {
         "not reproduced"
     }
@@ -382,4 +392,45 @@ fn inline_table(t: &toml::Table) -> String {
         .map(|(k, v)| format!("{k} = {v}"))
         .collect::<Vec<_>>()
         .join(", ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Claim, Ours, verdict};
+    use crate::study::collect::Aggregate;
+
+    fn claim(value: f64, tolerance: f64) -> Claim {
+        toml::from_str(&format!(
+            "section = \"7.5\"\nclaim = \"c\"\nsource = \"s\"\nstudy = \"x.toml\"\n\
+             metric = \"m\"\nvalue = {value}\ntolerance = {tolerance}\n"
+        ))
+        .unwrap()
+    }
+
+    fn mean(mean: f64, sem: f64, n: usize) -> Ours {
+        Ours::Mean(Aggregate {
+            mean,
+            sem,
+            n,
+            min: mean,
+            max: mean,
+        })
+    }
+
+    #[test]
+    fn two_runs_within_their_error_bar_only_are_inconclusive() {
+        let c = claim(5.0, 5.0);
+        // 13.8 ± 2.0: within tolerance + 2 s.e. (9.0) but not the tolerance (5).
+        assert_eq!(
+            verdict(&c, &mean(13.8, 2.0, 2)),
+            "inconclusive (within 2 s.e. of n < 3)"
+        );
+        assert_eq!(verdict(&c, &mean(13.8, 2.0, 3)), "reproduced");
+        assert_eq!(verdict(&c, &mean(9.0, 2.0, 2)), "reproduced");
+        assert_eq!(verdict(&c, &mean(20.0, 2.0, 2)), "not reproduced");
+        assert_eq!(
+            verdict(&c, &mean(9.0, f64::NAN, 1)),
+            "inconclusive (no error bar yet)"
+        );
+    }
 }
