@@ -86,8 +86,34 @@ impl ShearCellFrame {
         p
     }
 
-    /// Adds `other` to these sums, scaled by `w` (-1 to take off).
-    pub fn add(&mut self, other: &Self, w: f64) {
+    /// Adds `other` to these sums, and its collisions and interval to the totals.
+    pub fn add(&mut self, other: &Self) {
+        self.add_scaled(other, 1.0);
+        self.collisions += other.collisions;
+        self.interval += other.interval;
+    }
+
+    /// Takes `other` (the same sums at an earlier frame) off these.
+    pub fn subtract(&mut self, other: &Self) {
+        self.add_scaled(other, -1.0);
+        self.collisions -= other.collisions;
+        self.interval -= other.interval;
+    }
+
+    /// These sums over `frames` frames as a mean frame; the collisions and
+    /// the interval stay totals (a rate is their ratio).
+    pub fn mean(&self, frames: usize) -> Self {
+        let mut m = Self {
+            collisions: self.collisions,
+            interval: self.interval,
+            ..Self::default()
+        };
+        m.add_scaled(self, 1.0 / frames.max(1) as f64);
+        m
+    }
+
+    /// Adds `w` times the stress, temperature and moment sums of `other`.
+    fn add_scaled(&mut self, other: &Self, w: f64) {
         for a in 0..3 {
             for k in 0..3 {
                 self.kinetic_stress[a][k] += w * other.kinetic_stress[a][k];
@@ -97,21 +123,6 @@ impl ShearCellFrame {
             self.c4[a] += w * other.c4[a];
         }
         self.temperature += w * other.temperature;
-        self.interval += w * other.interval;
-        if w >= 0.0 {
-            self.collisions += other.collisions;
-        } else {
-            self.collisions -= other.collisions;
-        }
-    }
-
-    /// These sums over `frames` frames as a mean frame.
-    pub fn mean(&self, frames: usize) -> Self {
-        let mut m = Self::default();
-        m.add(self, 1.0 / frames.max(1) as f64);
-        m.collisions = self.collisions;
-        m.interval = self.interval;
-        m
     }
 }
 

@@ -30,7 +30,7 @@ impl UniformShear {
     /// The sums of the frames since `earlier` (this observer then).
     pub fn since(&self, earlier: &Self) -> Self {
         let mut sums = self.sums;
-        sums.add(&earlier.sums, -1.0);
+        sums.subtract(&earlier.sums);
         Self {
             frames: self.frames - earlier.frames,
             sums,
@@ -55,7 +55,7 @@ impl Observer for UniformShear {
 
     fn accumulate(&mut self, frame: &FrameReport) {
         if let Some((f, _)) = &frame.uniform_shear {
-            self.sums.add(f, 1.0);
+            self.sums.add(f);
             self.frames += 1;
         }
     }
