@@ -73,6 +73,36 @@ fn smoke_study_runs_collects_and_reruns_without_work() {
     assert_eq!(read(&out_file(dir.path(), "aggregate.csv")), aggregate);
 }
 
+/// A fresh checkout has the committed `studies/results/<study>/` and no run
+/// folders: the study is done from those files, and collects to the same
+/// tables.
+#[test]
+fn committed_results_stand_for_missing_run_folders() {
+    let dir = workdir();
+    run_and_collect(dir.path(), "2");
+    let results = read(&out_file(dir.path(), "results.csv"));
+    let aggregate = read(&out_file(dir.path(), "aggregate.csv"));
+    let timing = read(&out_file(dir.path(), "timing.csv"));
+    assert_eq!(timing.lines().count(), 5, "{timing}");
+    let committed = dir.path().join("studies/results/smoke");
+    std::fs::create_dir_all(&committed).unwrap();
+    // One run lost from the committed record: it alone runs again.
+    let kept: Vec<&str> = results
+        .lines()
+        .filter(|l| !l.starts_with("p001,-0.64,0.64,2,"))
+        .collect();
+    std::fs::write(committed.join("results.csv"), kept.join("\n") + "\n").unwrap();
+    std::fs::write(committed.join("timing.csv"), &timing).unwrap();
+    std::fs::remove_dir_all(dir.path().join("studies/out")).unwrap();
+
+    let rerun = run_and_collect(dir.path(), "2");
+    assert!(rerun.contains("4 runs: 1 ran, 3 skipped"), "{rerun}");
+    assert_eq!(read(&out_file(dir.path(), "results.csv")), results);
+    assert_eq!(read(&out_file(dir.path(), "aggregate.csv")), aggregate);
+    let collected = ok(dir.path(), &["study", "collect", "studies/smoke.toml"]);
+    assert!(collected.contains("over 4 runs"), "{collected}");
+}
+
 #[test]
 fn results_do_not_depend_on_jobs() {
     let (one, two) = (workdir(), workdir());

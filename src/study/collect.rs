@@ -13,6 +13,8 @@ pub struct RunRow {
     pub status: RunStatus,
     /// One entry per study metric; `None` when the run did not report it.
     pub metrics: Vec<Option<f64>>,
+    /// `(wall_s, cpu_s)` of a done run, when recorded.
+    pub timing: Option<(f64, f64)>,
 }
 
 /// Mean, standard error (sample sd / sqrt n), n, min, max of some values.
@@ -59,6 +61,7 @@ pub fn collect(study: &Study) -> Result<Collected, StudyError> {
     let aggregate = study.out_dir.join("aggregate.csv");
     write_file(&results, &results_csv(study, &rows))?;
     write_file(&aggregate, &aggregate_csv(study, &rows))?;
+    write_file(&study.out_dir.join("timing.csv"), &timing_csv(study, &rows))?;
     if !study.spec.fit.is_empty() {
         write_file(&study.out_dir.join("fits.csv"), &fits_csv(study, &rows))?;
     }
@@ -72,7 +75,7 @@ pub fn collect(study: &Study) -> Result<Collected, StudyError> {
         &means_table(study, &rows),
     )?;
     Ok(Collected {
-        run_time: run_time(study, &rows),
+        run_time: run_time(&rows),
         rows,
         results,
         aggregate,
@@ -81,24 +84,26 @@ pub fn collect(study: &Study) -> Result<Collected, StudyError> {
     })
 }
 
-/// The summed `(wall_s, cpu_s)` of the done runs' `timing.toml` and how
-/// many had one (runs finished before `cpu_s` was recorded count their
-/// wall-clock time as CPU time).
-fn run_time(study: &Study, rows: &[RunRow]) -> RunTime {
+/// The summed `(wall_s, cpu_s)` of the done runs that recorded them.
+fn run_time(rows: &[RunRow]) -> RunTime {
     rows.iter()
         .filter(|r| r.status == RunStatus::Done)
-        .filter_map(|r| {
-            let text = std::fs::read_to_string(study.run_dir(r.run).join("timing.toml")).ok()?;
-            let table: toml::Table = text.parse().ok()?;
-            let wall = table.get("wall_s")?.as_float()?;
-            let cpu = table.get("cpu_s").and_then(toml::Value::as_float);
-            Some((wall, cpu.unwrap_or(wall)))
-        })
+        .filter_map(|r| r.timing)
         .fold(RunTime::default(), |t, (wall, cpu)| RunTime {
             wall_s: t.wall_s + wall,
             cpu_s: t.cpu_s + cpu,
             runs: t.runs + 1,
         })
+}
+
+/// A run folder's `timing.toml` as `(wall_s, cpu_s)` (runs finished before
+/// `cpu_s` was recorded count their wall-clock time as CPU time).
+fn read_timing(dir: &std::path::Path) -> Option<(f64, f64)> {
+    let text = std::fs::read_to_string(dir.join("timing.toml")).ok()?;
+    let table: toml::Table = text.parse().ok()?;
+    let wall = table.get("wall_s")?.as_float()?;
+    let cpu = table.get("cpu_s").and_then(toml::Value::as_float);
+    Some((wall, cpu.unwrap_or(wall)))
 }
 
 /// A markdown table of the point means: `mean ± s.e. (n)` per metric.
@@ -128,11 +133,14 @@ pub fn means_table(study: &Study, rows: &[RunRow]) -> String {
     out
 }
 
+/// The run's metrics from its folder when it finished there, else from
+/// the archive (`studies/results/<study>/results.csv`).
 fn read_row(study: &Study, run: RunRef) -> Result<RunRow, StudyError> {
     let status = study.status(run);
     let mut metrics = vec![None; study.spec.metrics.len()];
-    if status == RunStatus::Done {
-        let dir = study.run_dir(run);
+    let mut timing = None;
+    let dir = study.run_dir(run);
+    if status == RunStatus::Done && dir.join("done").exists() {
         let family = read_table(&dir.join("metrics.toml"))?;
         let summary = lazy_table(dir.join("summary.toml"));
         let analysis = lazy_table(dir.join("analysis.toml"));
@@ -145,11 +153,18 @@ fn read_row(study: &Study, run: RunRef) -> Result<RunRow, StudyError> {
                 lookup(&family, name)
             };
         }
+        timing = read_timing(&dir);
+    } else if let Some(archived) = study.archived(run).filter(|_| status == RunStatus::Done) {
+        for (slot, name) in metrics.iter_mut().zip(&study.spec.metrics) {
+            *slot = archived.metrics.get(name).copied();
+        }
+        timing = archived.timing;
     }
     Ok(RunRow {
         run,
         status,
         metrics,
+        timing,
     })
 }
 
@@ -242,6 +257,27 @@ fn results_csv(study: &Study, rows: &[RunRow]) -> String {
             )
             .chain([error]);
         out += &csv_row(cells);
+    }
+    out
+}
+
+/// `timing.csv`: what each done run with a recorded cost took (kept apart
+/// from `results.csv`, whose bytes depend on the results only).
+fn timing_csv(study: &Study, rows: &[RunRow]) -> String {
+    let header = ["point".to_string()]
+        .into_iter()
+        .chain(study.keys.iter().cloned())
+        .chain(["seed", "wall_s", "cpu_s"].map(String::from));
+    let mut out = csv_row(header);
+    for r in rows.iter().filter(|r| r.status == RunStatus::Done) {
+        if let Some((wall, cpu)) = r.timing {
+            let cells = point_cells(study, r.run.point).into_iter().chain([
+                study.seeds[r.run.replica].to_string(),
+                wall.to_string(),
+                cpu.to_string(),
+            ]);
+            out += &csv_row(cells);
+        }
     }
     out
 }

@@ -262,6 +262,7 @@ mod tests {
                 (0..2).map(move |replica| RunRow {
                     run: RunRef { point, replica },
                     status: RunStatus::Done,
+                    timing: None,
                     metrics: vec![Some(10.0 * point as f64 + replica as f64)],
                 })
             })

@@ -8,6 +8,7 @@
 //! [`slurm`] writes job scripts for a cluster.
 
 pub mod analysis;
+pub mod archive;
 pub mod collect;
 pub mod figures;
 pub mod fit;

@@ -1,6 +1,7 @@
 //! Points × replicas of a study, their scenarios and run folders.
 
 use super::StudyError;
+use super::archive::Archive;
 use super::spec::{Combine, StudySpec};
 use crate::config::Scenario;
 use std::path::{Path, PathBuf};
@@ -22,6 +23,9 @@ pub struct Study {
     pub points: Vec<Point>,
     /// Seeds of the replicas.
     pub seeds: Vec<u64>,
+    /// The committed results of runs finished elsewhere (a fresh checkout
+    /// has no run folders): see [`super::archive`].
+    pub archive: Archive,
     base_text: String,
 }
 
@@ -72,8 +76,9 @@ impl Study {
         let spec = StudySpec::load(path)?;
         let base_text = super::read_file(&spec.scenario)?;
         let name = spec.name_or(path);
-        let keys = spec.axis.iter().flat_map(|a| a.key_list()).collect();
+        let keys: Vec<String> = spec.axis.iter().flat_map(|a| a.key_list()).collect();
         let points = expand(&spec);
+        let archive = Archive::load(&name, &keys)?;
         let mut study = Self {
             out_dir: Path::new(OUT_ROOT).join(&name),
             path: path.to_owned(),
@@ -81,6 +86,7 @@ impl Study {
             keys,
             points,
             seeds: Vec::new(),
+            archive,
             base_text,
             spec,
         };
@@ -112,18 +118,30 @@ impl Study {
         self.check(&context, &self.overrides(run))
     }
 
-    /// The run's state on disk.
+    /// The run's state: its folder's, unless the folder holds no finished
+    /// result and the archive does.
     pub fn status(&self, run: RunRef) -> RunStatus {
         let dir = self.run_dir(run);
-        if dir.join("done").exists() {
+        let archived = self.archived(run).map(|a| a.status.clone());
+        if dir.join("done").exists() || archived == Some(RunStatus::Done) {
             RunStatus::Done
         } else if let Ok(message) = std::fs::read_to_string(dir.join("error.txt")) {
             RunStatus::Failed(message.trim().to_string())
         } else if dir.join("checkpoint").exists() {
             RunStatus::Interrupted
         } else {
-            RunStatus::Pending
+            archived.unwrap_or(RunStatus::Pending)
         }
+    }
+
+    /// The archived record of `run`, if `results.csv` has one.
+    pub fn archived(&self, run: RunRef) -> Option<&super::archive::ArchivedRun> {
+        let values = self.points[run.point]
+            .assignments
+            .iter()
+            .map(|(_, v)| value_text(v))
+            .collect();
+        self.archive.get(values, self.seeds[run.replica])
     }
 
     /// `points.csv`: point name and axis values.

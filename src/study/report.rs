@@ -5,15 +5,14 @@
 //! regenerates the number and the study's figure. The studies' tables and
 //! figures are copied to `studies/results/<study>/` to be committed.
 
-use super::collect::{Aggregate, aggregate, collect, mean_text, number, significant};
-use super::plan::Study;
+use super::collect::{Aggregate, RunTime, aggregate, collect, mean_text, number, significant};
+use super::plan::{RunStatus, Study};
 use super::{StudyError, create_dir, read_file, write_file};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-/// Where the committed copies of the studies' results go.
-pub const RESULTS_ROOT: &str = "studies/results";
+pub use super::archive::RESULTS_ROOT;
 
 /// The claims file.
 #[derive(Clone, Debug, Deserialize)]
@@ -154,16 +153,14 @@ pub fn report(claims_path: &Path, out: &Path) -> Result<(usize, usize), StudyErr
         path: claims_path.to_owned(),
         message: e.to_string(),
     })?;
-    let mut studies: BTreeMap<PathBuf, (Study, Vec<super::collect::RunRow>, f64)> = BTreeMap::new();
+    let mut studies: BTreeMap<PathBuf, (Study, Vec<super::collect::RunRow>, RunTime)> =
+        BTreeMap::new();
     for c in &claims.claim {
         if !studies.contains_key(&c.study) {
             let study = Study::load(&c.study)?;
             let collected = collect(&study)?;
             copy_results(&study)?;
-            studies.insert(
-                c.study.clone(),
-                (study, collected.rows, collected.run_time.cpu_s),
-            );
+            studies.insert(c.study.clone(), (study, collected.rows, collected.run_time));
         }
     }
     let evaluated: Vec<Evaluated<'_>> = claims
@@ -180,8 +177,16 @@ pub fn report(claims_path: &Path, out: &Path) -> Result<(usize, usize), StudyErr
             })
         })
         .collect::<Result<_, StudyError>>()?;
-    let cpu_s: f64 = studies.values().map(|s| s.2).sum();
-    write_file(out, &markdown(&claims, &evaluated, claims_path, cpu_s))?;
+    let cost = Cost {
+        cpu_s: studies.values().map(|s| s.2.cpu_s).sum(),
+        timed: studies.values().map(|s| s.2.runs).sum(),
+        done: studies
+            .values()
+            .flat_map(|s| &s.1)
+            .filter(|r| r.status == RunStatus::Done)
+            .count(),
+    };
+    write_file(out, &markdown(&claims, &evaluated, claims_path, &cost))?;
     let reproduced = evaluated
         .iter()
         .filter(|e| verdict(e.claim, &e.ours) == "reproduced")
@@ -273,7 +278,13 @@ fn copy_results(study: &Study) -> Result<(), StudyError> {
         }
         Ok(())
     };
-    for name in ["results.csv", "aggregate.csv", "fits.csv", "points.csv"] {
+    for name in [
+        "results.csv",
+        "timing.csv",
+        "aggregate.csv",
+        "fits.csv",
+        "points.csv",
+    ] {
         copy(study.out_dir.join(name), to.join(name))?;
     }
     let figures = study.out_dir.join("figures");
@@ -301,17 +312,29 @@ fn machine() -> String {
     format!("{cpu}, {cores} cores")
 }
 
-fn markdown(claims: &ClaimsFile, evaluated: &[Evaluated<'_>], path: &Path, cpu_s: f64) -> String {
+/// What the studies' done runs cost, as far as it was recorded.
+struct Cost {
+    cpu_s: f64,
+    /// Done runs with a recorded cost.
+    timed: usize,
+    done: usize,
+}
+
+fn markdown(claims: &ClaimsFile, evaluated: &[Evaluated<'_>], path: &Path, cost: &Cost) -> String {
     let mut md = String::from("# Reproduction of the source's results (SPEC §7)\n\n");
     md += "<!-- Generated: do not edit. Edit the claims file and rerun the command below. -->\n\n";
     md += &format!(
         "Regenerate: `granular study report {}` (after `granular study run` of each study \
-         below). Machine: {}. CPU time of all the studies' runs: {:.0} s ({:.2} h; runs \
-         finished before CPU time was recorded count their wall-clock time).\n\n",
+         below). Machine: {}. CPU time of the studies' runs: {:.0} s ({:.2} h) over the {} \
+         of {} done runs whose cost is recorded (runs finished before CPU time was recorded \
+         count their wall-clock time; runs restored from an earlier session's `results.csv`, \
+         written before it kept the cost, count none).\n\n",
         path.display(),
         machine(),
-        cpu_s,
-        cpu_s / 3600.0
+        cost.cpu_s,
+        cost.cpu_s / 3600.0,
+        cost.timed,
+        cost.done
     );
     md += &claims.preamble;
     md += "\n\n| § | claim | source | ours (mean ± s.e. (n)) | verdict | study |\n|---|---|---|---|---|---|\n";
