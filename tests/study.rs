@@ -103,6 +103,45 @@ fn committed_results_stand_for_missing_run_folders() {
     assert!(collected.contains("over 4 runs"), "{collected}");
 }
 
+/// `study report` commits each finished run's small files, so a metric
+/// added to the study later (here a `summary.` one) is read from them on a
+/// fresh checkout, without running again.
+#[test]
+fn a_metric_added_later_is_read_from_the_committed_run_files() {
+    let dir = workdir();
+    run_and_collect(dir.path(), "2");
+    let claims = "[[claim]]\nsection = \"7.1\"\nclaim = \"slip\"\nsource = \"words\"\n\
+                  study = \"studies/smoke.toml\"\nmetric = \"slip_lower\"\n";
+    std::fs::write(dir.path().join("claims.toml"), claims).unwrap();
+    ok(
+        dir.path(),
+        &["study", "report", "claims.toml", "--out", "R.md"],
+    );
+    let copied = dir.path().join(
+        "studies/results/smoke/runs/walls.lower_velocity=-0.32,walls.upper_velocity=0.32/seed1",
+    );
+    for file in ["summary.toml", "metrics.toml", "timing.toml", "done"] {
+        assert!(copied.join(file).exists(), "{file} not committed");
+    }
+    let study = dir.path().join("studies/smoke.toml");
+    let with_metric = read(&study).replace(
+        "metrics = [\"slip_lower\",",
+        "metrics = [\"summary.long_term.velocity.0\", \"slip_lower\",",
+    );
+    std::fs::write(&study, with_metric).unwrap();
+    ok(dir.path(), &["study", "collect", "studies/smoke.toml"]);
+    let local = read(&out_file(dir.path(), "results.csv"));
+    std::fs::remove_dir_all(dir.path().join("studies/out")).unwrap();
+    let rerun = ok(dir.path(), &["study", "run", "studies/smoke.toml"]);
+    assert!(rerun.contains("4 runs: 0 ran, 4 skipped"), "{rerun}");
+    ok(dir.path(), &["study", "collect", "studies/smoke.toml"]);
+    let restored = read(&out_file(dir.path(), "results.csv"));
+    assert_eq!(restored, local);
+    let first_row: Vec<&str> = restored.lines().nth(1).unwrap().split(',').collect();
+    let u0: f64 = first_row[5].parse().expect("the new metric has a value");
+    assert!(u0.is_finite(), "{restored}");
+}
+
 #[test]
 fn results_do_not_depend_on_jobs() {
     let (one, two) = (workdir(), workdir());

@@ -134,31 +134,27 @@ pub fn means_table(study: &Study, rows: &[RunRow]) -> String {
 }
 
 /// The run's metrics from its folder when it finished there, else from
-/// the archive (`studies/results/<study>/results.csv`).
+/// its committed copy (`studies/results/<study>/runs/...`), else from the
+/// committed `results.csv` (see [`super::archive`]).
 fn read_row(study: &Study, run: RunRef) -> Result<RunRow, StudyError> {
     let status = study.status(run);
     let mut metrics = vec![None; study.spec.metrics.len()];
     let mut timing = None;
-    let dir = study.run_dir(run);
-    if status == RunStatus::Done && dir.join("done").exists() {
-        let family = read_table(&dir.join("metrics.toml"))?;
-        let summary = lazy_table(dir.join("summary.toml"));
-        let analysis = lazy_table(dir.join("analysis.toml"));
-        for (slot, name) in metrics.iter_mut().zip(&study.spec.metrics) {
-            *slot = if let Some(path) = name.strip_prefix("summary.") {
-                summary.get()?.as_ref().and_then(|t| lookup(t, path))
-            } else if let Some(path) = name.strip_prefix("analysis.") {
-                analysis.get()?.as_ref().and_then(|t| lookup(t, path))
-            } else {
-                lookup(&family, name)
-            };
+    let folder = [study.run_dir(run), study.archived_run_dir(run)]
+        .into_iter()
+        .find(|dir| dir.join("metrics.toml").exists() && dir.join("done").exists());
+    match (&status, folder, study.archived(run)) {
+        (RunStatus::Done, Some(dir), _) => {
+            metrics = read_folder_metrics(study, &dir)?;
+            timing = read_timing(&dir);
         }
-        timing = read_timing(&dir);
-    } else if let Some(archived) = study.archived(run).filter(|_| status == RunStatus::Done) {
-        for (slot, name) in metrics.iter_mut().zip(&study.spec.metrics) {
-            *slot = archived.metrics.get(name).copied();
+        (RunStatus::Done, None, Some(archived)) => {
+            for (slot, name) in metrics.iter_mut().zip(&study.spec.metrics) {
+                *slot = archived.metrics.get(name).copied();
+            }
+            timing = archived.timing;
         }
-        timing = archived.timing;
+        _ => {}
     }
     Ok(RunRow {
         run,
@@ -166,6 +162,32 @@ fn read_row(study: &Study, run: RunRef) -> Result<RunRow, StudyError> {
         metrics,
         timing,
     })
+}
+
+/// The study's metrics from a finished run folder: `metrics.toml` (family
+/// metrics), `summary.toml` (`summary.<path>`), `analysis.toml`
+/// (`analysis.<path>`).
+fn read_folder_metrics(
+    study: &Study,
+    dir: &std::path::Path,
+) -> Result<Vec<Option<f64>>, StudyError> {
+    let family = read_table(&dir.join("metrics.toml"))?;
+    let summary = lazy_table(dir.join("summary.toml"));
+    let analysis = lazy_table(dir.join("analysis.toml"));
+    study
+        .spec
+        .metrics
+        .iter()
+        .map(|name| {
+            Ok(if let Some(path) = name.strip_prefix("summary.") {
+                summary.get()?.as_ref().and_then(|t| lookup(t, path))
+            } else if let Some(path) = name.strip_prefix("analysis.") {
+                analysis.get()?.as_ref().and_then(|t| lookup(t, path))
+            } else {
+                lookup(&family, name)
+            })
+        })
+        .collect()
 }
 
 /// A TOML file read on first use; `None` when it does not exist.

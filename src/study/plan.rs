@@ -123,7 +123,8 @@ impl Study {
     pub fn status(&self, run: RunRef) -> RunStatus {
         let dir = self.run_dir(run);
         let archived = self.archived(run).map(|a| a.status.clone());
-        if dir.join("done").exists() || archived == Some(RunStatus::Done) {
+        let copied = self.archived_run_dir(run).join("done").exists();
+        if dir.join("done").exists() || copied || archived == Some(RunStatus::Done) {
             RunStatus::Done
         } else if let Ok(message) = std::fs::read_to_string(dir.join("error.txt")) {
             RunStatus::Failed(message.trim().to_string())
@@ -132,6 +133,28 @@ impl Study {
         } else {
             archived.unwrap_or(RunStatus::Pending)
         }
+    }
+
+    /// The committed copy of a finished run's small files (`summary.toml`,
+    /// `metrics.toml`, `analysis.toml`, `timing.toml`, `done`), written by
+    /// `study report`: `studies/results/<study>/runs/<key=value,...>/seed<N>`,
+    /// named by axis values (point names change when an axis gains a value).
+    pub fn archived_run_dir(&self, run: RunRef) -> PathBuf {
+        let values: Vec<String> = self.points[run.point]
+            .assignments
+            .iter()
+            .map(|(k, v)| format!("{k}={}", value_text(v)))
+            .collect();
+        let name = if values.is_empty() {
+            "base".to_string()
+        } else {
+            values.join(",").replace(['/', '\\', ' ', '"'], "_")
+        };
+        Path::new(super::archive::RESULTS_ROOT)
+            .join(&self.name)
+            .join("runs")
+            .join(name)
+            .join(format!("seed{}", self.seeds[run.replica]))
     }
 
     /// The archived record of `run`, if `results.csv` has one.

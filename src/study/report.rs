@@ -268,7 +268,8 @@ fn fit_parameter(study: &Study, claim: &Claim, parameter: &str) -> Result<Ours, 
     Ok(found.unwrap_or(Ours::NotRun))
 }
 
-/// Copies the study's CSV files and PNG figures to `studies/results/<study>/`.
+/// Copies the study's CSV files, PNG figures and its finished runs' small
+/// files to `studies/results/<study>/`.
 fn copy_results(study: &Study) -> Result<(), StudyError> {
     let to = Path::new(RESULTS_ROOT).join(&study.name);
     create_dir(&to.join("figures"))?;
@@ -294,8 +295,29 @@ fn copy_results(study: &Study) -> Result<(), StudyError> {
             copy(p.clone(), to.join("figures").join(entry.file_name()))?;
         }
     }
+    for run in study.runs() {
+        let from = study.run_dir(run);
+        if from.join("done").exists() {
+            let dest = study.archived_run_dir(run);
+            create_dir(&dest)?;
+            for name in RUN_FILES {
+                copy(from.join(name), dest.join(name))?;
+            }
+        }
+    }
     Ok(())
 }
+
+/// The small files of a finished run that `study report` commits (not its
+/// recordings or checkpoints): a later checkout reads new `summary.` and
+/// `analysis.` metrics from them without running again.
+const RUN_FILES: [&str; 5] = [
+    "summary.toml",
+    "metrics.toml",
+    "analysis.toml",
+    "timing.toml",
+    "done",
+];
 
 /// The machine: CPU model and core count (Linux `/proc/cpuinfo`).
 fn machine() -> String {
