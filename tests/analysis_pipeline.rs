@@ -57,3 +57,23 @@ fn pipeline_recovers_hurst_wavelength_and_reconstruction() {
     }
     assert_eq!(s.scalogram.len(), s.scales.len() * vy.len());
 }
+
+/// The dominant db3 detail level of V_y(x) is the one whose band, periods
+/// of 2^j to 2^(j+1) strips, holds the wave: the source's D5, D3 and D2 for
+/// its 35 d, 7.5 d and 4 d wavelengths at strips of d/2 (70, 15, 8 strips).
+#[test]
+fn dominant_dwt_level_holds_the_wavelength() {
+    let spacing = 0.5;
+    for (wavelength_d, level) in [(35.0, 5), (7.5, 3), (3.0, 2)] {
+        let vy: Vec<f64> = (0..512)
+            .map(|k| (2.0 * std::f64::consts::PI * k as f64 * spacing / wavelength_d).sin())
+            .collect();
+        let s = granular::analysis::pipeline::analyse_secondary_flow(&vy, spacing).unwrap();
+        assert_eq!(
+            s.dominant_detail_level,
+            Some(level),
+            "wavelength {wavelength_d} d ({} strips)",
+            wavelength_d / spacing
+        );
+    }
+}

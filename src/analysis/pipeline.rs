@@ -99,6 +99,10 @@ pub struct SecondaryFlowResults {
     /// db3 approximations A1..A5 and details D1..D5 at full length (as `wrcoef`).
     pub approximations: Vec<Vec<f64>>,
     pub details: Vec<Vec<f64>>,
+    /// The detail level j (1..5) of largest energy `sum D_j^2`: the DWT's
+    /// periodicity (SPEC §7.3: D5, D3, D2 at 2U/H = 1, 2, 4 1/s); level j
+    /// holds periods of 2^j to 2^(j+1) strips.
+    pub dominant_detail_level: Option<usize>,
     /// Complex Morlet (cmor1.5-1) scalogram: `scales` (in strips) x positions, row-major.
     pub scales: Vec<f64>,
     pub scalogram: Vec<f64>,
@@ -235,6 +239,7 @@ pub fn analyse_secondary_flow(vy: &[f64], spacing_d: f64) -> Result<SecondaryFlo
     let details = (1..=levels)
         .map(|j| reconstruct_detail(&dec, j))
         .collect::<Result<Vec<_>>>()?;
+    let dominant_detail_level = dominant_level(&details);
     let scales = log_spaced_scales(2.0, (n as f64 / 2.0).max(3.0), 32)?;
     let wavelet = MorletWavelet::new(1.5, 1.0)?;
     let scalogram =
@@ -245,9 +250,22 @@ pub fn analyse_secondary_flow(vy: &[f64], spacing_d: f64) -> Result<SecondaryFlo
         wavelength_d,
         approximations,
         details,
+        dominant_detail_level,
         scales,
         scalogram: scalogram.magnitude,
     })
+}
+
+/// 1 + the index of the detail of largest energy; `None` without energy.
+fn dominant_level(details: &[Vec<f64>]) -> Option<usize> {
+    let energy = |d: &Vec<f64>| d.iter().map(|x| x * x).sum::<f64>();
+    details
+        .iter()
+        .enumerate()
+        .map(|(j, d)| (j + 1, energy(d)))
+        .filter(|(_, e)| *e > 0.0)
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(j, _)| j)
 }
 
 /// Runs every analysis whose input is present; `missing` names what could not run.
@@ -295,6 +313,8 @@ pub struct Headline {
     pub rms_f_y_nonzero: Option<f64>,
     pub diffusion_y: Option<f64>,
     pub vy_wavelength_d: Option<f64>,
+    /// The db3 detail level of largest energy in V_y(x) (1..5).
+    pub vy_dwt_level: Option<f64>,
 }
 
 impl Headline {
@@ -316,6 +336,11 @@ impl Headline {
             rms_f_y_nonzero: i.and_then(|i| i.rms_f_y_nonzero),
             diffusion_y: i.and_then(|i| i.diffusion_y),
             vy_wavelength_d: r.secondary_flow.as_ref().and_then(|s| s.wavelength_d),
+            vy_dwt_level: r
+                .secondary_flow
+                .as_ref()
+                .and_then(|s| s.dominant_detail_level)
+                .map(|j| j as f64),
         }
     }
 }

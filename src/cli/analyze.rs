@@ -221,6 +221,7 @@ fn print_summary(shown: &str, h: &Headline, missing: &[String]) {
     show("RMS F_y* (contacts)", h.rms_f_y_nonzero);
     show("D_y [m^2/s]", h.diffusion_y);
     show("V_y(x) wavelength / d", h.vy_wavelength_d);
+    show("V_y(x) dominant db3 detail level", h.vy_dwt_level);
     for m in missing {
         println!("  missing: {m}");
     }

@@ -331,6 +331,7 @@ pub const ANALYSIS_METRICS: &[&str] = &[
     "rms_f_y_nonzero",
     "diffusion_y",
     "vy_wavelength_d",
+    "vy_dwt_level",
 ];
 
 fn check_metric(name: &str) -> Result<(), StudyError> {
