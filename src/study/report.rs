@@ -303,10 +303,20 @@ fn copy_results(study: &Study) -> Result<(), StudyError> {
             for name in RUN_FILES {
                 copy(from.join(name), dest.join(name))?;
             }
+            // The headline table only: the full results (spectra,
+            // scalograms) run to hundreds of kB, and metrics read the headline.
+            let analysis = dest.join(super::analysis::ANALYSIS_FILE);
+            let text = std::fs::read_to_string(&analysis).unwrap_or_default();
+            if let Some((headline, _)) = text.split_once(FULL_RESULTS) {
+                write_file(&analysis, &format!("{headline}\n"))?;
+            }
         }
     }
     Ok(())
 }
+
+/// Where `analysis.toml`'s headline table ends.
+const FULL_RESULTS: &str = "\n# full results\n";
 
 /// The small files of a finished run that `study report` commits (not its
 /// recordings or checkpoints): a later checkout reads new `summary.` and
