@@ -2,7 +2,7 @@
 //! `aggregate.csv` (per point and metric: mean, standard error, n, min, max)
 //! and, with `[[fit]]` tables, `fits.csv` (see [`super::fit`]).
 
-use super::plan::{RunRef, RunStatus, Study, csv_row, value_text};
+use super::plan::{RunRef, RunStatus, Study, csv_row};
 use super::{StudyError, create_dir, read_file, write_file};
 use std::path::PathBuf;
 
@@ -249,7 +249,7 @@ pub fn lookup(table: &toml::Table, path: &str) -> Option<f64> {
 fn point_cells(study: &Study, point: usize) -> Vec<String> {
     let p = &study.points[point];
     std::iter::once(p.name.clone())
-        .chain(p.assignments.iter().map(|(_, v)| value_text(v)))
+        .chain(p.value_cells())
         .collect()
 }
 

@@ -38,6 +38,14 @@ pub struct Point {
     pub assignments: Vec<(String, toml::Value)>,
 }
 
+impl Point {
+    /// The axis values as CSV cells, in the order of [`Study::keys`] (how
+    /// `results.csv` and `points.csv` write them, and the archive finds them).
+    pub fn value_cells(&self) -> impl Iterator<Item = String> + '_ {
+        self.assignments.iter().map(|(_, v)| value_text(v))
+    }
+}
+
 /// One run: a point and a replica.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct RunRef {
@@ -159,11 +167,7 @@ impl Study {
 
     /// The archived record of `run`, if `results.csv` has one.
     pub fn archived(&self, run: RunRef) -> Option<&super::archive::ArchivedRun> {
-        let values = self.points[run.point]
-            .assignments
-            .iter()
-            .map(|(_, v)| value_text(v))
-            .collect();
+        let values = self.points[run.point].value_cells().collect();
         self.archive.get(values, self.seeds[run.replica])
     }
 
@@ -172,10 +176,7 @@ impl Study {
         let mut out =
             csv_row(std::iter::once("point".to_string()).chain(self.keys.iter().cloned()));
         for p in &self.points {
-            out += &csv_row(
-                std::iter::once(p.name.clone())
-                    .chain(p.assignments.iter().map(|(_, v)| value_text(v))),
-            );
+            out += &csv_row(std::iter::once(p.name.clone()).chain(p.value_cells()));
         }
         out
     }

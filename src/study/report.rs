@@ -305,10 +305,13 @@ fn copy_results(study: &Study) -> Result<(), StudyError> {
             }
             // The headline table only: the full results (spectra,
             // scalograms) run to hundreds of kB, and metrics read the headline.
-            let analysis = dest.join(super::analysis::ANALYSIS_FILE);
-            let text = std::fs::read_to_string(&analysis).unwrap_or_default();
-            if let Some((headline, _)) = text.split_once(FULL_RESULTS) {
-                write_file(&analysis, &format!("{headline}\n"))?;
+            let analysis = super::analysis::ANALYSIS_FILE;
+            if let Ok(text) = std::fs::read_to_string(from.join(analysis)) {
+                let kept = match text.split_once(FULL_RESULTS) {
+                    Some((headline, _)) => format!("{headline}\n"),
+                    None => text,
+                };
+                write_file(&dest.join(analysis), &kept)?;
             }
         }
     }
@@ -321,13 +324,8 @@ const FULL_RESULTS: &str = "\n# full results\n";
 /// The small files of a finished run that `study report` commits (not its
 /// recordings or checkpoints): a later checkout reads new `summary.` and
 /// `analysis.` metrics from them without running again.
-const RUN_FILES: [&str; 5] = [
-    "summary.toml",
-    "metrics.toml",
-    "analysis.toml",
-    "timing.toml",
-    "done",
-];
+/// `analysis.toml` is written apart, cut to its headline.
+const RUN_FILES: [&str; 4] = ["summary.toml", "metrics.toml", "timing.toml", "done"];
 
 /// The machine: CPU model and core count (Linux `/proc/cpuinfo`).
 fn machine() -> String {
