@@ -683,6 +683,17 @@ fn fits_recover_exact_parameters() {
 }
 
 #[test]
+fn linear_fit_standard_errors_match_hand_computed_values() {
+    // x = 0..3, y = 1, 3, 2, 5: slope 1.1, intercept 1.1, SS_res 2.7,
+    // s^2 = 1.35, S_xx = 5, <x> = 1.5: se(b) = sqrt(1.35 / 5) = 0.519615,
+    // se(a) = sqrt(1.35 (1/4 + 2.25 / 5)) = sqrt(0.945) = 0.972111.
+    let lin = linear_fit(&[0.0, 1.0, 2.0, 3.0], &[1.0, 3.0, 2.0, 5.0]).unwrap();
+    assert!((lin.slope - 1.1).abs() < 1e-12 && (lin.intercept - 1.1).abs() < 1e-12);
+    assert!((lin.slope_std_error - 0.27f64.sqrt()).abs() < 1e-12);
+    assert!((lin.intercept_std_error - 0.945f64.sqrt()).abs() < 1e-12);
+}
+
+#[test]
 fn fits_of_noisy_data_are_within_tolerance() {
     let mut r = rng(61);
     let x: Vec<f64> = (0..200).map(|i| i as f64 * 0.05).collect();

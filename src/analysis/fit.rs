@@ -24,6 +24,9 @@ pub struct LinearFit {
     /// Standard error of the slope, `sqrt(SS_res / ((n - 2) S_xx))`
     /// (zero when only two points are given).
     pub slope_std_error: f64,
+    /// Standard error of the intercept,
+    /// `sqrt(SS_res / (n - 2) (1/n + <x>^2 / S_xx))` (zero for two points).
+    pub intercept_std_error: f64,
     /// Number of points fitted.
     pub points: usize,
 }
@@ -142,16 +145,15 @@ where
         })
         .sum();
     let r_squared = r_squared_from(ss_res, syy);
-    let slope_std_error = if n > 2 {
-        (ss_res / ((nf - 2.0) * sxx)).sqrt()
-    } else {
-        0.0
-    };
+    let residual_variance = if n > 2 { ss_res / (nf - 2.0) } else { 0.0 };
+    let slope_std_error = (residual_variance / sxx).sqrt();
+    let intercept_std_error = (residual_variance * (1.0 / nf + mx * mx / sxx)).sqrt();
     Ok(LinearFit {
         intercept,
         slope,
         r_squared,
         slope_std_error,
+        intercept_std_error,
         points: n,
     })
 }

@@ -13,6 +13,7 @@
 //! | [`cwt`] | complex Morlet continuous wavelet transform (scalogram) | `psi(t) = (pi f_b)^(-1/2) e^(2 pi i f_c t) e^(-t^2/f_b)` |
 //! | [`dwt`] | Daubechies Mallat filter bank, `wavedec`/`waverec`/`wrcoef`, denoising | `x = A_J + D_J + ... + D_1` |
 //! | [`stats`] | histograms, mean, variance, RMS (also over non-zero samples) | `rms = sqrt(<x^2>)` |
+//! | [`peaks`] | histogram peaks and their prominence (layers of Y*) | `h_i - max(left base, right base)` |
 //! | [`msd`] | mean square displacement and diffusion coefficient | `<\|dr\|^2> = 2 d D t` |
 //! | [`fit`] | least-squares linear, exponential and power-law fits | `T_c = T_0 exp(-k (phi - 1))` |
 //! | [`input`] | analysis inputs from recordings (merged by step) or plain tables | dt from `dt_s` or `sim_time` |
@@ -30,6 +31,7 @@ pub mod fit;
 pub mod hurst;
 pub mod input;
 pub mod msd;
+pub mod peaks;
 pub mod pipeline;
 pub mod spectrum;
 pub mod stats;

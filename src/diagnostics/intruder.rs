@@ -10,6 +10,28 @@ use crate::engine::particles::Vec3;
 /// Number of collision-angle bins (12 degrees each).
 pub const ANGLE_BINS: usize = 30;
 
+/// Fractions of the collision angles in the quadrants I (0-90 deg), II,
+/// III, IV (270-360 deg) of the XY plane, from the 12-deg histogram: the
+/// bins across 90 and 270 deg split half and half. Zeros with no contact.
+pub fn quadrant_fractions(histogram: &[f64]) -> [f64; 4] {
+    let width = 360.0 / histogram.len().max(1) as f64;
+    let mut q = [0.0; 4];
+    for (k, &n) in histogram.iter().enumerate() {
+        // Split the bin [a, b) over the quadrants it overlaps.
+        let (a, b) = (k as f64 * width, (k + 1) as f64 * width);
+        for (j, slot) in q.iter_mut().enumerate() {
+            let (lo, hi) = (90.0 * j as f64, 90.0 * (j + 1) as f64);
+            let overlap = (b.min(hi) - a.max(lo)).max(0.0);
+            *slot += n * overlap / width;
+        }
+    }
+    let total: f64 = q.iter().sum();
+    if total > 0.0 {
+        q.iter_mut().for_each(|x| *x /= total);
+    }
+    q
+}
+
 /// The intruder's state and contacts at one frame.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct IntruderSample {

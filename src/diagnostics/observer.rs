@@ -307,6 +307,15 @@ pub struct IntruderReport {
     pub mean_contacts: f64,
     /// Cumulative collision-angle counts, 30 bins of 12 deg.
     pub collision_angle_histogram: Vec<f64>,
+    /// Fractions of those angles in the quadrants I..IV (SPEC §7.2: II, IV).
+    pub collision_quadrants: [f64; 4],
+    /// Frames per bin of Y*, 100 bins over [0, 1] (SPEC §6).
+    pub y_star_histogram: Vec<f64>,
+    /// Layer peaks of that histogram (prominence >= 20 % of its highest
+    /// smoothed bin, `analysis::peaks`), and their mean spacing / d.
+    pub layer_peaks: usize,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub layer_spacing_d: Option<f64>,
     /// Upper/lower contacts per strip sampled at frames: T = contacts per
     /// frame spent in the strip.
     pub contacts_per_frame: StripAsymmetry,
@@ -392,9 +401,20 @@ pub struct RunReport {
     /// Binary mixture: long-term mean segregation index.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub segregation_index: Option<f64>,
+    /// Binary mixture: first time the 1 s running mean of the index reaches
+    /// 90 % of that long-term mean [s].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub segregation_time_90: Option<f64>,
+    /// Binary mixture: the large species' share of the solids volume,
+    /// long-term, in the two wall zones and in the two centre zones.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub large_share_wall_centre: Option<[f64; 2]>,
     /// Annulus: long-term mean bed height [m].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub bed_height: Option<f64>,
+    /// Annulus: long-term mean v_z / U in the bed next to the moving wall.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub yz_vz_inner_over_u: Option<f64>,
     pub wall_normal_stress: Vec<f64>,
     pub wall_shear_stress: Vec<f64>,
     pub zone_centres_over_h: Vec<f64>,

@@ -96,6 +96,11 @@ impl ScenarioFamily for Annulus {
         if let Some(h) = report.bed_height {
             m.push(("bed_height".into(), h));
         }
+        if let Some(v) = report.yz_vz_inner_over_u {
+            m.push(("yz_vz_inner_over_u".into(), v));
+        }
+        let surfaced = report.intruders.iter().filter(|i| i.rise_time.is_some());
+        m.push(("intruders_surfaced".into(), surfaced.count() as f64));
         m
     }
 }

@@ -61,6 +61,13 @@ impl ScenarioFamily for Binary {
         if let Some(i) = report.segregation_index {
             m.push(("segregation_index".into(), i));
         }
+        if let Some(t) = report.segregation_time_90 {
+            m.push(("segregation_time_90".into(), t));
+        }
+        if let Some([wall, centre]) = report.large_share_wall_centre {
+            m.push(("large_fraction_wall".into(), wall));
+            m.push(("large_fraction_centre".into(), centre));
+        }
         m
     }
 }

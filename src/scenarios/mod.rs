@@ -140,7 +140,9 @@ pub fn stop_reason(when: StopWhen, diagnostics: &Diagnostics) -> Option<String> 
 }
 
 /// The metrics every family reports: slips, mean temperature, and per
-/// intruder `intruder.<k>.critical_time`, rise time, RMS figures and, per
+/// intruder `intruder.<k>.critical_time`, rise time and speed, RMS figures,
+/// the fraction of collision angles in quadrants II and IV, the layer
+/// peaks of the Y* histogram and their spacing / d, and, per
 /// strip s it was in, the contact asymmetry `intruder.<k>.asymmetry.<s>`
 /// (contacts per frame) and `intruder.<k>.asymmetry_events.<s>` (events).
 pub fn common_metrics(r: &RunReport) -> Vec<(String, f64)> {
@@ -167,6 +169,17 @@ pub fn common_metrics(r: &RunReport) -> Vec<(String, f64)> {
         }
         if let Some(t) = i.rise_time {
             m.push((key("rise_time"), t));
+        }
+        if let Some(v) = i.rise_speed {
+            m.push((key("rise_speed"), v));
+        }
+        let q = i.collision_quadrants;
+        if q.iter().sum::<f64>() > 0.0 {
+            m.push((key("quadrants_ii_iv"), q[1] + q[3]));
+        }
+        m.push((key("layer_peaks"), i.layer_peaks as f64));
+        if let Some(s) = i.layer_spacing_d {
+            m.push((key("layer_spacing_d"), s));
         }
         for (name, strips) in [
             ("asymmetry", &i.contacts_per_frame),

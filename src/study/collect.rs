@@ -184,10 +184,38 @@ fn read_folder_metrics(
             } else if let Some(path) = name.strip_prefix("analysis.") {
                 analysis.get()?.as_ref().and_then(|t| lookup(t, path))
             } else {
-                lookup(&family, name)
+                match lookup(&family, name) {
+                    Some(v) => Some(v),
+                    None => summary
+                        .get()?
+                        .as_ref()
+                        .and_then(|t| derived_metric(t, name)),
+                }
             })
         })
         .collect()
+}
+
+/// A family metric that an older run's `metrics.toml` lacks, derived from
+/// its `summary.toml` as the family derives it now:
+/// `intruder.<k>.quadrants_ii_iv` from the collision-angle histogram.
+fn derived_metric(summary: &toml::Table, name: &str) -> Option<f64> {
+    let k: usize = name
+        .strip_prefix("intruder.")?
+        .strip_suffix(".quadrants_ii_iv")?
+        .parse()
+        .ok()?;
+    let histogram: Vec<f64> = summary
+        .get("intruders")?
+        .as_array()?
+        .get(k)?
+        .get("collision_angle_histogram")?
+        .as_array()?
+        .iter()
+        .filter_map(number)
+        .collect();
+    let q = crate::diagnostics::intruder::quadrant_fractions(&histogram);
+    (q.iter().sum::<f64>() > 0.0).then(|| q[1] + q[3])
 }
 
 /// A TOML file read on first use; `None` when it does not exist.

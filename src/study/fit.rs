@@ -4,7 +4,8 @@
 //! `linear` `y = a + b x`, `exponential` `y = T_0 exp(-k (x - 1))` (the
 //! source's `T_c(phi)`), `power_law` `y = A x^p`; the exponential and the
 //! power law are straight lines in log space, whose slope error gives the
-//! error of `k` and `p`.
+//! error of `k` and `p`, and whose intercept error that of `T_0` and `A`
+//! (to first order).
 
 use crate::analysis::fit::linear_fit;
 use serde::Deserialize;
@@ -69,14 +70,22 @@ pub fn fit(model: FitModel, x: &[f64], y: &[f64]) -> Option<FitResult> {
         .unzip();
     let line = linear_fit(&xs, &ys).ok()?;
     let se = (line.points > 2).then_some(line.slope_std_error);
+    let se_a = (line.points > 2).then_some(line.intercept_std_error);
+    // T_0 = e^a and A = 10^a: first-order propagation of se(a),
+    // se(T_0) = T_0 se(a), se(A) = A ln(10) se(a).
+    let (t0, prefactor) = (line.intercept.exp(), 10f64.powf(line.intercept));
     let parameters = match model {
         FitModel::Linear => vec![
-            ("intercept", line.intercept, None),
+            ("intercept", line.intercept, se_a),
             ("slope", line.slope, se),
         ],
-        FitModel::Exponential => vec![("t0", line.intercept.exp(), None), ("k", -line.slope, se)],
+        FitModel::Exponential => vec![("t0", t0, se_a.map(|s| t0 * s)), ("k", -line.slope, se)],
         FitModel::PowerLaw => vec![
-            ("prefactor", 10f64.powf(line.intercept), None),
+            (
+                "prefactor",
+                prefactor,
+                se_a.map(|s| prefactor * 10f64.ln() * s),
+            ),
             ("exponent", line.slope, se),
         ],
     };

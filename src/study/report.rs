@@ -49,13 +49,27 @@ pub struct Claim {
     #[serde(default)]
     pub by_value: Option<f64>,
     /// The source's number: reproduced when |ours − value| ≤ tolerance + 2 s.e.
+    /// With `bound`, the source's claim is one-sided: ours above (below) it.
     #[serde(default)]
     pub value: Option<f64>,
+    /// `"above"` or `"below"`: reproduced when ours is more than 2 s.e.
+    /// above (below) `value`, not reproduced when more than 2 s.e. on the
+    /// other side; `tolerance` is not used.
+    #[serde(default)]
+    pub bound: Option<Bound>,
     #[serde(default)]
     pub tolerance: f64,
     /// What was tried, what differs (markdown).
     #[serde(default)]
     pub note: String,
+}
+
+/// The side of `value` a one-sided claim puts the result on.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Bound {
+    Above,
+    Below,
 }
 
 /// Our number for a claim.
@@ -117,6 +131,9 @@ pub fn verdict(claim: &Claim, ours: &Ours) -> &'static str {
     let Some(e) = e else {
         return "inconclusive (no error bar yet)";
     };
+    if let Some(bound) = claim.bound {
+        return one_sided_verdict(bound, v - src, e);
+    }
     if 2.0 * e > claim.tolerance.max(src.abs() / 4.0) {
         return "inconclusive (error bar too wide)";
     }
@@ -133,6 +150,21 @@ pub fn verdict(claim: &Claim, ours: &Ours) -> &'static str {
         }
     } else {
         "not reproduced"
+    }
+}
+
+/// Verdict of a one-sided claim, `excess` = ours − the bound, `e` its s.e.
+fn one_sided_verdict(bound: Bound, excess: f64, e: f64) -> &'static str {
+    let signed = match bound {
+        Bound::Above => excess,
+        Bound::Below => -excess,
+    };
+    if signed > 2.0 * e {
+        "reproduced"
+    } else if signed < -2.0 * e {
+        "not reproduced"
+    } else {
+        "inconclusive (within 2 s.e. of the bound)"
     }
 }
 
@@ -419,6 +451,9 @@ fn details(e: &Evaluated<'_>) -> String {
             c.by_value.map_or(String::new(), |b| format!(" at {b}"))
         ))
     );
+    if let Some(test) = criterion(c) {
+        md += &format!("- Test: {test}\n");
+    }
     md += &format!(
         "- Command: `granular study run {0} && granular study collect {0}`\n",
         c.study.display()
@@ -438,6 +473,19 @@ fn details(e: &Evaluated<'_>) -> String {
         );
     }
     md
+}
+
+/// The claim's numeric test, in words (none for a qualitative claim).
+fn criterion(c: &Claim) -> Option<String> {
+    let v = significant(c.value?);
+    Some(match c.bound {
+        Some(Bound::Above) => format!("ours more than 2 s.e. above {v}"),
+        Some(Bound::Below) => format!("ours more than 2 s.e. below {v}"),
+        None => format!(
+            "|ours − {v}| ≤ {} (+ 2 s.e. with n ≥ 3)",
+            significant(c.tolerance)
+        ),
+    })
 }
 
 fn inline_table(t: &toml::Table) -> String {
@@ -485,5 +533,22 @@ mod tests {
             verdict(&c, &mean(9.0, f64::NAN, 1)),
             "inconclusive (no error bar yet)"
         );
+    }
+
+    #[test]
+    fn one_sided_claims_need_two_standard_errors_on_their_side() {
+        let mut above = claim(0.5, 0.0);
+        above.bound = Some(super::Bound::Above);
+        // 0.62 ± 0.05: 2.4 s.e. above 0.5.
+        assert_eq!(verdict(&above, &mean(0.62, 0.05, 3)), "reproduced");
+        assert_eq!(
+            verdict(&above, &mean(0.58, 0.05, 3)),
+            "inconclusive (within 2 s.e. of the bound)"
+        );
+        assert_eq!(verdict(&above, &mean(0.38, 0.05, 3)), "not reproduced");
+        let mut below = above.clone();
+        below.bound = Some(super::Bound::Below);
+        assert_eq!(verdict(&below, &mean(0.38, 0.05, 3)), "reproduced");
+        assert_eq!(verdict(&below, &mean(0.62, 0.05, 3)), "not reproduced");
     }
 }

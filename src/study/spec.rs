@@ -104,7 +104,12 @@ const COMMON_METRICS: &[&str] = &[
     "slip_upper",
     "mean_temperature",
     "segregation_index",
+    "segregation_time_90",
+    "large_fraction_centre",
+    "large_fraction_wall",
     "bed_height",
+    "intruders_surfaced",
+    "yz_vz_inner_over_u",
 ];
 
 /// Per-intruder metric names, as `intruder.<k>.<name>`.
@@ -114,6 +119,10 @@ const INTRUDER_METRICS: &[&str] = &[
     "rms_fy_nonzero_normalised",
     "crossing_time",
     "rise_time",
+    "rise_speed",
+    "quadrants_ii_iv",
+    "layer_peaks",
+    "layer_spacing_d",
 ];
 
 /// Per-intruder, per-strip metric names, as `intruder.<k>.<name>.<strip>`:

@@ -260,7 +260,7 @@ impl Observer for Bed {
         self.log_profiles(rec, ctx)
     }
 
-    fn report(&self, sim: &Simulation, _ctx: &DiagnosticsContext, report: &mut RunReport) {
+    fn report(&self, sim: &Simulation, ctx: &DiagnosticsContext, report: &mut RunReport) {
         for ((rep, rise), &i) in report
             .intruders
             .iter_mut()
@@ -273,10 +273,34 @@ impl Observer for Bed {
                 .map(|t| (sim.bodies.position[i].z - rise.0) / t.max(1e-12));
         }
         report.bed_height = (self.frames > 0).then(|| self.bed_height / self.frames as f64);
+        report.yz_vz_inner_over_u = report.bed_height.and_then(|h| self.inner_wall_vz(h, ctx));
     }
 }
 
 impl Bed {
+    /// Long-term mean v_z / U of the YZ map cells next to the moving wall
+    /// (centres at y < 2 d) inside the bed (1 d < z < `bed_height` - 1 d):
+    /// the upward (> 0) or downward leg of the YZ secondary flow (SPEC §7.5).
+    fn inner_wall_vz(&self, bed_height: f64, ctx: &DiagnosticsContext) -> Option<f64> {
+        let (cols, rows) = self.map_shape;
+        if self.frames == 0 || self.map_vz.len() != cols * rows {
+            return None;
+        }
+        let d = ctx.diameter;
+        let (width, height) = (ctx.gap / cols as f64, ctx.height / rows as f64);
+        let wall_cols = ((2.0 * d / width).round() as usize).clamp(1, cols);
+        let in_bed = |r: usize| {
+            let z = (r as f64 + 0.5) * height;
+            z > d && z < bed_height - d
+        };
+        let cells: Vec<f64> = (0..rows)
+            .filter(|&r| in_bed(r))
+            .flat_map(|r| (0..wall_cols).map(move |c| r * cols + c))
+            .map(|k| self.map_vz[k] / self.frames as f64)
+            .collect();
+        (!cells.is_empty()).then(|| cells.iter().sum::<f64>() / cells.len() as f64)
+    }
+
     /// Height profiles (this frame and long-term) and the long-term YZ maps.
     fn log_profiles(
         &self,
