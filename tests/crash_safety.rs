@@ -187,4 +187,6 @@ fn the_size_guard_refuses_a_huge_cell_before_packing() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("--max-particles 100"), "{err}");
+    // Refused before anything else: no thread choice, no "packing ..." line.
+    assert!(!err.contains("packing couette") && !err.contains("worker thread"), "{err}");
 }
