@@ -188,5 +188,8 @@ fn the_size_guard_refuses_a_huge_cell_before_packing() {
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("--max-particles 100"), "{err}");
     // Refused before anything else: no thread choice, no "packing ..." line.
-    assert!(!err.contains("packing couette") && !err.contains("worker thread"), "{err}");
+    assert!(
+        !err.contains("packing couette") && !err.contains("worker thread"),
+        "{err}"
+    );
 }

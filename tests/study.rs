@@ -497,6 +497,67 @@ fn collect_draws_study_rrd_and_figures_from_the_aggregate() {
 }
 
 #[test]
+fn collect_draws_the_profiles_of_run_summaries() {
+    let dir = workdir();
+    let study = dir.path().join("studies/smoke.toml");
+    let text = read(&study).replace(
+        "keep_recording = \"none\"",
+        "keep_recording = \"none\"\nprofiles = [\"summary.long_term.velocity\"]",
+    );
+    std::fs::write(&study, text).unwrap();
+    run_and_collect(dir.path(), "2");
+    for ext in ["svg", "png"] {
+        let f = out_file(
+            dir.path(),
+            &format!("figures/summary.long_term.velocity.{ext}"),
+        );
+        assert!(
+            std::fs::metadata(&f).is_ok_and(|m| m.len() > 1000),
+            "{}",
+            f.display()
+        );
+    }
+    // Each zone's entry is the mean ± s.e. of that zone over the point's two runs.
+    let zone = |point: &str, seed: u64, k: usize| -> f64 {
+        let s: toml::Table = read(&out_file(
+            dir.path(),
+            &format!("{point}/seed{seed}/summary.toml"),
+        ))
+        .parse()
+        .unwrap();
+        s["long_term"]["velocity"][k].as_float().unwrap()
+    };
+    let csv = read(&out_file(dir.path(), "profiles.csv"));
+    let rows: Vec<Vec<&str>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), 2 * 16, "{csv}");
+    for r in &rows {
+        let k: usize = r[2].parse().unwrap();
+        let want = aggregate(&[zone(r[0], 1, k), zone(r[0], 2, k)]).unwrap();
+        let (mean, sem): (f64, f64) = (r[4].parse().unwrap(), r[5].parse().unwrap());
+        assert!(
+            (mean - want.mean).abs() < 1e-12 && (sem - want.sem).abs() < 1e-12,
+            "{r:?}"
+        );
+        assert_eq!(r[6], "2");
+        assert!((r[3].parse::<f64>().unwrap() - (k as f64 + 0.5) / 16.0).abs() < 1e-12);
+    }
+    // A profile that is not a summary array is refused, naming the key.
+    let bad = read(&study).replace("summary.long_term.velocity", "long_term.velocity");
+    std::fs::write(&study, bad).unwrap();
+    let out = granular_in(dir.path(), &["study", "collect", "studies/smoke.toml"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("profiles[0]") && err.contains("summary.<path>"),
+        "{err}"
+    );
+}
+
+#[test]
 fn report_sets_each_claim_beside_our_mean_and_a_verdict() {
     let dir = workdir();
     run_and_collect(dir.path(), "2");

@@ -66,7 +66,24 @@ pub fn collect(study: &Study) -> Result<Collected, StudyError> {
         write_file(&study.out_dir.join("fits.csv"), &fits_csv(study, &rows))?;
     }
     let figs = super::figures::figures(study, &rows);
-    let figures = super::figures::write_figures(&figs, &study.out_dir.join("figures"))?;
+    let mut profiles = Vec::new();
+    let mut profile_rows = String::from("point,profile,k,x,mean,sem,n\n");
+    for path in &study.spec.profiles {
+        let means = profile_aggregates(study, &rows, path)?;
+        for (p, stats) in &means {
+            for (k, a) in stats.iter().enumerate() {
+                let x = (k as f64 + 0.5) / stats.len() as f64;
+                let name = &study.points[*p].name;
+                profile_rows += &format!("{name},{path},{k},{x},{},{},{}\n", a.mean, a.sem, a.n);
+            }
+        }
+        profiles.extend(super::figures::profile_figure(study, path, &means));
+    }
+    if !study.spec.profiles.is_empty() {
+        write_file(&study.out_dir.join("profiles.csv"), &profile_rows)?;
+    }
+    let all: Vec<_> = figs.iter().chain(&profiles).cloned().collect();
+    let figures = super::figures::write_figures(&all, &study.out_dir.join("figures"))?;
     let recording = study.out_dir.join("study.rrd");
     super::recording::write_study_recording(
         &recording,
@@ -258,8 +275,13 @@ fn read_table(path: &std::path::Path) -> Result<toml::Table, StudyError> {
 /// metrics are flat keys with dots), else table keys and array indices,
 /// e.g. `steady_state.time` or `intruders.0.critical_time`.
 pub fn lookup(table: &toml::Table, path: &str) -> Option<f64> {
+    number(lookup_value(table, path)?)
+}
+
+/// The value at a dotted `path` of `table`, as [`lookup`] finds it.
+fn lookup_value<'a>(table: &'a toml::Table, path: &str) -> Option<&'a toml::Value> {
     if let Some(v) = table.get(path) {
-        return number(v);
+        return Some(v);
     }
     let (head, rest) = path.split_once('.')?;
     let mut value = table.get(head)?;
@@ -270,7 +292,46 @@ pub fn lookup(table: &toml::Table, path: &str) -> Option<f64> {
             _ => return None,
         };
     }
-    number(value)
+    Some(value)
+}
+
+/// Per point, the element-wise statistics of the summary array `path`
+/// (`summary.<path>`) over the done runs whose summary has it, all of the
+/// length of the first found; points with no such run are left out.
+pub(crate) fn profile_aggregates(
+    study: &Study,
+    rows: &[RunRow],
+    path: &str,
+) -> Result<Vec<(usize, Vec<Aggregate>)>, StudyError> {
+    let inner = path.strip_prefix("summary.").unwrap_or(path);
+    let mut per_point: Vec<Vec<Vec<f64>>> = vec![Vec::new(); study.points.len()];
+    for row in rows.iter().filter(|r| r.status == RunStatus::Done) {
+        let Some(dir) = [study.run_dir(row.run), study.archived_run_dir(row.run)]
+            .into_iter()
+            .find(|d| d.join("summary.toml").exists() && d.join("done").exists())
+        else {
+            continue;
+        };
+        let table = read_table(&dir.join("summary.toml"))?;
+        if let Some(toml::Value::Array(a)) = lookup_value(&table, inner) {
+            let values: Vec<f64> = a.iter().filter_map(number).collect();
+            if values.len() == a.len() && !values.is_empty() {
+                per_point[row.run.point].push(values);
+            }
+        }
+    }
+    Ok(per_point
+        .into_iter()
+        .enumerate()
+        .filter_map(|(p, runs)| {
+            let n = runs.first()?.len();
+            let runs: Vec<&Vec<f64>> = runs.iter().filter(|r| r.len() == n).collect();
+            let stats = (0..n)
+                .map(|k| aggregate(&runs.iter().map(|r| r[k]).collect::<Vec<_>>()))
+                .collect::<Option<Vec<_>>>()?;
+            Some((p, stats))
+        })
+        .collect())
 }
 
 /// The point name and axis values of a point, as CSV cells.

@@ -117,6 +117,48 @@ pub fn figures(study: &Study, rows: &[RunRow]) -> Vec<Figure> {
         .collect()
 }
 
+/// The figure of a summary array (`profiles` of the study file): one curve
+/// per point, element k at `(k + 1/2) / n` (the zone centre `y/H`, or the
+/// bin centre of `Y*`), mean ± s.e. over the point's replicas.
+pub fn profile_figure(
+    study: &Study,
+    path: &str,
+    means: &[(usize, Vec<Aggregate>)],
+) -> Option<Figure> {
+    let curves: Vec<Curve> = means
+        .iter()
+        .map(|(p, stats)| {
+            let n = stats.len() as f64;
+            let label = study.points[*p]
+                .assignments
+                .iter()
+                .map(|(k, v)| format!("{k} = {v}"))
+                .collect::<Vec<_>>()
+                .join(", ");
+            Curve {
+                label: if label.is_empty() {
+                    path.to_string()
+                } else {
+                    label
+                },
+                points: stats
+                    .iter()
+                    .enumerate()
+                    .map(|(k, &s)| PlotPoint {
+                        x: (k as f64 + 0.5) / n,
+                        stats: s,
+                    })
+                    .collect(),
+            }
+        })
+        .collect();
+    (!curves.is_empty()).then(|| Figure {
+        metric: path.to_string(),
+        x_key: "(k + 1/2) / n: y/H of a zone, Y* of a bin".into(),
+        curves,
+    })
+}
+
 /// The points of each value of `key` in first-seen order, labelled
 /// `key = value`; one unlabelled group of every point without a key.
 fn curve_groups(study: &Study, key: Option<&str>) -> Vec<(Option<String>, Vec<usize>)> {
@@ -225,9 +267,12 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, f: &Figure) -> Result<
             ErrorBar::new_vertical(p.x, lo, p.stats.mean, hi, colour.stroke_width(1), 8)
         });
         chart.draw_series(bars).map_err(err)?;
-        chart
-            .draw_series(line.iter().map(|&xy| Circle::new(xy, 4, colour.filled())))
-            .map_err(err)?;
+        // Markers only where they do not crowd (not on a 100-bin profile).
+        if line.len() <= 32 {
+            chart
+                .draw_series(line.iter().map(|&xy| Circle::new(xy, 4, colour.filled())))
+                .map_err(err)?;
+        }
     }
     chart
         .configure_series_labels()

@@ -62,6 +62,10 @@ pub struct Claim {
     /// What was tried, what differs (markdown).
     #[serde(default)]
     pub note: String,
+    /// A figure of the study to show (its file stem under `figures/`, e.g.
+    /// a `profiles` entry); default the figure of `metric`.
+    #[serde(default)]
+    pub figure: Option<String>,
 }
 
 /// The side of `value` a one-sided claim puts the result on.
@@ -464,13 +468,13 @@ fn details(e: &Evaluated<'_>) -> String {
     let figure = Path::new(RESULTS_ROOT)
         .join(&e.study)
         .join("figures")
-        .join(format!("{}.png", c.metric));
+        .join(format!("{}.png", c.figure.as_ref().unwrap_or(&c.metric)));
     if figure.exists() {
-        md += &format!(
-            "\n![{} against the first axis]({})\n",
-            c.metric,
-            figure.display()
-        );
+        let what = match &c.figure {
+            Some(f) => format!("{f} per point"),
+            None => format!("{} against the first axis", c.metric),
+        };
+        md += &format!("\n![{what}]({})\n", figure.display());
     }
     md
 }

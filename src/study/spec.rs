@@ -48,6 +48,11 @@ pub struct StudySpec {
     /// Fits made by `collect` (`fits.csv`).
     #[serde(default)]
     pub fit: Vec<super::fit::FitSpec>,
+    /// Arrays of the run summaries (`summary.<path>`, e.g.
+    /// `summary.long_term.velocity`) that `collect` draws per point, each
+    /// entry a mean ± s.e. over the replicas against `(k + 1/2) / n`.
+    #[serde(default)]
+    pub profiles: Vec<String>,
 }
 
 /// One axis: a key (or keys changing together) and its values.
@@ -188,6 +193,12 @@ impl StudySpec {
         }
         for m in &self.metrics {
             check_metric(m)?;
+        }
+        for (k, p) in self.profiles.iter().enumerate() {
+            if p.strip_prefix("summary.").is_none_or(str::is_empty) {
+                let allowed = "an array of the run summary, as summary.<path> (e.g. summary.long_term.velocity)";
+                return Err(StudyError::invalid(&format!("profiles[{k}]"), p, allowed));
+            }
         }
         self.validate_fits()
     }
