@@ -405,6 +405,10 @@ pub struct RunReport {
     /// 90 % of that long-term mean [s].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub segregation_time_90: Option<f64>,
+    /// Binary mixture: the index averaged over each second of the run,
+    /// `[0, 1)`, `[1, 2)` ... s (empty otherwise).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub segregation_index_per_second: Vec<f64>,
     /// Binary mixture: the large species' share of the solids volume,
     /// long-term, in the two wall zones and in the two centre zones.
     #[serde(skip_serializing_if = "Option::is_none")]

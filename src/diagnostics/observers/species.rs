@@ -57,6 +57,22 @@ pub fn time_to_fraction(
     None
 }
 
+/// Means of `(t, value)` samples over each whole second `[k, k + 1)` s.
+fn means_per_second(series: &[[f64; 2]]) -> Vec<f64> {
+    let mut sums: Vec<(f64, usize)> = Vec::new();
+    for &[t, v] in series {
+        let k = t.max(0.0).floor() as usize;
+        if sums.len() <= k {
+            sums.resize(k + 1, (0.0, 0));
+        }
+        sums[k].0 += v;
+        sums[k].1 += 1;
+    }
+    sums.iter()
+        .map(|&(s, n)| if n > 0 { s / n as f64 } else { f64::NAN })
+        .collect()
+}
+
 /// The large species' share of the solids, `nu_L / (nu_L + nu_S)`, over
 /// the two wall zones and over the two centre zones (`None` without both).
 fn large_share(
@@ -169,6 +185,7 @@ impl Observer for SpeciesProfiles {
         report.long_term_species = self.long_term(ctx);
         report.segregation_index =
             (self.frames > 0).then(|| self.segregation_index / self.frames as f64);
+        report.segregation_index_per_second = means_per_second(&self.index_series);
         report.segregation_time_90 = report
             .segregation_index
             .and_then(|i| time_to_fraction(&self.index_series, i, 0.9, T90_WINDOW_S));
@@ -180,7 +197,14 @@ impl Observer for SpeciesProfiles {
 
 #[cfg(test)]
 mod tests {
-    use super::time_to_fraction;
+    use super::{means_per_second, time_to_fraction};
+
+    #[test]
+    fn means_per_second_average_each_whole_second() {
+        let series: Vec<[f64; 2]> = (0..250).map(|k| [k as f64 * 0.01, k as f64]).collect();
+        // 0-0.99 s: mean of 0..99 = 49.5; 1-1.99 s: 149.5; 2-2.49 s: 224.5.
+        assert_eq!(means_per_second(&series), vec![49.5, 149.5, 224.5]);
+    }
 
     #[test]
     fn ninety_percent_time_of_an_exponential_approach_is_tau_ln_10() {
