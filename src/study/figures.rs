@@ -84,8 +84,7 @@ pub fn figures(study: &Study, rows: &[RunRow]) -> Vec<Figure> {
         return Vec::new();
     };
     let x_key = first.plot_key();
-    let curve_key = study.spec.axis.get(1).map(|a| a.plot_key());
-    let groups = curve_groups(study, curve_key.as_deref());
+    let groups = curve_groups(study, &curve_keys(study));
     study
         .spec
         .metrics
@@ -161,26 +160,66 @@ pub fn profile_figure(
 
 /// The points of each value of `key` in first-seen order, labelled
 /// `key = value`; one unlabelled group of every point without a key.
-fn curve_groups(study: &Study, key: Option<&str>) -> Vec<(Option<String>, Vec<usize>)> {
+fn curve_groups(study: &Study, keys: &[String]) -> Vec<(Option<String>, Vec<usize>)> {
     let all: Vec<usize> = (0..study.points.len()).collect();
-    let Some(key) = key else {
+    if keys.is_empty() {
         return vec![(None, all)];
-    };
+    }
     let mut groups: Vec<(Option<String>, Vec<usize>)> = Vec::new();
     for p in all {
-        let value = study.points[p]
-            .assignments
-            .iter()
-            .find(|(k, _)| k == key)
-            .map(|(_, v)| super::plan::value_text(v))
-            .unwrap_or_default();
-        let label = Some(format!("{key} = {value}"));
+        let label = Some(point_label(study, p, keys));
         match groups.iter_mut().find(|(l, _)| *l == label) {
             Some((_, points)) => points.push(p),
             None => groups.push((label, vec![p])),
         }
     }
     groups
+}
+
+/// `key = value, ...` of point `p` for `keys`.
+fn point_label(study: &Study, p: usize, keys: &[String]) -> String {
+    keys.iter()
+        .map(|key| {
+            let value = study.points[p]
+                .assignments
+                .iter()
+                .find(|(k, _)| k == key)
+                .map(|(_, v)| super::plan::value_text(v))
+                .unwrap_or_default();
+            format!("{key} = {value}")
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The keys whose values split the points into curves: the second axis's
+/// plot key, and the first axis's other keys where its plot key alone
+/// repeats within a curve (variants of a key group at one abscissa, which
+/// one line would zigzag through).
+fn curve_keys(study: &Study) -> Vec<String> {
+    let mut keys: Vec<String> = study
+        .spec
+        .axis
+        .get(1)
+        .map(|a| a.plot_key())
+        .into_iter()
+        .collect();
+    let Some(first) = study.spec.axis.first() else {
+        return keys;
+    };
+    let x_key = first.plot_key();
+    let repeats = curve_groups(study, &keys).iter().any(|(_, points)| {
+        let mut xs: Vec<String> = points
+            .iter()
+            .map(|&p| point_label(study, p, std::slice::from_ref(&x_key)))
+            .collect();
+        xs.sort();
+        xs.windows(2).any(|w| w[0] == w[1])
+    });
+    if repeats {
+        keys.extend(first.key_list().into_iter().filter(|k| *k != x_key));
+    }
+    keys
 }
 
 /// Curve colours (colour-blind safe, Okabe–Ito), reused in order.
@@ -343,6 +382,41 @@ mod tests {
         }
         let ((x0, x1), (y0, y1)) = f.bounds();
         assert!(x0 < 1.5 && x1 > 2.0 && y0 < 0.0 && y1 > 31.0);
+    }
+
+    #[test]
+    fn variants_of_a_key_group_at_one_abscissa_are_separate_curves() {
+        let dir = tempfile::tempdir().unwrap();
+        let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/annulus.toml");
+        let text = format!(
+            "scenario = {scenario:?}\nmetrics = [\"bed_height\"]\n[[axis]]\n\
+             keys = [\"packing.bed_height_d\", \"walls.arrangement\"]\n\
+             values = [[8.0, \"square\"], [6.0, \"square\"], [8.0, \"triangular\"]]\n"
+        );
+        let path = dir.path().join("variants.toml");
+        std::fs::write(&path, text).unwrap();
+        let study = Study::load(&path).unwrap();
+        let rows: Vec<RunRow> = (0..3)
+            .map(|point| RunRow {
+                run: RunRef { point, replica: 0 },
+                status: RunStatus::Done,
+                timing: None,
+                metrics: vec![Some(point as f64)],
+            })
+            .collect();
+        let f = &figures(&study, &rows)[0];
+        let curves: Vec<(&str, Vec<f64>)> = f
+            .curves
+            .iter()
+            .map(|c| (c.label.as_str(), c.points.iter().map(|p| p.x).collect()))
+            .collect();
+        assert_eq!(
+            curves,
+            [
+                ("walls.arrangement = square", vec![6.0, 8.0]),
+                ("walls.arrangement = triangular", vec![8.0]),
+            ]
+        );
     }
 
     #[test]
