@@ -84,7 +84,11 @@ pub fn figures(study: &Study, rows: &[RunRow]) -> Vec<Figure> {
         return Vec::new();
     };
     let x_key = first.plot_key();
-    let groups = curve_groups(study, &curve_keys(study));
+    let (keys, shown) = curve_keys(study);
+    let mut groups = curve_groups(study, &keys);
+    if keys.len() > shown {
+        variant_labels(study, &mut groups, &keys, shown);
+    }
     study
         .spec
         .metrics
@@ -196,7 +200,7 @@ fn point_label(study: &Study, p: usize, keys: &[String]) -> String {
 /// plot key, and the first axis's other keys where its plot key alone
 /// repeats within a curve (variants of a key group at one abscissa, which
 /// one line would zigzag through).
-fn curve_keys(study: &Study) -> Vec<String> {
+fn curve_keys(study: &Study) -> (Vec<String>, usize) {
     let mut keys: Vec<String> = study
         .spec
         .axis
@@ -204,8 +208,9 @@ fn curve_keys(study: &Study) -> Vec<String> {
         .map(|a| a.plot_key())
         .into_iter()
         .collect();
+    let shown = keys.len();
     let Some(first) = study.spec.axis.first() else {
-        return keys;
+        return (keys, shown);
     };
     let x_key = first.plot_key();
     let repeats = curve_groups(study, &keys).iter().any(|(_, points)| {
@@ -219,7 +224,50 @@ fn curve_keys(study: &Study) -> Vec<String> {
     if repeats {
         keys.extend(first.key_list().into_iter().filter(|k| *k != x_key));
     }
-    keys
+    (keys, shown)
+}
+
+/// Shorter legend labels for curves split by variant keys: the first
+/// `shown` keys always, the others only where the curve's value is not the
+/// most common one over the points (the variants of a baseline).
+fn variant_labels(
+    study: &Study,
+    groups: &mut [(Option<String>, Vec<usize>)],
+    keys: &[String],
+    shown: usize,
+) {
+    let first_point: Vec<usize> = groups.iter().map(|(_, pts)| pts[0]).collect();
+    let label_of = |p: usize, k: &String| point_label(study, p, std::slice::from_ref(k));
+    // The most common value over every point (ties: the first seen).
+    let modal: Vec<String> = keys
+        .iter()
+        .map(|k| {
+            let values: Vec<String> = (0..study.points.len()).map(|p| label_of(p, k)).collect();
+            let count = |v: &String| values.iter().filter(|w| *w == v).count();
+            let mut best = values.first().cloned().unwrap_or_default();
+            for v in &values {
+                if count(v) > count(&best) {
+                    best = v.clone();
+                }
+            }
+            best
+        })
+        .collect();
+    for ((label, _), &p) in groups.iter_mut().zip(&first_point) {
+        let parts: Vec<String> = keys
+            .iter()
+            .enumerate()
+            .map(|(i, k)| (i, label_of(p, k)))
+            .filter(|(i, v)| *i < shown || *v != modal[*i])
+            .map(|(_, v)| v)
+            .collect();
+        // The baseline: its values when they are few, else what they are.
+        *label = Some(match (parts.is_empty(), keys.len() - shown <= 2) {
+            (false, _) => parts.join(", "),
+            (true, true) => modal[shown..].join(", "),
+            (true, false) => "the most common value of every key".into(),
+        });
+    }
 }
 
 /// Curve colours (colour-blind safe, Okabe–Ito), reused in order.
