@@ -572,7 +572,8 @@ fn report_sets_each_claim_beside_our_mean_and_a_verdict() {
     let slip = mean_of("p001", "slip_lower");
     // Claim 1 sits on our mean (reproduced), claim 2 far from it (not
     // reproduced), claim 3 has no number (qualitative), claim 4 no runs,
-    // claim 5 an error bar wider than its (zero) tolerance and value / 4.
+    // claim 5 a zero value and tolerance: the slip is many s.e. above it,
+    // so not reproduced (a wide error bar makes only a near miss inconclusive).
     let claims = format!(
         "[[claim]]\nsection = \"7.1\"\nclaim = \"slip at U = 0.64\"\nsource = \"{slip}\"\n\
          study = \"studies/smoke.toml\"\nmetric = \"slip_lower\"\n\
@@ -603,11 +604,7 @@ fn report_sets_each_claim_beside_our_mean_and_a_verdict() {
         rows[2]
     );
     assert!(rows[3].contains("| – | no data yet |"), "{}", rows[3]);
-    assert!(
-        rows[4].contains("| inconclusive (error bar too wide) |"),
-        "{}",
-        rows[4]
-    );
+    assert!(rows[4].contains("| not reproduced |"), "{}", rows[4]);
     assert!(
         dir.path()
             .join("studies/results/smoke/aggregate.csv")

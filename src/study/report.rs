@@ -138,10 +138,14 @@ pub fn verdict(claim: &Claim, ours: &Ours) -> &'static str {
     if let Some(bound) = claim.bound {
         return one_sided_verdict(bound, v - src, e);
     }
+    let diff = (v - src).abs();
+    if diff > claim.tolerance + 2.0 * e {
+        // Outside even with a wide error bar.
+        return "not reproduced";
+    }
     if 2.0 * e > claim.tolerance.max(src.abs() / 4.0) {
         return "inconclusive (error bar too wide)";
     }
-    let diff = (v - src).abs();
     if diff <= claim.tolerance {
         "reproduced"
     } else if diff <= claim.tolerance + 2.0 * e {
@@ -536,6 +540,18 @@ mod tests {
         assert_eq!(
             verdict(&c, &mean(9.0, f64::NAN, 1)),
             "inconclusive (no error bar yet)"
+        );
+    }
+
+    #[test]
+    fn a_result_far_outside_a_wide_error_bar_is_not_reproduced() {
+        // Steady after 35.9 ± 3.0 s against the source's 3.5 ± 0.5 s: the bar
+        // is wide (2 s.e. > 0.875), but the gap is 10 s.e.
+        let c = claim(3.5, 0.5);
+        assert_eq!(verdict(&c, &mean(35.9, 3.02, 3)), "not reproduced");
+        assert_eq!(
+            verdict(&c, &mean(8.0, 3.02, 3)),
+            "inconclusive (error bar too wide)"
         );
     }
 
