@@ -66,6 +66,65 @@ pub struct Claim {
     /// a `profiles` entry); default the figure of `metric`.
     #[serde(default)]
     pub figure: Option<String>,
+    /// Ours as this metric combined with a second mean of the same study
+    /// (e.g. T* by the wall over T* in the centre).
+    #[serde(default)]
+    pub relative_to: Option<Relative>,
+}
+
+/// The second mean of a relative claim and how it combines with the first.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Relative {
+    /// Default: the claim's metric.
+    #[serde(default)]
+    pub metric: Option<String>,
+    /// Default: the claim's point.
+    #[serde(default)]
+    pub point: Option<toml::Table>,
+    pub op: RelativeOp,
+}
+
+/// `a / b`, `a - b` or `a + b` of two means, their s.e. combined as for
+/// independent samples: `|a/b| sqrt((s_a/a)^2 + (s_b/b)^2)`, `sqrt(s_a^2 + s_b^2)`.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum RelativeOp {
+    Ratio,
+    Difference,
+    Sum,
+}
+
+impl RelativeOp {
+    fn symbol(self) -> &'static str {
+        match self {
+            Self::Ratio => "/",
+            Self::Difference => "−",
+            Self::Sum => "+",
+        }
+    }
+
+    /// The combined mean and s.e.; n is the smaller of the two.
+    pub fn combine(self, a: &Aggregate, b: &Aggregate) -> Aggregate {
+        let (mean, sem) = match self {
+            Self::Ratio => {
+                let r = a.mean / b.mean;
+                (
+                    r,
+                    r.abs() * ((a.sem / a.mean).powi(2) + (b.sem / b.mean).powi(2)).sqrt(),
+                )
+            }
+            Self::Difference => (a.mean - b.mean, a.sem.hypot(b.sem)),
+            Self::Sum => (a.mean + b.mean, a.sem.hypot(b.sem)),
+        };
+        Aggregate {
+            mean,
+            sem,
+            n: a.n.min(b.n),
+            min: mean,
+            max: mean,
+        }
+    }
 }
 
 /// The side of `value` a one-sided claim puts the result on.
@@ -255,8 +314,36 @@ fn evaluate(
     if let Some(parameter) = &claim.parameter {
         return fit_parameter(study, claim, parameter);
     }
+    let Some(a) = metric_aggregate(study, rows, m, &claim.point) else {
+        return Ok(Ours::NotRun);
+    };
+    let Some(rel) = &claim.relative_to else {
+        return Ok(Ours::Mean(a));
+    };
+    let other = rel.metric.as_ref().unwrap_or(&claim.metric);
+    let Some(k) = study.spec.metrics.iter().position(|x| x == other) else {
+        let allowed = format!("a metric of {}", study.path.display());
+        return Err(StudyError::invalid(
+            "claim.relative_to.metric",
+            other,
+            &allowed,
+        ));
+    };
+    let point = rel.point.as_ref().unwrap_or(&claim.point);
+    Ok(metric_aggregate(study, rows, k, point)
+        .map_or(Ours::NotRun, |b| Ours::Mean(rel.op.combine(&a, &b))))
+}
+
+/// Metric `m` over the done runs of the points matching `filter` (their
+/// replicas pooled).
+fn metric_aggregate(
+    study: &Study,
+    rows: &[super::collect::RunRow],
+    m: usize,
+    filter: &toml::Table,
+) -> Option<Aggregate> {
     let points: Vec<usize> = (0..study.points.len())
-        .filter(|&p| matches_point(study, p, &claim.point))
+        .filter(|&p| matches_point(study, p, filter))
         .collect();
     let values: Vec<f64> = rows
         .iter()
@@ -264,7 +351,7 @@ fn evaluate(
         .filter_map(|r| r.metrics[m])
         .filter(|x| x.is_finite())
         .collect();
-    Ok(aggregate(&values).map_or(Ours::NotRun, Ours::Mean))
+    aggregate(&values)
 }
 
 /// True when `point` has every `key = value` of `filter`.
@@ -459,6 +546,19 @@ fn details(e: &Evaluated<'_>) -> String {
             c.by_value.map_or(String::new(), |b| format!(" at {b}"))
         ))
     );
+    if let Some(r) = &c.relative_to {
+        let point = r.point.as_ref().unwrap_or(&c.point);
+        md += &format!(
+            "- Combined: {} metric `{}`{} (independent s.e. combined)\n",
+            r.op.symbol(),
+            r.metric.as_ref().unwrap_or(&c.metric),
+            if point.is_empty() {
+                String::new()
+            } else {
+                format!(" at {}", inline_table(point))
+            }
+        );
+    }
     if let Some(test) = criterion(c) {
         md += &format!("- Test: {test}\n");
     }
@@ -541,6 +641,26 @@ mod tests {
             verdict(&c, &mean(9.0, f64::NAN, 1)),
             "inconclusive (no error bar yet)"
         );
+    }
+
+    #[test]
+    fn relative_claims_combine_means_and_standard_errors() {
+        use super::RelativeOp;
+        let agg = |mean: f64, sem: f64, n: usize| Aggregate {
+            mean,
+            sem,
+            n,
+            min: mean,
+            max: mean,
+        };
+        // 2.0 ± 0.2 over 0.5 ± 0.05: ratio 4 ± 4 sqrt(0.01 + 0.01).
+        let r = RelativeOp::Ratio.combine(&agg(2.0, 0.2, 3), &agg(0.5, 0.05, 4));
+        assert!((r.mean - 4.0).abs() < 1e-12 && (r.sem - 4.0 * 0.02f64.sqrt()).abs() < 1e-12);
+        assert_eq!(r.n, 3);
+        let d = RelativeOp::Difference.combine(&agg(2.0, 0.3, 3), &agg(0.5, 0.4, 3));
+        assert!((d.mean - 1.5).abs() < 1e-12 && (d.sem - 0.5).abs() < 1e-12);
+        let s = RelativeOp::Sum.combine(&agg(-0.689, 0.3, 3), &agg(0.694, 0.4, 3));
+        assert!((s.mean - 0.005).abs() < 1e-12 && (s.sem - 0.5).abs() < 1e-12);
     }
 
     #[test]
