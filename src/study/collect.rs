@@ -505,6 +505,10 @@ pub fn aggregate(values: &[f64]) -> Option<Aggregate> {
 
 /// `mean ± s.e. (n N)` with three significant digits.
 pub fn mean_text(a: &Aggregate) -> String {
+    if !a.sem.is_finite() {
+        // One run: no standard error.
+        return format!("{} (n {}, no s.e.)", significant(a.mean), a.n);
+    }
     format!(
         "{} ± {} (n {})",
         significant(a.mean),
