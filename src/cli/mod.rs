@@ -326,7 +326,7 @@ fn run_scenario(args: RunArgs) -> Result<(), CliError> {
     let s = Scenario::load(&scenario.scenario, &overrides)?;
     let derived = Derived::new(&s);
     // Refuse a too-large cell before anything is printed or packed.
-    crate::scenarios::size_guard::check(
+    let spheres = crate::scenarios::size_guard::check(
         &s,
         &derived,
         max_particles,
@@ -335,8 +335,8 @@ fn run_scenario(args: RunArgs) -> Result<(), CliError> {
     .map_err(|message| crate::runner::RunError::TooLarge {
         name: s.name.clone(),
         message,
-    })?;
-    let spheres = crate::scenarios::size_guard::estimate(&s, &derived).spheres;
+    })?
+    .spheres;
     let pool = session_pool(thread_choice(session.threads, spheres), checkpoint_every)?;
     let checkpoint = (checkpoint.is_some() || checkpoint_every.is_some()).then(|| {
         checkpoint.unwrap_or_else(|| Path::new("recordings").join(format!("{}.checkpoint", s.name)))

@@ -32,6 +32,13 @@ pub fn quadrant_fractions(histogram: &[f64]) -> [f64; 4] {
     q
 }
 
+/// The share of the collision angles in quadrants II and IV (SPEC §7.2),
+/// `None` without a contact.
+pub fn quadrants_ii_iv(histogram: &[f64]) -> Option<f64> {
+    let q = quadrant_fractions(histogram);
+    (q.iter().sum::<f64>() > 0.0).then(|| q[1] + q[3])
+}
+
 /// The intruder's state and contacts at one frame.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct IntruderSample {

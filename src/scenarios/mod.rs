@@ -16,6 +16,7 @@ pub mod uniform_shear;
 pub use setup::{Setup, SetupError};
 
 use crate::config::{ConfigError, Derived, Scenario, ScenarioKind, StopWhen};
+use crate::diagnostics::intruder::quadrants_ii_iv;
 use crate::diagnostics::{Diagnostics, DiagnosticsPlan, RunReport, Scales};
 use crate::engine::Simulation;
 
@@ -173,9 +174,8 @@ pub fn common_metrics(r: &RunReport) -> Vec<(String, f64)> {
         if let Some(v) = i.rise_speed {
             m.push((key("rise_speed"), v));
         }
-        let q = i.collision_quadrants;
-        if q.iter().sum::<f64>() > 0.0 {
-            m.push((key("quadrants_ii_iv"), q[1] + q[3]));
+        if let Some(share) = quadrants_ii_iv(&i.collision_angle_histogram) {
+            m.push((key("quadrants_ii_iv"), share));
         }
         m.push((key("layer_peaks"), i.layer_peaks as f64));
         if let Some(s) = i.layer_spacing_d {

@@ -157,9 +157,7 @@ fn read_row(study: &Study, run: RunRef) -> Result<RunRow, StudyError> {
     let status = study.status(run);
     let mut metrics = vec![None; study.spec.metrics.len()];
     let mut timing = None;
-    let folder = [study.run_dir(run), study.archived_run_dir(run)]
-        .into_iter()
-        .find(|dir| dir.join("metrics.toml").exists() && dir.join("done").exists());
+    let folder = study.finished_dir(run, "metrics.toml");
     match (&status, folder, study.archived(run)) {
         (RunStatus::Done, Some(dir), _) => {
             metrics = read_folder_metrics(study, &dir)?;
@@ -231,8 +229,7 @@ fn derived_metric(summary: &toml::Table, name: &str) -> Option<f64> {
         .iter()
         .filter_map(number)
         .collect();
-    let q = crate::diagnostics::intruder::quadrant_fractions(&histogram);
-    (q.iter().sum::<f64>() > 0.0).then(|| q[1] + q[3])
+    crate::diagnostics::intruder::quadrants_ii_iv(&histogram)
 }
 
 /// A TOML file read on first use; `None` when it does not exist.
@@ -306,10 +303,7 @@ pub(crate) fn profile_aggregates(
     let inner = path.strip_prefix("summary.").unwrap_or(path);
     let mut per_point: Vec<Vec<Vec<f64>>> = vec![Vec::new(); study.points.len()];
     for row in rows.iter().filter(|r| r.status == RunStatus::Done) {
-        let Some(dir) = [study.run_dir(row.run), study.archived_run_dir(row.run)]
-            .into_iter()
-            .find(|d| d.join("summary.toml").exists() && d.join("done").exists())
-        else {
+        let Some(dir) = study.finished_dir(row.run, "summary.toml") else {
             continue;
         };
         let table = read_table(&dir.join("summary.toml"))?;

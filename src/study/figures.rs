@@ -132,12 +132,7 @@ pub fn profile_figure(
         .iter()
         .map(|(p, stats)| {
             let n = stats.len() as f64;
-            let label = study.points[*p]
-                .assignments
-                .iter()
-                .map(|(k, v)| format!("{k} = {v}"))
-                .collect::<Vec<_>>()
-                .join(", ");
+            let label = point_label(study, *p, &study.keys);
             Curve {
                 label: if label.is_empty() {
                     path.to_string()

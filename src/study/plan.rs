@@ -131,8 +131,7 @@ impl Study {
     pub fn status(&self, run: RunRef) -> RunStatus {
         let dir = self.run_dir(run);
         let archived = self.archived(run).map(|a| a.status.clone());
-        let copied = self.archived_run_dir(run).join("done").exists();
-        if dir.join("done").exists() || copied || archived == Some(RunStatus::Done) {
+        if self.finished_dir(run, "done").is_some() || archived == Some(RunStatus::Done) {
             RunStatus::Done
         } else if let Ok(message) = std::fs::read_to_string(dir.join("error.txt")) {
             RunStatus::Failed(message.trim().to_string())
@@ -163,6 +162,14 @@ impl Study {
             .join("runs")
             .join(name)
             .join(format!("seed{}", self.seeds[run.replica]))
+    }
+
+    /// The folder holding `run`'s finished files (`done` and `file`): its
+    /// run folder, else its committed copy ([`Self::archived_run_dir`]).
+    pub fn finished_dir(&self, run: RunRef, file: &str) -> Option<PathBuf> {
+        [self.run_dir(run), self.archived_run_dir(run)]
+            .into_iter()
+            .find(|dir| dir.join("done").exists() && dir.join(file).exists())
     }
 
     /// The archived record of `run`, if `results.csv` has one.

@@ -300,17 +300,7 @@ fn evaluate(
     study: &Study,
     rows: &[super::collect::RunRow],
 ) -> Result<Ours, StudyError> {
-    let Some(m) = study.spec.metrics.iter().position(|x| *x == claim.metric) else {
-        return Err(StudyError::invalid(
-            "claim.metric",
-            format!("{:?}", claim.metric),
-            &format!(
-                "a metric of {}: {:?}",
-                study.path.display(),
-                study.spec.metrics
-            ),
-        ));
-    };
+    let m = metric_index(study, "claim.metric", &claim.metric)?;
     if let Some(parameter) = &claim.parameter {
         return fit_parameter(study, claim, parameter);
     }
@@ -321,17 +311,27 @@ fn evaluate(
         return Ok(Ours::Mean(a));
     };
     let other = rel.metric.as_ref().unwrap_or(&claim.metric);
-    let Some(k) = study.spec.metrics.iter().position(|x| x == other) else {
-        let allowed = format!("a metric of {}", study.path.display());
-        return Err(StudyError::invalid(
-            "claim.relative_to.metric",
-            other,
-            &allowed,
-        ));
-    };
+    let k = metric_index(study, "claim.relative_to.metric", other)?;
     let point = rel.point.as_ref().unwrap_or(&claim.point);
     Ok(metric_aggregate(study, rows, k, point)
         .map_or(Ours::NotRun, |b| Ours::Mean(rel.op.combine(&a, &b))))
+}
+
+/// The index of `name` among the study's metrics; an error naming `key` if absent.
+fn metric_index(study: &Study, key: &str, name: &str) -> Result<usize, StudyError> {
+    study
+        .spec
+        .metrics
+        .iter()
+        .position(|x| x == name)
+        .ok_or_else(|| {
+            let allowed = format!(
+                "a metric of {}: {:?}",
+                study.path.display(),
+                study.spec.metrics
+            );
+            StudyError::invalid(key, format!("{name:?}"), &allowed)
+        })
 }
 
 /// Metric `m` over the done runs of the points matching `filter` (their
