@@ -218,6 +218,60 @@ fn msd_of_ballistic_and_random_walk_motion() {
     assert!((dy / exact - 1.0).abs() < 0.05, "D_y {dy} vs {exact}");
 }
 
+/// A sphere bound in a harmonic well (Ornstein–Uhlenbeck in y, variance
+/// s^2, relaxation time tau): `<dY^2>(t) = 2 s^2 (1 - exp(-t / tau))`, local
+/// diffusivity `D = s^2 / tau`. The short-lag fit gives the slope of that
+/// curve over 0.2-1 s; the long-lag one (5-10 s) almost none.
+#[test]
+fn short_lag_diffusion_of_a_bound_sphere_is_its_local_diffusivity() {
+    let (dt, tau, s): (f64, f64, f64) = (0.05, 2.0, 1e-2);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+    let decay = (-dt / tau).exp();
+    let kick = s * (1.0 - decay * decay).sqrt();
+    let mut y: Vec<f64> = (0..400)
+        .map(|_| standard_normal_pair(&mut rng).0 * s)
+        .collect();
+    let mut acc = MsdAccumulator::new(dt, 200);
+    for _ in 0..1500 {
+        for v in &mut y {
+            *v = *v * decay + kick * standard_normal_pair(&mut rng).0;
+        }
+        acc.add(y.iter().map(|&v| Vec3::new(0.0, v, 0.0)).collect());
+    }
+    // The least-squares slope / 2 of the exact curve over the same lags.
+    let lags: Vec<f64> = (4..=20).map(|k| k as f64 * dt).collect();
+    let msd: Vec<f64> = lags
+        .iter()
+        .map(|t| 2.0 * s * s * (1.0 - (-t / tau).exp()))
+        .collect();
+    let (mx, my) = (
+        lags.iter().sum::<f64>() / 17.0,
+        msd.iter().sum::<f64>() / 17.0,
+    );
+    let sxy: f64 = lags
+        .iter()
+        .zip(&msd)
+        .map(|(x, y)| (x - mx) * (y - my))
+        .sum();
+    let sxx: f64 = lags.iter().map(|x| (x - mx) * (x - mx)).sum();
+    let expected = sxy / sxx / 2.0;
+    let local = s * s / tau;
+    assert!(expected > 0.7 * local && expected < 0.9 * local);
+    let (_, dy_short) = acc.short_lag_diffusion().unwrap();
+    assert!(
+        (dy_short / expected - 1.0).abs() < 0.05,
+        "short-lag D_y {dy_short} vs {expected}"
+    );
+    let (_, dy_long) = acc.diffusion().unwrap();
+    assert!(dy_long.abs() < 0.1 * local, "long-lag D_y {dy_long}");
+    // Too few lags for the window: none.
+    let mut short = MsdAccumulator::new(0.5, 4);
+    for k in 0..10 {
+        short.add(vec![Vec3::new(0.0, k as f64, 0.0)]);
+    }
+    assert_eq!(short.short_lag_diffusion(), None);
+}
+
 #[test]
 fn slip_from_an_interpolated_profile() {
     let centres = [0.5, 1.5, 2.5, 3.5];

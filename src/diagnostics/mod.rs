@@ -7,6 +7,7 @@ pub mod context;
 pub mod energy;
 pub mod homogeneous_shear;
 pub mod intruder;
+pub mod layers;
 pub mod msd;
 pub mod normalised;
 pub mod observer;

@@ -5,6 +5,9 @@
 use crate::engine::particles::Vec3;
 use std::collections::VecDeque;
 
+/// Lag window of [`MsdAccumulator::short_lag_diffusion`] [s].
+pub const SHORT_LAGS_S: (f64, f64) = (0.2, 1.0);
+
 /// Time-origin-averaged MSD of one group of spheres.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MsdAccumulator {
@@ -79,14 +82,28 @@ impl MsdAccumulator {
     /// Diffusion coefficients `(D_3d, D_y)` [m^2/s] from a least-squares slope over
     /// the second half of the lags (the long-time part).
     pub fn diffusion(&self) -> Option<(f64, f64)> {
+        let n = self.filled();
+        (n >= 4).then(|| self.diffusion_over_lags(n / 2, n))
+    }
+
+    /// `(D_3d, D_y)` [m^2/s] from the slope over the lags in
+    /// [`SHORT_LAGS_S`]: past the velocity correlation time and before the
+    /// MSD of a sphere trapped in the centre bends over (at `~<dY^2> / D`),
+    /// so a trapped intruder's local diffusivity. None without 3 such lags.
+    pub fn short_lag_diffusion(&self) -> Option<(f64, f64)> {
+        let (t0, t1) = SHORT_LAGS_S;
         let lags = self.lags();
-        if lags.len() < 4 {
-            return None;
-        }
-        let from = lags.len() / 2;
+        let from = lags.iter().position(|&t| t >= t0 - 1e-12)?;
+        let to = lags.iter().rposition(|&t| t <= t1 + 1e-12)? + 1;
+        (to >= from + 3).then(|| self.diffusion_over_lags(from, to))
+    }
+
+    /// `(D_3d, D_y)` from the least-squares slopes of the MSDs over lags `from..to`.
+    fn diffusion_over_lags(&self, from: usize, to: usize) -> (f64, f64) {
+        let lags = self.lags();
         let slope = |y: &[f64]| {
-            let x = &lags[from..];
-            let y = &y[from..];
+            let x = &lags[from..to];
+            let y = &y[from..to];
             let n = x.len() as f64;
             let mx = x.iter().sum::<f64>() / n;
             let my = y.iter().sum::<f64>() / n;
@@ -94,6 +111,6 @@ impl MsdAccumulator {
             let sxx: f64 = x.iter().map(|a| (a - mx) * (a - mx)).sum();
             sxy / sxx
         };
-        Some((slope(&self.msd_3d()) / 6.0, slope(&self.msd_y()) / 2.0))
+        (slope(&self.msd_3d()) / 6.0, slope(&self.msd_y()) / 2.0)
     }
 }

@@ -79,6 +79,8 @@ pub struct FrameReport {
     pub intruders: Vec<IntruderFrame>,
     /// V_y(x) / U strips.
     pub vy_of_x: Vec<f64>,
+    /// Flow-sphere centres per Y* bin (`observers::layering`).
+    pub centre_counts: Vec<f64>,
     /// Bed height (annulus): 95th percentile of flow-sphere heights plus d/2 [m].
     pub bed_height: Option<f64>,
     /// A steady state detected (or moved) at this frame.
@@ -328,6 +330,18 @@ pub struct IntruderReport {
     pub rise_speed: Option<f64>,
 }
 
+/// Long-term layering of the flow spheres across the gap (SPEC §7.2).
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct LayeringReport {
+    pub frames: usize,
+    /// Fraction of the centres per Y* bin, 100 bins over [0, 1] (Y* of a unit sphere).
+    pub centre_histogram: Vec<f64>,
+    /// Layer peaks of that histogram (as the intruder's) and their mean spacing / d.
+    pub layer_peaks: usize,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub layer_spacing_d: Option<f64>,
+}
+
 /// Long-term bulk figures of a homogeneous shear cell.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct UniformShearReport {
@@ -378,8 +392,17 @@ impl StripAsymmetry {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct DiffusionReport {
     pub species: String,
+    /// From the long-lag slopes (second half of the lags) [m^2/s].
     pub d_3d: f64,
     pub d_y: f64,
+    /// From the slopes over the short lags `msd::SHORT_LAGS_S` [m^2/s].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub d_3d_short: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub d_y_short: Option<f64>,
+    /// Lag step [s] and `<dY^2>` [m^2] at lags 1, 2, ... of it.
+    pub lag_interval_s: f64,
+    pub msd_y: Vec<f64>,
 }
 
 /// End-of-run numbers written to `recordings/<name>.summary.toml`.
@@ -436,6 +459,9 @@ pub struct RunReport {
     /// Homogeneous shear cell: the long-term bulk figures.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub uniform_shear: Option<UniformShearReport>,
+    /// Couette cell: the layering of the flow spheres across the gap.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub layering: Option<LayeringReport>,
     /// With `[coarse_grain]`: the long-term coarse-grained fields.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub coarse_grain: Option<CoarseGrainReport>,

@@ -35,6 +35,9 @@ pub enum ObserverKind {
     /// Bulk stress tensor, temperature, collision frequency and velocity
     /// moments of a homogeneous (Lees–Edwards) shear cell.
     UniformShear,
+    /// Long-term Y* histogram of the flow spheres' centres and its layer
+    /// peaks (SPEC §7.2: the limit of the tracer's histogram).
+    Layering,
 }
 
 /// The diagnostics a family records.

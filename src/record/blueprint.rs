@@ -656,6 +656,7 @@ mod tests {
             layout::HISTOGRAM_EVENTS_UPPER,
             layout::HISTOGRAM_EVENTS_LOWER,
             layout::HISTOGRAM_ASYMMETRY_EVENTS,
+            layout::HISTOGRAM_CENTRES_Y_STAR,
         ] {
             entities.insert(h.into(), EntityKind::BarChart);
         }

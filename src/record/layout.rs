@@ -203,6 +203,8 @@ pub const HISTOGRAM_EVENTS_UPPER: &str = "/histograms/events_upper";
 pub const HISTOGRAM_EVENTS_LOWER: &str = "/histograms/events_lower";
 /// `Delta(k)` per strip of the collision events.
 pub const HISTOGRAM_ASYMMETRY_EVENTS: &str = "/histograms/asymmetry_events";
+/// Long-term fraction of the flow spheres' centres per Y* bin (100 bins over [0, 1]).
+pub const HISTOGRAM_CENTRES_Y_STAR: &str = "/histograms/centres_y_star";
 
 /// Root of the Scalars time series.
 pub const SCALARS: &str = "/scalars";

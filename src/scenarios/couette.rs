@@ -9,13 +9,14 @@ use crate::diagnostics::{DiagnosticsPlan, ObserverKind, Scales};
 /// The Couette family.
 pub struct Couette;
 
-/// Profiles, walls with slip, intruders with strips, V_y(x), MSD.
+/// Profiles, walls with slip, intruders with strips, V_y(x), MSD, layering.
 pub const OBSERVERS: &[ObserverKind] = &[
     ObserverKind::GapProfiles,
     ObserverKind::Walls { slip: true },
     ObserverKind::Intruders { strips: true },
     ObserverKind::SecondaryFlow,
     ObserverKind::Msd,
+    ObserverKind::Layering,
 ];
 
 /// The requirements of a cell sheared between two bumpy walls, periodic in x and z.

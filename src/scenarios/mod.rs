@@ -140,7 +140,8 @@ pub fn stop_reason(when: StopWhen, diagnostics: &Diagnostics) -> Option<String> 
     }
 }
 
-/// The metrics every family reports: slips, mean temperature, and per
+/// The metrics every family reports: slips, mean temperature, the layer
+/// peaks of the flow spheres' Y* histogram and their spacing / d, and per
 /// intruder `intruder.<k>.critical_time`, rise time and speed, RMS figures,
 /// the fraction of collision angles in quadrants II and IV, the layer
 /// peaks of the Y* histogram and their spacing / d, and, per
@@ -156,6 +157,12 @@ pub fn common_metrics(r: &RunReport) -> Vec<(String, f64)> {
             ("slip_upper".into(), r.slip_upper),
             ("mean_temperature".into(), r.mean_temperature),
         ]);
+    }
+    if let Some(l) = &r.layering {
+        m.push(("centre_layer_peaks".into(), l.layer_peaks as f64));
+        if let Some(s) = l.layer_spacing_d {
+            m.push(("centre_layer_spacing_d".into(), s));
+        }
     }
     for (k, i) in r.intruders.iter().enumerate() {
         let key = |q: &str| format!("intruder.{k}.{q}");

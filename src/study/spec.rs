@@ -115,6 +115,8 @@ const COMMON_METRICS: &[&str] = &[
     "bed_height",
     "intruders_surfaced",
     "yz_vz_inner_over_u",
+    "centre_layer_peaks",
+    "centre_layer_spacing_d",
 ];
 
 /// Per-intruder metric names, as `intruder.<k>.<name>`.

@@ -3,10 +3,10 @@
 //! collision-angle histogram, contacts per y-strip at frames and collision
 //! events per y-strip at every step, Delta(k) of both, and T_c.
 
-use crate::analysis::peaks::{mean_spacing, prominent_peaks};
-use crate::analysis::stats::{histogram_uniform, rms};
+use crate::analysis::stats::rms;
 use crate::diagnostics::context::DiagnosticsContext;
 use crate::diagnostics::intruder::{IntruderStats, quadrant_fractions, sample_intruder};
+use crate::diagnostics::layers::{Y_STAR_BINS, YStar, layer_peaks};
 use crate::diagnostics::observer::{
     FrameReport, IntruderFrame, IntruderReport, Logged, Observer, RunReport, StripAsymmetry,
 };
@@ -61,9 +61,6 @@ fn rms_about_mean(v: &[f64]) -> f64 {
     (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / v.len() as f64).sqrt()
 }
 
-/// Bins of the Y* histogram (SPEC §6).
-const Y_STAR_BINS: usize = 100;
-
 /// The Y* histogram of an intruder's frames and its layer peaks.
 struct LayerHistogram {
     counts: Vec<f64>,
@@ -72,23 +69,18 @@ struct LayerHistogram {
 }
 
 impl LayerHistogram {
-    /// From the intruder's y at each frame; `y_m` its closest approach to a wall.
-    fn new(ys: &[f64], y_m: f64, ctx: &DiagnosticsContext) -> Self {
-        let span = ctx.gap - 2.0 * y_m;
-        // Clamped into [0, 1]: a sphere pressed into a wall has Y* just below 0.
-        let y_star: Vec<f64> = ys
-            .iter()
-            .map(|y| ((y - y_m) / span).clamp(0.0, 1.0))
-            .collect();
-        let counts: Vec<f64> = histogram_uniform(&y_star, 0.0, 1.0, Y_STAR_BINS)
-            .map(|h| h.counts.iter().map(|&c| c as f64).collect())
-            .unwrap_or_else(|_| vec![0.0; Y_STAR_BINS]);
-        let peaks = prominent_peaks(&counts, 0.2);
-        let bin_d = span / Y_STAR_BINS as f64 / ctx.diameter;
+    /// From the intruder's y at each frame; `radius` its radius [m].
+    fn new(ys: &[f64], radius: f64, ctx: &DiagnosticsContext) -> Self {
+        let y_star = YStar::new(ctx, radius);
+        let mut counts = vec![0.0; Y_STAR_BINS];
+        for &y in ys {
+            counts[y_star.bin(y)] += 1.0;
+        }
+        let (peaks, spacing_d) = layer_peaks(&counts, y_star.bin_over_d(ctx.diameter));
         Self {
-            peaks: peaks.len(),
-            spacing_d: mean_spacing(&peaks).map(|s| s * bin_d),
             counts,
+            peaks,
+            spacing_d,
         }
     }
 }
@@ -105,7 +97,7 @@ fn intruder_report(
     let nonzero: Vec<f64> = fys.iter().copied().filter(|f| *f != 0.0).collect();
     let y_m = ctx.closest_approach(sim.bodies.radius[i]);
     let y = sim.bodies.position[i].y;
-    let layers = LayerHistogram::new(&ys, y_m, ctx);
+    let layers = LayerHistogram::new(&ys, sim.bodies.radius[i], ctx);
     IntruderReport {
         size_ratio: 2.0 * sim.bodies.radius[i] / ctx.diameter,
         critical_time: st.critical_time,

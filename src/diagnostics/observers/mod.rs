@@ -6,6 +6,7 @@ pub mod bed;
 pub mod coarse_grain;
 pub mod gap_profiles;
 pub mod intruders;
+pub mod layering;
 pub mod msd;
 pub mod secondary_flow;
 pub mod species;
@@ -32,6 +33,8 @@ pub enum AnyObserver {
     UniformShear(uniform_shear::UniformShear),
     /// Added last: checkpoints without it keep their variant indices.
     CoarseGrain(coarse_grain::CoarseGrain),
+    /// Added after CoarseGrain, for the same reason.
+    Layering(layering::Layering),
 }
 
 impl AnyObserver {
@@ -48,6 +51,7 @@ impl AnyObserver {
             ObserverKind::Species => Self::Species(Default::default()),
             ObserverKind::Bed => Self::Bed(bed::Bed::new(ctx, sim)),
             ObserverKind::UniformShear => Self::UniformShear(uniform_shear::UniformShear::new(sim)),
+            ObserverKind::Layering => Self::Layering(Default::default()),
         }
     }
 
@@ -73,6 +77,7 @@ impl AnyObserver {
             (Self::Bed(a), Self::Bed(b)) => Self::Bed(a.since(b)),
             (Self::UniformShear(a), Self::UniformShear(b)) => Self::UniformShear(a.since(b)),
             (Self::CoarseGrain(a), Self::CoarseGrain(b)) => Self::CoarseGrain(a.since(b)),
+            (Self::Layering(a), Self::Layering(b)) => Self::Layering(a.since(b)),
             _ => self.clone(),
         }
     }
@@ -99,6 +104,7 @@ macro_rules! each_kind {
             AnyObserver::Bed($o) => $body,
             AnyObserver::UniformShear($o) => $body,
             AnyObserver::CoarseGrain($o) => $body,
+            AnyObserver::Layering($o) => $body,
         }
     };
 }

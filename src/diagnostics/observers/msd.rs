@@ -1,5 +1,6 @@
 //! Mean square displacement per species of unwrapped positions, sampled
-//! every `run.msd_interval`, and the diffusion coefficients (SPEC §5).
+//! every `run.msd_interval`, and the diffusion coefficients (SPEC §5) from
+//! the long lags and from the short ones.
 
 use crate::diagnostics::context::DiagnosticsContext;
 use crate::diagnostics::msd::MsdAccumulator;
@@ -57,10 +58,15 @@ impl Observer for Msd {
             .per_species
             .iter()
             .filter_map(|(id, acc)| {
+                let short = acc.short_lag_diffusion();
                 acc.diffusion().map(|(d3, dy)| DiffusionReport {
                     species: species::name(*id).to_string(),
                     d_3d: d3,
                     d_y: dy,
+                    d_3d_short: short.map(|s| s.0),
+                    d_y_short: short.map(|s| s.1),
+                    lag_interval_s: acc.interval,
+                    msd_y: acc.msd_y(),
                 })
             })
             .collect();
