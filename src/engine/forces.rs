@@ -235,15 +235,16 @@ fn block_forces<L: ContactLaw>(s: &Shared<L>, b: BlockSlices) -> ForceReport {
         let (r0, r1) = (s.row_start[i] as usize, s.row_start[i + 1] as usize);
         let partners = &s.partner[r0..r1];
         let slots = &mut b.slot[r0 - base..r1 - base];
-        for (m, &j) in partners.iter().enumerate() {
+        // Zipped, not indexed: no bounds check on the slots in the hot loop.
+        for (m, (&j, slot)) in partners.iter().zip(slots.iter_mut()).enumerate() {
             let j = j as usize;
             let d = image.apply(pos[j] - pi);
             let rsum = ri + radius[j];
             let dist2 = d.norm_squared();
-            if (dist2 < rsum * rsum) | (slots[m] != NO_HISTORY) {
+            if (dist2 < rsum * rsum) | (*slot != NO_HISTORY) {
                 let ids = (i, j, r0 + m);
-                let begins = slots[m] == NO_HISTORY;
-                let overlap = pair_contact(s, pool, &mut slots[m], contacts, ids, d);
+                let begins = *slot == NO_HISTORY;
+                let overlap = pair_contact(s, pool, slot, contacts, ids, d);
                 report.collisions_begun += u64::from(begins & (overlap > 0.0));
                 if overlap > 0.0 && j < n_free {
                     free_partners.push([(contacts.len() - 1) as u32, j as u32]);
