@@ -180,7 +180,11 @@ pub fn compute_contact_forces<L: ContactLaw>(
 fn split_blocks<L: ContactLaw>(s: &Shared<L>, b: BlockSlices) -> ForceReport {
     let n_blocks = b.contacts.len();
     if n_blocks == 1 {
-        return block_forces(s, b);
+        return if s.domain.wrapped_image().y_periodic() {
+            block_forces::<L, true>(s, b)
+        } else {
+            block_forces::<L, false>(s, b)
+        };
     }
     let n = s.bodies.n_dynamic;
     let mid = n_blocks / 2;
@@ -215,7 +219,12 @@ fn split_blocks<L: ContactLaw>(s: &Shared<L>, b: BlockSlices) -> ForceReport {
 
 /// The force pass of one block of free spheres. The loop over pairs only
 /// tests distances; touching pairs and ending contacts go to [`pair_contact`].
-fn block_forces<L: ContactLaw>(s: &Shared<L>, b: BlockSlices) -> ForceReport {
+/// `Y_PERIODIC`: whether the cell is periodic in y (the minimum image then
+/// has a y step).
+fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
+    s: &Shared<L>,
+    b: BlockSlices,
+) -> ForceReport {
     let bodies = s.bodies;
     let (pos, radius) = (&bodies.position[..], &bodies.radius[..]);
     let image = s.domain.wrapped_image();
@@ -238,7 +247,7 @@ fn block_forces<L: ContactLaw>(s: &Shared<L>, b: BlockSlices) -> ForceReport {
         // Zipped, not indexed: no bounds check on the slots in the hot loop.
         for (m, (&j, slot)) in partners.iter().zip(slots.iter_mut()).enumerate() {
             let j = j as usize;
-            let d = image.apply(pos[j] - pi);
+            let d = image.apply_for::<Y_PERIODIC>(pos[j] - pi);
             let rsum = ri + radius[j];
             let dist2 = d.norm_squared();
             if (dist2 < rsum * rsum) | (*slot != NO_HISTORY) {

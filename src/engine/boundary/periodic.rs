@@ -202,6 +202,26 @@ impl WrappedImage {
         up - down
     }
 
+    /// Whether y is periodic (a Lees–Edwards or fully periodic cell).
+    pub fn y_periodic(&self) -> bool {
+        self.half.y.is_finite()
+    }
+
+    /// [`Self::apply`] for a cell periodic in y when `Y_PERIODIC`, else
+    /// without the y step, which there adds only `0 * L_y` to y and
+    /// `0 * offset` to x (a difference of wrapped positions is never -0, so
+    /// the bits are the same); saves ~9 instructions per call.
+    #[inline(always)]
+    pub fn apply_for<const Y_PERIODIC: bool>(&self, mut d: Vec3) -> Vec3 {
+        if Y_PERIODIC {
+            return self.apply(d);
+        }
+        for a in [0, 2] {
+            d[a] += self.images(&d, a) * self.length[a];
+        }
+        d
+    }
+
     #[inline(always)]
     pub fn apply(&self, mut d: Vec3) -> Vec3 {
         let sy = self.images(&d, 1);
