@@ -271,8 +271,10 @@ fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
 
 /// A pair that touches now or did at the last evaluation: the contact law
 /// and its record, or the reset of an ended contact. Returns the overlap (0
-/// if not touching).
-#[inline(never)]
+/// if not touching). Inlined into the pair loop: a call kept the loop's
+/// invariants on the stack for every contact (inlined: −3.3 % instructions
+/// in the dilute Couette cell, −2.4 % in the dense annulus; BENCHMARKS.md).
+#[inline(always)]
 fn pair_contact<L: ContactLaw>(
     s: &Shared<L>,
     pool: &mut HistoryPool,

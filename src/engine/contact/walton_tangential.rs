@@ -26,13 +26,18 @@ impl WaltonTangential {
     /// Stiffness factor `(1 - x)^(1/3)`, x clamped to [0, 1]. A sliding
     /// contact (x >= 1) gets 0 without `f64::cbrt(0)`, whose special-case
     /// path costs ~370 instructions (callgrind), a quarter of the annulus's
-    /// contacts at μ = 0.2; the result is the same to the bit.
+    /// contacts at μ = 0.2; x <= 0 (a fresh contact, or T at its turning
+    /// point) gets 1 without `cbrt(1)`. Both are the correctly rounded roots,
+    /// so the result is the same to the bit.
     #[inline]
     fn softening(x: f64) -> f64 {
         if x >= 1.0 {
             return 0.0;
         }
-        (1.0 - x.clamp(0.0, 1.0)).cbrt()
+        if x <= 0.0 {
+            return 1.0;
+        }
+        (1.0 - x).cbrt()
     }
 
     /// Advances the tangential force on sphere `i` by the relative tangential
