@@ -496,6 +496,26 @@ fn collect_draws_study_rrd_and_figures_from_the_aggregate() {
     assert!(!out_file(dir.path(), "figures/intruder.0.crossing_time.svg").exists());
 }
 
+/// The rows of the smoke study's `profiles.csv` (two points of 16 zones).
+fn profile_rows(dir: &Path) -> Vec<Vec<String>> {
+    let csv = read(&out_file(dir, "profiles.csv"));
+    let rows: Vec<Vec<String>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
+    assert_eq!(rows.len(), 2 * 16, "{csv}");
+    rows
+}
+
+/// `study collect` of the smoke study exits 2; its error message.
+fn collect_refused(dir: &Path) -> String {
+    let out = granular_in(dir, &["study", "collect", "studies/smoke.toml"]);
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    err
+}
+
 #[test]
 fn collect_draws_the_profiles_of_run_summaries() {
     let dir = workdir();
@@ -527,16 +547,10 @@ fn collect_draws_the_profiles_of_run_summaries() {
         .unwrap();
         s["long_term"]["velocity"][k].as_float().unwrap()
     };
-    let csv = read(&out_file(dir.path(), "profiles.csv"));
-    let rows: Vec<Vec<&str>> = csv
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').collect())
-        .collect();
-    assert_eq!(rows.len(), 2 * 16, "{csv}");
+    let rows = profile_rows(dir.path());
     for r in &rows {
         let k: usize = r[2].parse().unwrap();
-        let want = aggregate(&[zone(r[0], 1, k), zone(r[0], 2, k)]).unwrap();
+        let want = aggregate(&[zone(&r[0], 1, k), zone(&r[0], 2, k)]).unwrap();
         let (mean, sem): (f64, f64) = (r[4].parse().unwrap(), r[5].parse().unwrap());
         assert!(
             (mean - want.mean).abs() < 1e-12 && (sem - want.sem).abs() < 1e-12,
@@ -545,12 +559,54 @@ fn collect_draws_the_profiles_of_run_summaries() {
         assert_eq!(r[6], "2");
         assert!((r[3].parse::<f64>().unwrap() - (k as f64 + 0.5) / 16.0).abs() < 1e-12);
     }
+    // With a `profile_x` entry, element k of a point lies at
+    // (k + first) * step, the step read from that point's summaries (here
+    // the shear rate 2U/H, 2 and 4 1/s, as a stand-in for a lag interval).
+    let base = read(&study);
+    let with_x = base.replace(
+        "profiles = [\"summary.long_term.velocity\"]",
+        "profiles = [\"summary.long_term.velocity\"]\n\
+         profile_x = { \"summary.long_term.velocity\" = { step = \
+         \"summary.shear_rate\", first = 1.0, label = \"(k + 1) 2U/H [1/s]\" } }",
+    );
+    std::fs::write(&study, &with_x).unwrap();
+    let out = granular_in(dir.path(), &["study", "collect", "studies/smoke.toml"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows = profile_rows(dir.path());
+    for r in &rows {
+        let k: f64 = r[2].parse().unwrap();
+        let rate = if r[0] == "p000" { 2.0 } else { 4.0 };
+        let x: f64 = r[3].parse().unwrap();
+        assert!((x - (k + 1.0) * rate).abs() < 1e-9, "{r:?}");
+    }
+    // A step that is not in the summaries is refused, naming the key.
+    let bad_step = with_x.replace("summary.shear_rate", "summary.no_such");
+    std::fs::write(&study, bad_step).unwrap();
+    let err = collect_refused(dir.path());
+    assert!(
+        err.contains("profile_x.\"summary.long_term.velocity\".step"),
+        "{err}"
+    );
+    // An abscissa for a profile the study does not draw is refused.
+    let unlisted = with_x.replace(
+        "{ \"summary.long_term.velocity\" = {",
+        "{ \"summary.long_term.density\" = {",
+    );
+    std::fs::write(&study, unlisted).unwrap();
+    let err = collect_refused(dir.path());
+    assert!(
+        err.contains("profile_x") && err.contains("an entry of profiles"),
+        "{err}"
+    );
+    std::fs::write(&study, &base).unwrap();
     // A profile that is not a summary array is refused, naming the key.
     let bad = read(&study).replace("summary.long_term.velocity", "long_term.velocity");
     std::fs::write(&study, bad).unwrap();
-    let out = granular_in(dir.path(), &["study", "collect", "studies/smoke.toml"]);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{err}");
+    let err = collect_refused(dir.path());
     assert!(
         err.contains("profiles[0]") && err.contains("summary.<path>"),
         "{err}"

@@ -70,14 +70,19 @@ pub fn collect(study: &Study) -> Result<Collected, StudyError> {
     let mut profile_rows = String::from("point,profile,k,x,mean,sem,n\n");
     for path in &study.spec.profiles {
         let means = profile_aggregates(study, &rows, path)?;
-        for (p, stats) in &means {
-            for (k, a) in stats.iter().enumerate() {
-                let x = (k as f64 + 0.5) / stats.len() as f64;
+        let (x_label, xs) = profile_abscissae(study, &rows, path, &means)?;
+        for ((p, stats), xs) in means.iter().zip(&xs) {
+            for (k, (a, x)) in stats.iter().zip(xs).enumerate() {
                 let name = &study.points[*p].name;
                 profile_rows += &format!("{name},{path},{k},{x},{},{},{}\n", a.mean, a.sem, a.n);
             }
         }
-        profiles.extend(super::figures::profile_figure(study, path, &means));
+        profiles.extend(super::figures::profile_figure(
+            study,
+            path,
+            (&x_label, &xs),
+            &means,
+        ));
     }
     if !study.spec.profiles.is_empty() {
         write_file(&study.out_dir.join("profiles.csv"), &profile_rows)?;
@@ -326,6 +331,58 @@ pub(crate) fn profile_aggregates(
             Some((p, stats))
         })
         .collect())
+}
+
+/// The abscissa of profile `path`: its label and, per point of `means`, the
+/// abscissa of each element. With a `profile_x` entry element k lies at
+/// `(k + first) * step`, the step read from the point's first finished run;
+/// else at `(k + 1/2) / n` (the zone centre `y/H`, or the bin centre of `Y*`).
+fn profile_abscissae(
+    study: &Study,
+    rows: &[RunRow],
+    path: &str,
+    means: &[(usize, Vec<Aggregate>)],
+) -> Result<(String, Vec<Vec<f64>>), StudyError> {
+    let Some(axis) = study.spec.profile_x.get(path) else {
+        let xs = means
+            .iter()
+            .map(|(_, s)| {
+                (0..s.len())
+                    .map(|k| (k as f64 + 0.5) / s.len() as f64)
+                    .collect()
+            })
+            .collect();
+        return Ok(("(k + 1/2) / n: y/H of a zone, Y* of a bin".into(), xs));
+    };
+    let inner = axis.step.strip_prefix("summary.").unwrap_or(&axis.step);
+    let step_of = |point: usize| -> Result<f64, StudyError> {
+        let summary = rows
+            .iter()
+            .filter(|r| r.status == RunStatus::Done && r.run.point == point)
+            .find_map(|r| study.finished_dir(r.run, "summary.toml"));
+        let table = match summary {
+            Some(dir) => Some(read_table(&dir.join("summary.toml"))?),
+            None => None,
+        };
+        table
+            .as_ref()
+            .and_then(|t| lookup_value(t, inner))
+            .and_then(number)
+            .ok_or_else(|| {
+                let key = format!("profile_x.\"{path}\".step");
+                StudyError::invalid(&key, &axis.step, "a number in the run summaries")
+            })
+    };
+    let mut xs = Vec::with_capacity(means.len());
+    for (p, stats) in means {
+        let step = step_of(*p)?;
+        xs.push(
+            (0..stats.len())
+                .map(|k| (k as f64 + axis.first) * step)
+                .collect(),
+        );
+    }
+    Ok((axis.label.clone(), xs))
 }
 
 /// The point name and axis values of a point, as CSV cells.

@@ -121,17 +121,18 @@ pub fn figures(study: &Study, rows: &[RunRow]) -> Vec<Figure> {
 }
 
 /// The figure of a summary array (`profiles` of the study file): one curve
-/// per point, element k at `(k + 1/2) / n` (the zone centre `y/H`, or the
-/// bin centre of `Y*`), mean ± s.e. over the point's replicas.
+/// per point, element k at `xs[curve][k]`, mean ± s.e. over the point's
+/// replicas; `x_label` names the abscissa.
 pub fn profile_figure(
     study: &Study,
     path: &str,
+    (x_label, xs): (&str, &[Vec<f64>]),
     means: &[(usize, Vec<Aggregate>)],
 ) -> Option<Figure> {
     let curves: Vec<Curve> = means
         .iter()
-        .map(|(p, stats)| {
-            let n = stats.len() as f64;
+        .zip(xs)
+        .map(|((p, stats), x)| {
             let label = point_label(study, *p, &study.keys);
             Curve {
                 label: if label.is_empty() {
@@ -141,18 +142,15 @@ pub fn profile_figure(
                 },
                 points: stats
                     .iter()
-                    .enumerate()
-                    .map(|(k, &s)| PlotPoint {
-                        x: (k as f64 + 0.5) / n,
-                        stats: s,
-                    })
+                    .zip(x)
+                    .map(|(&s, &x)| PlotPoint { x, stats: s })
                     .collect(),
             }
         })
         .collect();
     (!curves.is_empty()).then(|| Figure {
         metric: path.to_string(),
-        x_key: "(k + 1/2) / n: y/H of a zone, Y* of a bin".into(),
+        x_key: x_label.to_string(),
         curves,
     })
 }

@@ -53,6 +53,25 @@ pub struct StudySpec {
     /// entry a mean ± s.e. over the replicas against `(k + 1/2) / n`.
     #[serde(default)]
     pub profiles: Vec<String>,
+    /// Abscissae of `profiles` entries not indexed by `(k + 1/2) / n`, by
+    /// entry (e.g. an MSD against its lag).
+    #[serde(default)]
+    pub profile_x: std::collections::BTreeMap<String, ProfileAxis>,
+}
+
+/// The abscissa of a profile's element k: `(k + first) * step`, `step` a
+/// scalar of each run's summary (`summary.<path>`), e.g. an MSD's lag
+/// interval with `first = 1` (its element k is the lag `(k + 1) * interval`).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProfileAxis {
+    /// Summary scalar giving the spacing of the elements, `summary.<path>`.
+    pub step: String,
+    /// Abscissa of element 0 in steps.
+    #[serde(default)]
+    pub first: f64,
+    /// Axis label of the figure, with its unit.
+    pub label: String,
 }
 
 /// One axis: a key (or keys changing together) and its values.
@@ -200,6 +219,17 @@ impl StudySpec {
             if p.strip_prefix("summary.").is_none_or(str::is_empty) {
                 let allowed = "an array of the run summary, as summary.<path> (e.g. summary.long_term.velocity)";
                 return Err(StudyError::invalid(&format!("profiles[{k}]"), p, allowed));
+            }
+        }
+        for (path, axis) in &self.profile_x {
+            if !self.profiles.contains(path) {
+                let allowed = "an entry of profiles";
+                return Err(StudyError::invalid("profile_x", path, allowed));
+            }
+            if axis.step.strip_prefix("summary.").is_none_or(str::is_empty) {
+                let key = format!("profile_x.\"{path}\".step");
+                let allowed = "a scalar of the run summary, as summary.<path>";
+                return Err(StudyError::invalid(&key, &axis.step, allowed));
             }
         }
         self.validate_fits()
