@@ -360,10 +360,9 @@ fn profile_abscissae(
             .iter()
             .filter(|r| r.status == RunStatus::Done && r.run.point == point)
             .find_map(|r| study.finished_dir(r.run, "summary.toml"));
-        let table = match summary {
-            Some(dir) => Some(read_table(&dir.join("summary.toml"))?),
-            None => None,
-        };
+        let table = summary
+            .map(|dir| read_table(&dir.join("summary.toml")))
+            .transpose()?;
         table
             .as_ref()
             .and_then(|t| lookup_value(t, inner))
