@@ -142,6 +142,50 @@ fn a_metric_added_later_is_read_from_the_committed_run_files() {
     assert!(u0.is_finite(), "{restored}");
 }
 
+/// `event_time`: the smoke runs (0.05 s) never cross the centre, so the
+/// restricted crossing time is each run's end and none occurred; an end
+/// metric the study does not collect is refused, naming the entry.
+#[test]
+fn censored_event_times_are_collected_at_the_runs_end() {
+    let dir = workdir();
+    let study = dir.path().join("studies/smoke.toml");
+    let text = read(&study).replace(
+        "\"intruder.0.crossing_time\"]",
+        "\"intruder.0.crossing_time\", \"simulated_time\"]\n\
+         [event_time]\n\"intruder.0.crossing_time\" = \"simulated_time\"",
+    );
+    std::fs::write(&study, &text).unwrap();
+    run_and_collect(dir.path(), "2");
+    let results = read(&out_file(dir.path(), "results.csv"));
+    let header: Vec<&str> = results.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).expect(name);
+    let (t, end) = (col("intruder.0.crossing_time"), col("simulated_time"));
+    let (r, o) = (
+        col("intruder.0.crossing_time.restricted"),
+        col("intruder.0.crossing_time.occurred"),
+    );
+    for row in results.lines().skip(1) {
+        let cells: Vec<&str> = row.split(',').collect();
+        assert_eq!(cells[t], "", "{row}");
+        let end_s: f64 = cells[end].parse().unwrap();
+        assert!((end_s - 0.05).abs() < 1e-4, "{row}");
+        assert_eq!((cells[r], cells[o]), (cells[end], "0"), "{row}");
+    }
+    let aggregate = read(&out_file(dir.path(), "aggregate.csv"));
+    assert!(
+        aggregate.contains("p000,-0.32,0.32,intruder.0.crossing_time.occurred,0,0,2,0,0"),
+        "{aggregate}"
+    );
+    let bad = text.replace("= \"simulated_time\"", "= \"slip_upper_missing\"");
+    std::fs::write(&study, bad).unwrap();
+    let err = collect_refused(dir.path());
+    assert!(
+        err.contains("event_time.\"intruder.0.crossing_time\"")
+            && err.contains("slip_upper_missing"),
+        "{err}"
+    );
+}
+
 #[test]
 fn results_do_not_depend_on_jobs() {
     let (one, two) = (workdir(), workdir());

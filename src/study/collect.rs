@@ -176,12 +176,25 @@ fn read_row(study: &Study, run: RunRef) -> Result<RunRow, StudyError> {
         }
         _ => {}
     }
+    if matches!(status, RunStatus::Done) {
+        fill_event_metrics(&study.spec.event_metrics(), &mut metrics);
+    }
     Ok(RunRow {
         run,
         status,
         metrics,
         timing,
     })
+}
+
+/// A done run's `<m>.restricted` (the event time, else the run's end) and
+/// `<m>.occurred` (1 or 0) of each `event_time` entry.
+pub fn fill_event_metrics(events: &[super::spec::EventMetric], metrics: &mut [Option<f64>]) {
+    for e in events {
+        let time = metrics[e.time];
+        metrics[e.restricted] = time.or(metrics[e.end]);
+        metrics[e.occurred] = Some(if time.is_some() { 1.0 } else { 0.0 });
+    }
 }
 
 /// The study's metrics from a finished run folder: `metrics.toml` (family
@@ -582,7 +595,53 @@ pub fn significant(x: f64) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::{lookup, significant};
+    use super::{aggregate, fill_event_metrics, lookup, significant};
+    use crate::study::spec::EventMetric;
+
+    /// Two runs cross at 12 s and 30 s, two end at 100 s without crossing:
+    /// restricted mean (12 + 30 + 100 + 100) / 4 = 60.5, s.e. = sd / 2 with
+    /// sd = sqrt(((48.5^2 + 30.5^2) + 2 * 39.5^2) / 3) = 44.07...; 2 of 4 occurred.
+    #[test]
+    fn censored_event_times_count_at_the_runs_end() {
+        let e = [EventMetric {
+            time: 0,
+            end: 1,
+            restricted: 2,
+            occurred: 3,
+        }];
+        let runs = [
+            (Some(12.0), 12.0),
+            (None, 100.0),
+            (Some(30.0), 30.0),
+            (None, 100.0),
+        ];
+        let rows: Vec<Vec<Option<f64>>> = runs
+            .iter()
+            .map(|&(t, end)| {
+                let mut m = vec![t, Some(end), None, None];
+                fill_event_metrics(&e, &mut m);
+                m
+            })
+            .collect();
+        assert_eq!(rows[1][2], Some(100.0));
+        assert_eq!(rows[0][3], Some(1.0));
+        assert_eq!(rows[1][3], Some(0.0));
+        let column = |k: usize| -> Vec<f64> { rows.iter().filter_map(|r| r[k]).collect() };
+        let restricted = aggregate(&column(2)).unwrap();
+        let sd = ((48.5f64.powi(2) + 30.5f64.powi(2) + 2.0 * 39.5f64.powi(2)) / 3.0).sqrt();
+        assert_eq!((restricted.mean, restricted.n), (60.5, 4));
+        assert!(
+            (restricted.sem - sd / 2.0).abs() < 1e-12,
+            "{}",
+            restricted.sem
+        );
+        let occurred = aggregate(&column(3)).unwrap();
+        assert_eq!((occurred.mean, occurred.n), (0.5, 4));
+        // Without the end time there is no restricted value.
+        let mut m = vec![None, None, None, None];
+        fill_event_metrics(&e, &mut m);
+        assert_eq!((m[2], m[3]), (None, Some(0.0)));
+    }
 
     #[test]
     fn lookup_walks_tables_and_arrays() {

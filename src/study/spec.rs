@@ -57,7 +57,32 @@ pub struct StudySpec {
     /// entry (e.g. an MSD against its lag).
     #[serde(default)]
     pub profile_x: std::collections::BTreeMap<String, ProfileAxis>,
+    /// Event times censored at the run's end, as `metric = "end metric"`
+    /// (e.g. `"intruder.0.crossing_time" = "simulated_time"`). Each adds
+    /// two metrics: `<metric>.restricted`, the event time or, for a run
+    /// that ended without the event, its end (the mean of min(T, end): the
+    /// restricted mean, a lower bound of the mean of T); and
+    /// `<metric>.occurred`, 1 or 0 (its mean: the fraction of runs with
+    /// the event).
+    #[serde(default)]
+    pub event_time: std::collections::BTreeMap<String, String>,
 }
+
+/// The metrics an `event_time` entry adds, by position in `metrics`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct EventMetric {
+    /// The event time (blank without the event).
+    pub time: usize,
+    /// The run's end time.
+    pub end: usize,
+    /// `<time>.restricted`.
+    pub restricted: usize,
+    /// `<time>.occurred`.
+    pub occurred: usize,
+}
+
+/// Suffixes of the metrics an `event_time` entry adds.
+const EVENT_SUFFIXES: [&str; 2] = [".restricted", ".occurred"];
 
 /// The abscissa of a profile's element k: `(k + first) * step`, `step` a
 /// scalar of each run's summary (`summary.<path>`), e.g. an MSD's lag
@@ -171,12 +196,58 @@ impl StudySpec {
     /// Reads and checks a study file.
     pub fn load(path: &Path) -> Result<Self, StudyError> {
         let text = super::read_file(path)?;
-        let spec: Self = toml::from_str(&text).map_err(|e| StudyError::Parse {
+        let mut spec: Self = toml::from_str(&text).map_err(|e| StudyError::Parse {
             path: path.to_owned(),
             message: e.to_string(),
         })?;
+        spec.add_event_metrics()?;
         spec.validate()?;
         Ok(spec)
+    }
+
+    /// Checks the `event_time` entries and appends the metrics they add.
+    fn add_event_metrics(&mut self) -> Result<(), StudyError> {
+        for (time, end) in &self.event_time {
+            for name in [time, end] {
+                if !self.metrics.contains(name) {
+                    let key = format!("event_time.\"{time}\"");
+                    let allowed = format!("metrics of the study {:?}", self.metrics);
+                    return Err(StudyError::invalid(&key, format!("{name:?}"), &allowed));
+                }
+            }
+        }
+        let added: Vec<String> = self
+            .event_time
+            .keys()
+            .flat_map(|m| EVENT_SUFFIXES.map(|s| format!("{m}{s}")))
+            .filter(|m| !self.metrics.contains(m))
+            .collect();
+        self.metrics.extend(added);
+        Ok(())
+    }
+
+    /// The positions of each `event_time` entry's metrics.
+    pub fn event_metrics(&self) -> Vec<EventMetric> {
+        let index = |name: &str| self.metrics.iter().position(|m| m == name);
+        self.event_time
+            .iter()
+            .filter_map(|(time, end)| {
+                Some(EventMetric {
+                    time: index(time)?,
+                    end: index(end)?,
+                    restricted: index(&format!("{time}{}", EVENT_SUFFIXES[0]))?,
+                    occurred: index(&format!("{time}{}", EVENT_SUFFIXES[1]))?,
+                })
+            })
+            .collect()
+    }
+
+    /// Whether `name` is a metric that an `event_time` entry adds.
+    fn is_event_metric(&self, name: &str) -> bool {
+        EVENT_SUFFIXES.iter().any(|s| {
+            name.strip_suffix(s)
+                .is_some_and(|m| self.event_time.contains_key(m))
+        })
     }
 
     /// The study's name: `name`, else the file stem.
@@ -212,7 +283,7 @@ impl StudySpec {
         if self.combine == Combine::Zip {
             self.check_zip_lengths()?;
         }
-        for m in &self.metrics {
+        for m in self.metrics.iter().filter(|m| !self.is_event_metric(m)) {
             check_metric(m)?;
         }
         for (k, p) in self.profiles.iter().enumerate() {
