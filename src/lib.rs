@@ -19,3 +19,4 @@ pub mod runner;
 pub mod scenarios;
 pub mod study;
 pub mod theory;
+pub mod thread_tuner;

@@ -12,6 +12,7 @@ use crate::output_lock::{LockError, OutputLock};
 use crate::record::layout::{self, scalar};
 use crate::record::{CellBounds, LiveTarget, RecordError, Recorder, RecorderOptions, UpAxis};
 use crate::scenarios::{self, ScenarioFamily, SetupError};
+use crate::thread_tuner::{BLOCK_STEPS, ThreadTuner};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -56,8 +57,10 @@ pub struct RunSummary {
     /// Largest overlap / d reached.
     pub peak_overlap_d: f64,
     pub neighbour_rebuilds: u64,
-    /// Worker threads of the run's pool.
+    /// Worker threads of the run's pool (with a [`ThreadTuner`]: of most steps).
     pub threads: usize,
+    /// How a [`ThreadTuner`] chose the threads, if one did.
+    pub thread_choice: Option<String>,
     /// Why the run stopped before `run.duration` (`run.stop_when`), if it did.
     pub stop_reason: Option<String>,
 }
@@ -75,7 +78,10 @@ impl std::fmt::Display for RunSummary {
             self.steps, self.sim_time
         )?;
         writeln!(f, "wall time            {:.2} s", self.wall_time)?;
-        writeln!(f, "threads              {}", self.threads)?;
+        match &self.thread_choice {
+            Some(how) => writeln!(f, "threads              {} ({how})", self.threads)?,
+            None => writeln!(f, "threads              {}", self.threads)?,
+        }
         writeln!(
             f,
             "particle-steps / s   {:.4e}",
@@ -137,6 +143,8 @@ pub struct Runner {
     stop_reason: Option<String>,
     /// Locks on the outputs, held while the run writes.
     _locks: Vec<OutputLock>,
+    /// Chooses the threads of each block of steps, if set.
+    tuner: Option<ThreadTuner>,
 }
 
 /// Recording id: name, seed and a hash of the resolved scenario, so the same
@@ -255,6 +263,7 @@ impl Runner {
             last_frame_clock: (0, 0.0),
             stop_reason: None,
             _locks: Vec::new(),
+            tuner: None,
         }
     }
 
@@ -388,17 +397,18 @@ impl Runner {
     pub fn run_for(
         &mut self,
         duration: f64,
-        on_frame: impl FnMut(&Simulation),
+        on_frame: impl FnMut(&Simulation) + Send,
     ) -> Result<RunSummary, RunError> {
         let steps = (duration / self.derived.dt).round() as u64;
         self.run_steps(steps, on_frame)
     }
 
-    /// [`Self::run_for`] by a step count.
+    /// [`Self::run_for`] by a step count. With a [`ThreadTuner`] (see
+    /// [`Self::set_thread_tuner`]) the steps go to its pools in blocks.
     pub fn run_steps(
         &mut self,
         steps: u64,
-        mut on_frame: impl FnMut(&Simulation),
+        mut on_frame: impl FnMut(&Simulation) + Send,
     ) -> Result<RunSummary, RunError> {
         let checkpoint = self.options.checkpoint_every.as_ref().map(|(every, path)| {
             (
@@ -406,12 +416,45 @@ impl Runner {
                 path.clone(),
             )
         });
-        for _ in 0..steps {
+        let mut tuner = self.tuner.take();
+        let mut left = steps;
+        let mut result = Ok(true);
+        while left > 0 && matches!(result, Ok(true)) {
+            let n = left.min(BLOCK_STEPS);
+            let mut block = || self.step_block(n, steps, &mut on_frame, checkpoint.as_ref());
+            result = match &mut tuner {
+                Some(t) => t.run_block(n, block),
+                None => block(),
+            };
+            left -= n;
+        }
+        self.tuner = tuner;
+        result?;
+        let summary = self.summary();
+        let text = self.summary_text(&summary);
+        if let Some(rec) = &mut self.recorder {
+            rec.set_time(self.sim.step, self.sim.time)?;
+            rec.log_text("INFO", &format!("end:\n{text}"))?;
+            rec.flush()?;
+        }
+        Ok(summary)
+    }
+
+    /// Up to `n` steps of a run of `requested`, each followed by its frame,
+    /// checkpoint and stop checks; false once the run stops early.
+    fn step_block(
+        &mut self,
+        n: u64,
+        requested: u64,
+        on_frame: &mut impl FnMut(&Simulation),
+        checkpoint: Option<&(u64, std::path::PathBuf)>,
+    ) -> Result<bool, RunError> {
+        for _ in 0..n {
             self.step()?;
             if self.sim.step.is_multiple_of(self.steps_per_frame) {
                 on_frame(&self.sim);
             }
-            if let Some((every, path)) = &checkpoint
+            if let Some((every, path)) = checkpoint
                 && self.sim.step.is_multiple_of(*every)
             {
                 self.save_checkpoint(path)?;
@@ -427,23 +470,21 @@ impl Runner {
                     "WARN",
                     &format!(
                         "interrupted at step {} (t = {:.4} s) of {} requested",
-                        summary.steps, summary.sim_time, steps
+                        summary.steps, summary.sim_time, requested
                     ),
                 );
                 return Err(RunError::Interrupted(Box::new(summary)));
             }
             if self.stop_reason.is_some() {
-                break;
+                return Ok(false);
             }
         }
-        let summary = self.summary();
-        let text = self.summary_text(&summary);
-        if let Some(rec) = &mut self.recorder {
-            rec.set_time(self.sim.step, self.sim.time)?;
-            rec.log_text("INFO", &format!("end:\n{text}"))?;
-            rec.flush()?;
-        }
-        Ok(summary)
+        Ok(true)
+    }
+
+    /// Chooses the threads while the run goes (`granular run` without `--threads`).
+    pub fn set_thread_tuner(&mut self, tuner: ThreadTuner) {
+        self.tuner = Some(tuner);
     }
 
     /// Closes the recording (buffered data, blueprint, footer); also done on drop.
@@ -495,7 +536,11 @@ impl Runner {
             },
             peak_overlap_d: self.sim.peak_overlap / self.sim.params.diameter,
             neighbour_rebuilds: self.sim.neighbours.rebuilds,
-            threads: rayon::current_num_threads(),
+            threads: self
+                .tuner
+                .as_ref()
+                .map_or_else(rayon::current_num_threads, ThreadTuner::threads),
+            thread_choice: self.tuner.as_ref().map(ThreadTuner::describe),
             stop_reason: self.stop_reason.clone(),
         }
     }

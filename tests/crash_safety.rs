@@ -189,7 +189,7 @@ fn the_size_guard_refuses_a_huge_cell_before_packing() {
     assert!(err.contains("--max-particles 100"), "{err}");
     // Refused before anything else: no thread choice, no "packing ..." line.
     assert!(
-        !err.contains("packing couette") && !err.contains("worker thread"),
+        !err.contains("packing couette") && !err.contains("thread"),
         "{err}"
     );
 }

@@ -2,7 +2,9 @@
 
 use granular::config::Scenario;
 use granular::engine::Simulation;
+use granular::runner::Runner;
 use granular::scenarios::build;
+use granular::thread_tuner::{BLOCK_STEPS, TRIALS, ThreadTuner};
 use std::path::Path;
 
 fn short_couette(seed: u64, threads: usize) -> Simulation {
@@ -62,5 +64,46 @@ fn same_seed_twice_is_identical_and_seeds_differ() {
         state_bits(&a),
         state_bits(&c),
         "different seeds must give different packings"
+    );
+}
+
+/// A run whose blocks of steps switch between 1 and 2 threads (the
+/// default of `granular run`, [`ThreadTuner`]) ends in the state of a
+/// 1-thread run, bit for bit.
+#[test]
+fn steps_switching_between_1_and_2_threads_give_the_1_thread_state() {
+    let s = Scenario::load(
+        Path::new("scenarios/couette.toml"),
+        &["seed=7".into(), "packing.growth_steps=500".into()],
+    )
+    .unwrap();
+    let steps = (2 * TRIALS as u64 + 2) * BLOCK_STEPS;
+    let pool = |n| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap()
+    };
+    let one = pool(1).install(|| {
+        let mut r = Runner::new(s.clone(), None).unwrap();
+        r.run_steps(steps, |_| {}).unwrap();
+        r
+    });
+    let switched = pool(2).install(|| {
+        let mut r = Runner::new(s.clone(), None).unwrap();
+        r.set_thread_tuner(ThreadTuner::new(2).unwrap());
+        let summary = r.run_steps(steps, |_| {}).unwrap();
+        let how = summary.thread_choice.expect("the tuner reports its choice");
+        assert!(
+            how.contains("1 thread") && how.contains("2 threads"),
+            "{how}"
+        );
+        r
+    });
+    assert_eq!(switched.sim.step, one.sim.step);
+    assert_eq!(
+        state_bits(&switched.sim),
+        state_bits(&one.sim),
+        "a run switching threads differs from the 1-thread run"
     );
 }

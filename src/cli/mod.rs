@@ -10,6 +10,7 @@ use crate::config::{ConfigError, Derived, Scenario};
 use crate::record::RecordError;
 use crate::record::reader::{ReadError, Recording};
 use crate::runner::{RunError, RunOptions, Runner};
+use crate::thread_tuner::ThreadTuner;
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
@@ -51,7 +52,7 @@ pub struct SessionArgs {
     pub out: Option<PathBuf>,
     #[arg(long)]
     pub duration: Option<f64>,
-    /// Worker threads (default: one, and one more per 8000 spheres, at most the cores).
+    /// Worker threads (default: one or all cores, whichever steps faster, timed while running).
     #[arg(long)]
     pub threads: Option<usize>,
     /// Do not write a recording file (with --spawn/--connect: stream only).
@@ -326,7 +327,7 @@ fn run_scenario(args: RunArgs) -> Result<(), CliError> {
     let s = Scenario::load(&scenario.scenario, &overrides)?;
     let derived = Derived::new(&s);
     // Refuse a too-large cell before anything is printed or packed.
-    let spheres = crate::scenarios::size_guard::check(
+    crate::scenarios::size_guard::check(
         &s,
         &derived,
         max_particles,
@@ -335,9 +336,9 @@ fn run_scenario(args: RunArgs) -> Result<(), CliError> {
     .map_err(|message| crate::runner::RunError::TooLarge {
         name: s.name.clone(),
         message,
-    })?
-    .spheres;
-    let pool = session_pool(thread_choice(session.threads, spheres), checkpoint_every)?;
+    })?;
+    let (threads, tuner) = thread_choice(session.threads)?;
+    let pool = session_pool(threads, checkpoint_every)?;
     let checkpoint = (checkpoint.is_some() || checkpoint_every.is_some()).then(|| {
         checkpoint.unwrap_or_else(|| Path::new("recordings").join(format!("{}.checkpoint", s.name)))
     });
@@ -363,7 +364,10 @@ fn run_scenario(args: RunArgs) -> Result<(), CliError> {
             Some(f) => eprintln!("granular: {} from {} ...", s.name, f.display()),
             None => eprintln!("granular: packing {} ...", s.name),
         }
-        let runner = Runner::with_options(s, out.as_deref(), options)?;
+        let mut runner = Runner::with_options(s, out.as_deref(), options)?;
+        if let Some(t) = tuner {
+            runner.set_thread_tuner(t);
+        }
         let steps = runner.remaining_steps();
         run(
             runner,
@@ -386,10 +390,8 @@ fn resume(args: ResumeArgs) -> Result<(), CliError> {
         reproducible,
         checkpoint_every,
     } = args;
-    let spheres = crate::checkpoint::load(&checkpoint)
-        .map(|state| state.sim.bodies.len() as f64)
-        .map_err(RunError::from)?;
-    let pool = session_pool(thread_choice(session.threads, spheres), checkpoint_every)?;
+    let (threads, tuner) = thread_choice(session.threads)?;
+    let pool = session_pool(threads, checkpoint_every)?;
     if let Some(d) = session.duration.filter(|d| !(d.is_finite() && *d >= 0.0)) {
         return Err(CliError::BadArgument(format!(
             "--duration {d}: expected a non-negative number of seconds"
@@ -419,7 +421,10 @@ fn resume(args: ResumeArgs) -> Result<(), CliError> {
             lock_also: summary.iter().cloned().collect(),
             ..options
         };
-        let runner = Runner::resume(&checkpoint, out.as_deref(), options)?;
+        let mut runner = Runner::resume(&checkpoint, out.as_deref(), options)?;
+        if let Some(t) = tuner {
+            runner.set_thread_tuner(t);
+        }
         let steps = match session.duration {
             Some(d) => (d / runner.derived.dt).round() as u64,
             None => runner.remaining_steps(),
@@ -467,32 +472,26 @@ fn run_options(
     })
 }
 
-/// Spheres that make one more worker thread pay off: below ~8000 the
-/// parallel regions' wake-up and join cost more than they save (couette
-/// cell replicated, `granular bench` of 1 vs 2 threads on 2 cores, see
-/// BENCHMARKS.md "Thread default").
-pub const SPHERES_PER_EXTRA_THREAD: f64 = 8000.0;
-
-/// The threads of a run or resume: `--threads` if given, else
-/// `1 + spheres / SPHERES_PER_EXTRA_THREAD` (rounded down), at most the
-/// cores; says the default's choice on standard error.
-fn thread_choice(threads: Option<usize>, spheres: f64) -> Option<usize> {
+/// The threads of a run or resume: `--threads` if given. Else, on more
+/// than one core, a pool of all cores (the packing's), whose steps go to
+/// one thread or to all cores, whichever steps faster while the run goes
+/// ([`ThreadTuner`]); says the choice on standard error.
+fn thread_choice(threads: Option<usize>) -> Result<(Option<usize>, Option<ThreadTuner>), CliError> {
     if threads.is_some() {
-        return threads;
+        return Ok((threads, None));
     }
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let chosen = default_threads(spheres, cores);
+    if cores < 2 {
+        eprintln!("granular: 1 worker thread (1 core; --threads to choose)");
+        return Ok((Some(1), None));
+    }
+    let tuner = ThreadTuner::new(cores)
+        .map_err(|e| CliError::BadArgument(format!("worker threads ({cores} cores): {e}")))?;
     eprintln!(
-        "granular: {chosen} worker thread(s), the default for ~{spheres:.0} spheres on {cores} \
-         cores (one per {SPHERES_PER_EXTRA_THREAD} spheres; --threads to choose)"
+        "granular: steps on 1 or {cores} threads, whichever steps faster, timed while \
+         running (--threads to choose)"
     );
-    Some(chosen)
-}
-
-/// `1 + floor(spheres / SPHERES_PER_EXTRA_THREAD)`, between 1 and `cores`.
-pub fn default_threads(spheres: f64, cores: usize) -> usize {
-    let wanted = 1.0 + (spheres.max(0.0) / SPHERES_PER_EXTRA_THREAD).floor();
-    (wanted.min(cores as f64) as usize).max(1)
+    Ok((Some(cores), Some(tuner)))
 }
 
 /// A rayon pool of `threads` workers (default: all cores).
@@ -815,20 +814,5 @@ fn print_check(s: &Scenario) {
             println!("  {:32} {}", "intruders", sim.intruders.len());
         }
         Err(e) => println!("  setup failed: {e}"),
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::default_threads;
-
-    #[test]
-    fn default_threads_add_one_per_8000_spheres_up_to_the_cores() {
-        assert_eq!(default_threads(1821.0, 2), 1); // the default couette cell
-        assert_eq!(default_threads(7999.0, 16), 1);
-        assert_eq!(default_threads(8000.0, 16), 2);
-        assert_eq!(default_threads(25_040.0, 2), 2);
-        assert_eq!(default_threads(250_000.0, 16), 16);
-        assert_eq!(default_threads(1e6, 1), 1);
     }
 }
