@@ -11,36 +11,6 @@ use super::neighbours::{Contact, FORCE_BLOCK, NeighbourList};
 use super::particles::{Bodies, Vec3};
 use rayon::prelude::*;
 
-/// For each drift chunk, the `(block, index)` references of the last force
-/// evaluation's contacts (in contact order) whose free partner j lies in it.
-/// Parallel over groups of chunks, each scanning the compact partner lists of
-/// all blocks: the lists do not depend on the grouping.
-pub fn index_partner_impulses(
-    list: &NeighbourList,
-    n_dynamic: usize,
-    incoming: &mut Vec<Vec<[u32; 2]>>,
-) {
-    let n_chunks = n_dynamic.div_ceil(SPHERE_CHUNK);
-    incoming.resize_with(n_chunks, Vec::new);
-    let per_task = n_chunks.div_ceil(rayon::current_num_threads()).max(1);
-    let partners = &list.contact_partners;
-    incoming
-        .par_chunks_mut(per_task)
-        .enumerate()
-        .for_each(|(t, group)| {
-            group.iter_mut().for_each(Vec::clear);
-            let first = t * per_task;
-            for (b, block) in partners.iter().enumerate() {
-                for &[k, j] in block {
-                    let c = j as usize / SPHERE_CHUNK;
-                    if let Some(list) = c.checked_sub(first).and_then(|c| group.get_mut(c)) {
-                        list.push([b as u32, k]);
-                    }
-                }
-            }
-        });
-}
-
 /// Moves the wall spheres (`n_dynamic..`) with their imposed velocity,
 /// wrapping on periodic axes; returns the fastest wall speed [m/s].
 pub fn advance_walls(bodies: &mut Bodies, domain: &Domain, dt: f64) -> f64 {
@@ -112,16 +82,25 @@ pub struct StepContext<'a> {
 /// gravity and advances each free sphere's position one leapfrog step;
 /// reports the largest speed and, with `measure_displacement`, the largest
 /// distance from `build_position` (minimum image); checks that every sphere
-/// stays finite and inside the allowed region.
+/// stays finite and inside the allowed region. One parallel region over
+/// groups of chunks (one per thread): each group first indexes, into
+/// `incoming`, the `(block, index)` references of the contacts whose free
+/// partner j it holds (in contact order: the lists do not depend on the
+/// grouping), then drifts its chunks.
 pub fn drift(
     bodies: &mut Bodies,
     build_position: &[Vec3],
     measure_displacement: bool,
-    contacts: &[Vec<Contact>],
-    incoming: &[Vec<[u32; 2]>],
+    list: &NeighbourList,
+    incoming: &mut Vec<Vec<[u32; 2]>>,
     ctx: &StepContext,
 ) -> IntegrationReport {
     let n = bodies.n_dynamic;
+    let c = SPHERE_CHUNK;
+    let n_chunks = n.div_ceil(c);
+    incoming.resize_with(n_chunks, Vec::new);
+    let per_task = n_chunks.div_ceil(rayon::current_num_threads()).max(1);
+    let g = per_task * c;
     let Bodies {
         position,
         velocity,
@@ -131,106 +110,188 @@ pub fn drift(
         image,
         ..
     } = bodies;
-    let (inv_mass, inv_inertia) = (&*inv_mass, &*inv_inertia);
-    let c = SPHERE_CHUNK;
-    let gravity_dt = ctx.gravity * ctx.dt;
-    let has_gravity = gravity_dt != Vec3::zeros();
+    let shared = DriftShared {
+        inv_mass,
+        inv_inertia,
+        contacts: &list.contact_blocks,
+        gravity_dt: ctx.gravity * ctx.dt,
+        measure_displacement,
+        ctx,
+    };
     let mut report = position[..n]
-        .par_chunks_mut(c)
-        .zip(velocity[..n].par_chunks_mut(c))
-        .zip(angular_velocity[..n].par_chunks_mut(c))
-        .zip(image[..n].par_chunks_mut(c))
-        .zip(build_position[..n].par_chunks(c))
-        .zip(incoming.par_iter())
+        .par_chunks_mut(g)
+        .zip(velocity[..n].par_chunks_mut(g))
+        .zip(angular_velocity[..n].par_chunks_mut(g))
+        .zip(image[..n].par_chunks_mut(g))
+        .zip(build_position[..n].par_chunks(g))
+        .zip(incoming.par_chunks_mut(per_task))
         .enumerate()
-        .map(|(chunk, (((((ps, vs), ws), ims), p0s), from_partners))| {
-            // Local copies: the stores below would otherwise force reloads.
-            let domain = *ctx.domain;
-            let ctx = StepContext {
-                domain: &domain,
-                ..*ctx
-            };
-            // One box for the common case: inside the cell on periodic axes
-            // (no wrap needed) and inside the allowed region on the others.
-            let mut box_lo = Vec3::zeros();
-            let mut box_hi = Vec3::zeros();
-            for a in 0..3 {
-                if domain.periodic[a] {
-                    box_lo[a] = domain.lo[a];
-                    box_hi[a] = domain.lo[a] + domain.lengths[a];
-                } else {
-                    box_lo[a] = ctx.bounds.0[a];
-                    box_hi[a] = ctx.bounds.1[a].next_up();
-                }
-            }
-            let first = chunk * c;
-            // Kept in locals (registers), not in `report`: a loop-carried max
-            // through memory stalls on store forwarding.
-            let mut first_bad: Option<usize> = None;
-            let mut flag = |i: usize| first_bad = Some(first_bad.map_or(i, |b| b.min(i)));
-            let mut impulse = |i: usize, force: Vec3, torque: Vec3| {
-                let (v, w) = (&mut vs[i - first], &mut ws[i - first]);
-                *v += force * (inv_mass[i] * ctx.dt);
-                *w += torque * (inv_inertia[i] * ctx.dt);
-                // Spins change only here: catch a non-finite (or overflowing) one.
-                !w.norm_squared().is_finite()
-            };
-            for c in &contacts[chunk] {
-                if impulse(c.i as usize, c.force, c.moment * c.lever[0]) {
-                    flag(c.i as usize);
-                }
-            }
-            for &[b, k] in from_partners {
-                let c = &contacts[b as usize][k as usize];
-                if impulse(c.j as usize, -c.force, c.moment * c.lever[1]) {
-                    flag(c.j as usize);
-                }
-            }
-            let mut max_v2: f64 = 0.0;
-            for k in 0..ps.len() {
-                let (p, v) = (&mut ps[k], &mut vs[k]);
-                if has_gravity {
-                    *v += gravity_dt;
-                }
-                *p += *v * ctx.dt;
-                // NaN fails every comparison, so the box test also catches a non-finite p.
-                let mut ok = in_box(p, &box_lo, &box_hi);
-                if !ok {
-                    ctx.domain.wrap(p, v, &mut ims[k]);
-                    ok = all_finite(p) && inside(p, &ctx);
-                }
-                // Non-finite (or absurdly large) velocity. Squared here, one
-                // sqrt per step at the end (max commutes with sqrt).
-                let v2 = v.norm_squared();
-                ok &= v2 < f64::INFINITY;
-                if v2 > max_v2 {
-                    max_v2 = v2;
-                }
-                if !ok {
-                    flag(first + k);
-                }
-            }
-            let mut max_d2: Option<f64> = None;
-            if measure_displacement {
-                let mut m: f64 = 0.0;
-                for (p, p0) in ps.iter().zip(p0s) {
-                    let d2 = ctx.domain.min_image_wrapped(p - p0).norm_squared();
-                    if d2 > m {
-                        m = d2;
-                    }
-                }
-                max_d2 = Some(m);
-            }
-            IntegrationReport {
-                max_speed: max_v2,
-                max_displacement: max_d2,
-                first_bad,
-            }
+        .map(|(t, (((((ps, vs), ws), ims), p0s), group))| {
+            let first_chunk = t * per_task;
+            index_group(&list.contact_partners, first_chunk, group);
+            ps.chunks_mut(c)
+                .zip(vs.chunks_mut(c))
+                .zip(ws.chunks_mut(c))
+                .zip(ims.chunks_mut(c))
+                .zip(p0s.chunks(c))
+                .zip(group.iter())
+                .enumerate()
+                .map(|(q, (((((ps, vs), ws), ims), p0s), from_partners))| {
+                    let chunk = ChunkSlices {
+                        ps,
+                        vs,
+                        ws,
+                        ims,
+                        p0s,
+                    };
+                    drift_chunk(first_chunk + q, chunk, from_partners, &shared)
+                })
+                .fold(IntegrationReport::default(), IntegrationReport::merge)
         })
         .reduce(IntegrationReport::default, IntegrationReport::merge);
     report.max_speed = report.max_speed.sqrt();
     report.max_displacement = report.max_displacement.map(f64::sqrt);
     report
+}
+
+/// The partner-j references of the chunks `first..first + group.len()`,
+/// from the compact per-block `[index, j]` lists of the force pass.
+fn index_group(partners: &[Vec<[u32; 2]>], first: usize, group: &mut [Vec<[u32; 2]>]) {
+    group.iter_mut().for_each(Vec::clear);
+    for (b, block) in partners.iter().enumerate() {
+        for &[k, j] in block {
+            let c = j as usize / SPHERE_CHUNK;
+            if let Some(list) = c.checked_sub(first).and_then(|c| group.get_mut(c)) {
+                list.push([b as u32, k]);
+            }
+        }
+    }
+}
+
+/// What every drift chunk reads.
+struct DriftShared<'a> {
+    inv_mass: &'a [f64],
+    inv_inertia: &'a [f64],
+    contacts: &'a [Vec<Contact>],
+    gravity_dt: Vec3,
+    measure_displacement: bool,
+    ctx: &'a StepContext<'a>,
+}
+
+/// The state arrays of one drift chunk.
+struct ChunkSlices<'a> {
+    ps: &'a mut [Vec3],
+    vs: &'a mut [Vec3],
+    ws: &'a mut [Vec3],
+    ims: &'a mut [[i32; 3]],
+    p0s: &'a [Vec3],
+}
+
+/// [`drift`] of chunk `chunk` (spheres `chunk * SPHERE_CHUNK ..`).
+fn drift_chunk(
+    chunk: usize,
+    ChunkSlices {
+        ps,
+        vs,
+        ws,
+        ims,
+        p0s,
+    }: ChunkSlices,
+    from_partners: &[[u32; 2]],
+    shared: &DriftShared,
+) -> IntegrationReport {
+    let DriftShared {
+        inv_mass,
+        inv_inertia,
+        contacts,
+        gravity_dt,
+        measure_displacement,
+        ctx,
+    } = *shared;
+    let c = SPHERE_CHUNK;
+    let has_gravity = gravity_dt != Vec3::zeros();
+    // Local copies: the stores below would otherwise force reloads.
+    let domain = *ctx.domain;
+    let ctx = StepContext {
+        domain: &domain,
+        ..*ctx
+    };
+    // One box for the common case: inside the cell on periodic axes
+    // (no wrap needed) and inside the allowed region on the others.
+    let mut box_lo = Vec3::zeros();
+    let mut box_hi = Vec3::zeros();
+    for a in 0..3 {
+        if domain.periodic[a] {
+            box_lo[a] = domain.lo[a];
+            box_hi[a] = domain.lo[a] + domain.lengths[a];
+        } else {
+            box_lo[a] = ctx.bounds.0[a];
+            box_hi[a] = ctx.bounds.1[a].next_up();
+        }
+    }
+    let first = chunk * c;
+    // Kept in locals (registers), not in `report`: a loop-carried max
+    // through memory stalls on store forwarding.
+    let mut first_bad: Option<usize> = None;
+    let mut flag = |i: usize| first_bad = Some(first_bad.map_or(i, |b| b.min(i)));
+    let mut impulse = |i: usize, force: Vec3, torque: Vec3| {
+        let (v, w) = (&mut vs[i - first], &mut ws[i - first]);
+        *v += force * (inv_mass[i] * ctx.dt);
+        *w += torque * (inv_inertia[i] * ctx.dt);
+        // Spins change only here: catch a non-finite (or overflowing) one.
+        !w.norm_squared().is_finite()
+    };
+    for c in &contacts[chunk] {
+        if impulse(c.i as usize, c.force, c.moment * c.lever[0]) {
+            flag(c.i as usize);
+        }
+    }
+    for &[b, k] in from_partners {
+        let c = &contacts[b as usize][k as usize];
+        if impulse(c.j as usize, -c.force, c.moment * c.lever[1]) {
+            flag(c.j as usize);
+        }
+    }
+    let mut max_v2: f64 = 0.0;
+    for k in 0..ps.len() {
+        let (p, v) = (&mut ps[k], &mut vs[k]);
+        if has_gravity {
+            *v += gravity_dt;
+        }
+        *p += *v * ctx.dt;
+        // NaN fails every comparison, so the box test also catches a non-finite p.
+        let mut ok = in_box(p, &box_lo, &box_hi);
+        if !ok {
+            ctx.domain.wrap(p, v, &mut ims[k]);
+            ok = all_finite(p) && inside(p, &ctx);
+        }
+        // Non-finite (or absurdly large) velocity. Squared here, one
+        // sqrt per step at the end (max commutes with sqrt).
+        let v2 = v.norm_squared();
+        ok &= v2 < f64::INFINITY;
+        if v2 > max_v2 {
+            max_v2 = v2;
+        }
+        if !ok {
+            flag(first + k);
+        }
+    }
+    let mut max_d2: Option<f64> = None;
+    if measure_displacement {
+        let mut m: f64 = 0.0;
+        for (p, p0) in ps.iter().zip(p0s) {
+            let d2 = ctx.domain.min_image_wrapped(p - p0).norm_squared();
+            if d2 > m {
+                m = d2;
+            }
+        }
+        max_d2 = Some(m);
+    }
+    IntegrationReport {
+        max_speed: max_v2,
+        max_displacement: max_d2,
+        first_bad,
+    }
 }
 
 /// True when the three components are finite.

@@ -5,9 +5,7 @@ use super::boundary::Boundaries;
 use super::contact::{ContactHistory, ContactLaw, ContactModel};
 use super::counters::{Laps, StepCounters};
 use super::forces::{ForceReport, compute_contact_forces};
-use super::integrator::{
-    IntegrationReport, StepContext, advance_walls, drift, index_partner_impulses,
-};
+use super::integrator::{IntegrationReport, StepContext, advance_walls, drift};
 use super::neighbours::{FLOOR, FORCE_BLOCK, NO_HISTORY, NeighbourList};
 use super::parameters::StepParameters;
 use super::particles::{Bodies, Vec3};
@@ -323,7 +321,6 @@ impl Simulation {
         );
         laps.lap(&mut self.counters.pairs);
         self.advance_sliding_images();
-        index_partner_impulses(&self.neighbours, self.n_dynamic(), &mut self.incoming);
         let ctx = StepContext {
             domain: &self.boundaries.domain,
             gravity: self.params.gravity,
@@ -336,8 +333,8 @@ impl Simulation {
             &mut self.bodies,
             &self.build_position,
             measure,
-            &self.neighbours.contact_blocks,
-            &self.incoming,
+            &self.neighbours,
+            &mut self.incoming,
             &ctx,
         );
         (forces, report)
