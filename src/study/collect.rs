@@ -51,10 +51,11 @@ pub struct RunTime {
 
 /// Reads every run's status and metrics; writes both CSV files.
 pub fn collect(study: &Study) -> Result<Collected, StudyError> {
+    let events = study.spec.event_metrics();
     let rows: Vec<RunRow> = study
         .runs()
         .into_iter()
-        .map(|run| read_row(study, run))
+        .map(|run| read_row(study, run, &events))
         .collect::<Result<_, _>>()?;
     create_dir(&study.out_dir)?;
     let results = study.out_dir.join("results.csv");
@@ -158,7 +159,12 @@ pub fn means_table(study: &Study, rows: &[RunRow]) -> String {
 /// The run's metrics from its folder when it finished there, else from
 /// its committed copy (`studies/results/<study>/runs/...`), else from the
 /// committed `results.csv` (see [`super::archive`]).
-fn read_row(study: &Study, run: RunRef) -> Result<RunRow, StudyError> {
+/// `events`: the study's `event_time` metrics ([`super::spec::StudySpec::event_metrics`]).
+fn read_row(
+    study: &Study,
+    run: RunRef,
+    events: &[super::spec::EventMetric],
+) -> Result<RunRow, StudyError> {
     let status = study.status(run);
     let mut metrics = vec![None; study.spec.metrics.len()];
     let mut timing = None;
@@ -177,7 +183,7 @@ fn read_row(study: &Study, run: RunRef) -> Result<RunRow, StudyError> {
         _ => {}
     }
     if matches!(status, RunStatus::Done) {
-        fill_event_metrics(&study.spec.event_metrics(), &mut metrics);
+        fill_event_metrics(events, &mut metrics);
     }
     Ok(RunRow {
         run,
