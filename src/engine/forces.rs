@@ -3,7 +3,9 @@
 //! The free spheres are split into fixed blocks of [`FORCE_BLOCK`]; each block
 //! evaluates its spheres' listed pairs (and floor contacts), updates their
 //! histories in its own pool and collects its touching contacts in pair
-//! order. What a block computes does not depend on the number of threads.
+//! order. The contact law runs on two touching contacts at a time (one per
+//! SIMD lane, the scalar law's bits). What a block computes does not depend
+//! on the number of threads.
 
 use super::boundary::Domain;
 use super::contact::{ContactForce, ContactHistory, ContactKinematics, ContactLaw};
@@ -217,6 +219,78 @@ fn split_blocks<L: ContactLaw>(s: &Shared<L>, b: BlockSlices) -> ForceReport {
     ForceReport::merge(a, c)
 }
 
+/// Where a contact's history lives: a slot of the block's pool, or the
+/// floor history of the block's `k`-th sphere.
+#[derive(Clone, Copy)]
+enum HistoryAt {
+    Pool(u32),
+    Floor(usize),
+}
+
+/// A touching contact whose law is evaluated once a second one is found.
+struct Waiting {
+    kin: ContactKinematics,
+    lever: [f64; 2],
+    ids: (u32, u32, u32),
+    history: HistoryAt,
+}
+
+/// What the contact laws of one block write: histories and contacts, the
+/// laws evaluated two contacts at a time ([`ContactLaw::contact_forces_x2`]),
+/// the records kept in pair order.
+struct BlockOut<'a> {
+    pool: &'a mut HistoryPool,
+    floor_history: &'a mut [ContactHistory],
+    contacts: &'a mut Vec<Contact>,
+    waiting: Option<Waiting>,
+}
+
+impl BlockOut<'_> {
+    #[inline(always)]
+    fn history(&mut self, at: HistoryAt) -> &mut ContactHistory {
+        match at {
+            HistoryAt::Pool(k) => &mut self.pool.slots[k as usize],
+            HistoryAt::Floor(k) => &mut self.floor_history[k],
+        }
+    }
+
+    /// Index in `contacts` the next touching contact will have.
+    #[inline(always)]
+    fn next_index(&self) -> u32 {
+        (self.contacts.len() + usize::from(self.waiting.is_some())) as u32
+    }
+
+    /// Queues a touching contact; with one already waiting, evaluates both.
+    /// Out of line: inlined into the pair loop, it costs the loop registers
+    /// (+12 % instructions per step in the dilute Couette cell, where
+    /// contacts are rare; −2 % in the dense annulus).
+    #[inline(never)]
+    fn add<L: ContactLaw>(&mut self, law: &L, c: Waiting) {
+        let Some(w) = self.waiting.take() else {
+            self.waiting = Some(c);
+            return;
+        };
+        let mut h = [*self.history(w.history), *self.history(c.history)];
+        let [h0, h1] = &mut h;
+        let [f0, f1] = law.contact_forces_x2([&w.kin, &c.kin], [h0, h1]);
+        *self.history(w.history) = h[0];
+        *self.history(c.history) = h[1];
+        self.contacts
+            .push(contact_record(w.ids, &w.kin, &f0, w.lever));
+        self.contacts
+            .push(contact_record(c.ids, &c.kin, &f1, c.lever));
+    }
+
+    /// Evaluates a contact still waiting at the end of the block.
+    fn finish<L: ContactLaw>(&mut self, law: &L) {
+        if let Some(w) = self.waiting.take() {
+            let f = law.contact_force(&w.kin, self.history(w.history));
+            self.contacts
+                .push(contact_record(w.ids, &w.kin, &f, w.lever));
+        }
+    }
+}
+
 /// The force pass of one block of free spheres. The loop over pairs only
 /// tests distances; touching pairs and ending contacts go to [`pair_contact`].
 /// `Y_PERIODIC`: whether the cell is periodic in y (the minimum image then
@@ -236,7 +310,12 @@ fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
     let free_partners = &mut b.partners[0];
     free_partners.clear();
     let n_free = bodies.n_dynamic;
-    let pool = &mut b.pools[0];
+    let mut out = BlockOut {
+        pool: &mut b.pools[0],
+        floor_history: b.floor_history,
+        contacts,
+        waiting: None,
+    };
     let mut report = ForceReport::default();
     for i in lo..hi {
         let pi = pos[i];
@@ -253,33 +332,34 @@ fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
             if (dist2 < rsum * rsum) | (*slot != NO_HISTORY) {
                 let ids = (i, j, r0 + m);
                 let begins = *slot == NO_HISTORY;
-                let overlap = pair_contact(s, pool, slot, contacts, ids, d);
+                let index = out.next_index();
+                let overlap = pair_contact(s, &mut out, slot, ids, d);
                 report.collisions_begun += u64::from(begins & (overlap > 0.0));
                 if overlap > 0.0 && j < n_free {
-                    free_partners.push([(contacts.len() - 1) as u32, j as u32]);
+                    free_partners.push([index, j as u32]);
                 }
                 report.max_pair_overlap = report.max_pair_overlap.max(overlap);
             }
         }
         if let Some(z0) = s.floor_z {
-            let overlap = floor_contact(s, &mut b.floor_history[i - lo], contacts, i, z0);
+            let overlap = floor_contact(s, &mut out, i, i - lo, z0);
             report.max_floor_overlap = report.max_floor_overlap.max(overlap);
         }
     }
+    out.finish(s.law);
     report
 }
 
-/// A pair that touches now or did at the last evaluation: the contact law
-/// and its record, or the reset of an ended contact. Returns the overlap (0
-/// if not touching). Inlined into the pair loop: a call kept the loop's
+/// A pair that touches now or did at the last evaluation: its kinematics
+/// queued for the law, or the reset of an ended contact. Returns the overlap
+/// (0 if not touching). Inlined into the pair loop: a call kept the loop's
 /// invariants on the stack for every contact (inlined: −3.3 % instructions
 /// in the dilute Couette cell, −2.4 % in the dense annulus; BENCHMARKS.md).
 #[inline(always)]
 fn pair_contact<L: ContactLaw>(
     s: &Shared<L>,
-    pool: &mut HistoryPool,
+    out: &mut BlockOut,
     slot: &mut u32,
-    contacts: &mut Vec<Contact>,
     (i, j, k): (usize, usize, usize),
     d: Vec3,
 ) -> f64 {
@@ -304,43 +384,58 @@ fn pair_contact<L: ContactLaw>(
     ) {
         Some((kin, lever)) => {
             if *slot == NO_HISTORY {
-                *slot = pool.take();
+                *slot = out.pool.take();
             }
-            let f = s.law.contact_force(&kin, &mut pool.slots[*slot as usize]);
+            let overlap = kin.overlap;
             let ids = (i as u32, j as u32, k as u32);
-            contacts.push(contact_record(ids, &kin, &f, lever));
-            kin.overlap
+            let history = HistoryAt::Pool(*slot);
+            out.add(
+                s.law,
+                Waiting {
+                    kin,
+                    lever,
+                    ids,
+                    history,
+                },
+            );
+            overlap
         }
         None => {
             // The contact has ended: its history goes back to the pool.
-            pool.release(*slot);
+            out.pool.release(*slot);
             *slot = NO_HISTORY;
             0.0
         }
     }
 }
 
-/// Sphere i against the floor plane `z = z0`. Returns the overlap (0 if none).
+/// Sphere i (the block's `k`-th) against the floor plane `z = z0`. Returns
+/// the overlap (0 if none).
 #[inline]
 fn floor_contact<L: ContactLaw>(
     s: &Shared<L>,
-    history: &mut ContactHistory,
-    contacts: &mut Vec<Contact>,
+    out: &mut BlockOut,
     i: usize,
+    k: usize,
     z0: f64,
 ) -> f64 {
     let b = s.bodies;
     let ri = b.radius[i];
     let alpha = ri - (b.position[i].z - z0);
     if alpha <= 0.0 {
-        *history = ContactHistory::default();
+        out.floor_history[k] = ContactHistory::default();
         return 0.0;
     }
     let nrm = Vec3::new(0.0, 0.0, -1.0);
     let lever = ri - 0.5 * alpha;
     let v_rel = b.velocity[i] + b.angular_velocity[i].cross(&(nrm * lever));
     let kin = kinematics(nrm, alpha, v_rel, 1.0 / b.inv_mass[i], s.dt);
-    let f = s.law.contact_force(&kin, history);
-    contacts.push(contact_record((i as u32, FLOOR, 0), &kin, &f, [lever, 0.0]));
+    let waiting = Waiting {
+        kin,
+        lever: [lever, 0.0],
+        ids: (i as u32, FLOOR, 0),
+        history: HistoryAt::Floor(k),
+    };
+    out.add(s.law, waiting);
     alpha
 }

@@ -4,9 +4,12 @@
 //! force magnitude and the tangential force on sphere `i`. Laws are used by
 //! static dispatch (generic force loop), never through a trait object.
 
+mod lanes;
 pub mod linear;
+mod linear_x2;
 pub mod walton_braun;
 pub mod walton_tangential;
+mod walton_x2;
 
 use super::particles::Vec3;
 pub use linear::{LinearHistory, LinearSpringDashpot};
@@ -67,6 +70,18 @@ pub struct ContactForce {
 pub trait ContactLaw: Sync + Send {
     /// Forces of a touching contact (`k.overlap > 0`); updates the history.
     fn contact_force(&self, k: &ContactKinematics, h: &mut ContactHistory) -> ContactForce;
+
+    /// Two touching contacts at once: the same bits as two calls of
+    /// [`Self::contact_force`] (a law may overlap their computations).
+    #[inline(always)]
+    fn contact_forces_x2(
+        &self,
+        k: [&ContactKinematics; 2],
+        h: [&mut ContactHistory; 2],
+    ) -> [ContactForce; 2] {
+        let [h0, h1] = h;
+        [self.contact_force(k[0], h0), self.contact_force(k[1], h1)]
+    }
 }
 
 /// Walton–Braun normal spring with Walton's tangential model (SPEC 3.1 + 3.2).
@@ -88,6 +103,15 @@ impl ContactLaw for WaltonLaw {
             normal: n,
             tangential: t,
         }
+    }
+
+    #[inline(always)]
+    fn contact_forces_x2(
+        &self,
+        k: [&ContactKinematics; 2],
+        h: [&mut ContactHistory; 2],
+    ) -> [ContactForce; 2] {
+        self.contact_forces_lanes(k, h)
     }
 }
 
@@ -112,6 +136,15 @@ impl ContactLaw for LinearLaw {
             normal: n,
             tangential: t,
         }
+    }
+
+    #[inline(always)]
+    fn contact_forces_x2(
+        &self,
+        k: [&ContactKinematics; 2],
+        h: [&mut ContactHistory; 2],
+    ) -> [ContactForce; 2] {
+        self.contact_forces_lanes(k, h)
     }
 }
 

@@ -30,7 +30,7 @@ impl WaltonTangential {
     /// point) gets 1 without `cbrt(1)`. Both are the correctly rounded roots,
     /// so the result is the same to the bit.
     #[inline]
-    fn softening(x: f64) -> f64 {
+    pub(super) fn softening(x: f64) -> f64 {
         if x >= 1.0 {
             return 0.0;
         }
