@@ -25,7 +25,6 @@ pub fn sphere_kinematics(
     vj: Vec3,
     wi: Vec3,
     wj: Vec3,
-    reduced_mass: f64,
     dt: f64,
 ) -> Option<(ContactKinematics, [f64; 2])> {
     let rsum = ri + rj;
@@ -39,27 +38,20 @@ pub fn sphere_kinematics(
     let li = ri - 0.5 * alpha;
     let lj = rj - 0.5 * alpha;
     let v_rel = (vi + wi.cross(&(n * li))) - (vj - wj.cross(&(n * lj)));
-    let kin = kinematics(n, alpha, v_rel, reduced_mass, dt);
+    let kin = kinematics(n, alpha, v_rel, dt);
     Some((kin, [li, lj]))
 }
 
 /// Kinematics from the unit normal, the overlap and the relative velocity
 /// at the contact point (split into `d(alpha)/dt = v . n` and the tangential rest).
 #[inline]
-fn kinematics(
-    normal: Vec3,
-    overlap: f64,
-    v_rel: Vec3,
-    reduced_mass: f64,
-    dt: f64,
-) -> ContactKinematics {
+fn kinematics(normal: Vec3, overlap: f64, v_rel: Vec3, dt: f64) -> ContactKinematics {
     let vn = v_rel.dot(&normal);
     ContactKinematics {
         normal,
         overlap,
         overlap_rate: vn,
         tangential_velocity: v_rel - normal * vn,
-        reduced_mass,
         dt,
     }
 }
@@ -364,7 +356,6 @@ fn pair_contact<L: ContactLaw>(
     d: Vec3,
 ) -> f64 {
     let b = s.bodies;
-    let reduced_mass = 1.0 / (b.inv_mass[i] + b.inv_mass[j]);
     // Through y to a sliding image, j moves at +-gamma_dot L_y more along x.
     let mut vj = b.velocity[j];
     let image_vx = (s.domain.sliding).image_velocity_x(b.position[j].y - b.position[i].y, s.half_y);
@@ -379,7 +370,6 @@ fn pair_contact<L: ContactLaw>(
         vj,
         b.angular_velocity[i],
         b.angular_velocity[j],
-        reduced_mass,
         s.dt,
     ) {
         Some((kin, lever)) => {
@@ -429,7 +419,7 @@ fn floor_contact<L: ContactLaw>(
     let nrm = Vec3::new(0.0, 0.0, -1.0);
     let lever = ri - 0.5 * alpha;
     let v_rel = b.velocity[i] + b.angular_velocity[i].cross(&(nrm * lever));
-    let kin = kinematics(nrm, alpha, v_rel, 1.0 / b.inv_mass[i], s.dt);
+    let kin = kinematics(nrm, alpha, v_rel, s.dt);
     let waiting = Waiting {
         kin,
         lever: [lever, 0.0],

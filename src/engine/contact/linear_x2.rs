@@ -86,7 +86,6 @@ mod tests {
             overlap: 1e-5 * rng.gen_range(0.01..2.0),
             overlap_rate: rng.gen_range(-1.0..1.0),
             tangential_velocity: vt - normal * vt.dot(&normal),
-            reduced_mass: 1e-3,
             dt: 1e-6,
         };
         (k, h)

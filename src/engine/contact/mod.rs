@@ -51,8 +51,6 @@ pub struct ContactKinematics {
     pub overlap_rate: f64,
     /// Relative tangential velocity of i with respect to j at the contact point [m/s].
     pub tangential_velocity: Vec3,
-    /// Reduced mass m* [kg] (m_i for a wall sphere or the floor).
-    pub reduced_mass: f64,
     /// Time step [s].
     pub dt: f64,
 }

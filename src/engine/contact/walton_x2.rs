@@ -177,7 +177,6 @@ mod tests {
             overlap,
             overlap_rate: 0.0,
             tangential_velocity: vt - normal * vt.dot(&normal),
-            reduced_mass: 1e-3,
             dt: 1e-6,
         };
         (k, h)
