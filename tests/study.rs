@@ -670,6 +670,8 @@ fn report_sets_each_claim_beside_our_mean_and_a_verdict() {
         line.split(',').nth(4).unwrap().parse().unwrap()
     };
     let slip = mean_of("p001", "slip_lower");
+    // Claim 6: the ratio to the other point's mean, that study named.
+    let ratio = slip / mean_of("p000", "slip_lower");
     // Claim 1 sits on our mean (reproduced), claim 2 far from it (not
     // reproduced), claim 3 has no number (qualitative), claim 4 no runs,
     // claim 5 a zero value and tolerance: the slip is many s.e. above it,
@@ -685,17 +687,22 @@ fn report_sets_each_claim_beside_our_mean_and_a_verdict() {
          [[claim]]\nsection = \"7.2\"\nclaim = \"T_c\"\nsource = \"words\"\n\
          study = \"studies/smoke.toml\"\nmetric = \"intruder.0.crossing_time\"\n\
          [[claim]]\nsection = \"7.1\"\nclaim = \"slip against zero\"\nsource = \"0\"\n\
-         study = \"studies/smoke.toml\"\nmetric = \"slip_lower\"\nvalue = 0.0\n"
+         study = \"studies/smoke.toml\"\nmetric = \"slip_lower\"\nvalue = 0.0\n\
+         [[claim]]\nsection = \"7.1\"\nclaim = \"slip ratio\"\nsource = \"{ratio}\"\n\
+         study = \"studies/smoke.toml\"\nmetric = \"slip_lower\"\n\
+         point = {{ \"walls.upper_velocity\" = 0.64 }}\nvalue = {ratio}\n\
+         relative_to = {{ study = \"studies/smoke.toml\", \
+         point = {{ \"walls.upper_velocity\" = 0.32 }}, op = \"ratio\" }}\n"
     );
     std::fs::write(dir.path().join("claims.toml"), claims).unwrap();
     let stdout = ok(
         dir.path(),
         &["study", "report", "claims.toml", "--out", "R.md"],
     );
-    assert!(stdout.contains("5 claims, 1 reproduced"), "{stdout}");
+    assert!(stdout.contains("6 claims, 2 reproduced"), "{stdout}");
     let md = read(&dir.path().join("R.md"));
     let rows: Vec<&str> = md.lines().filter(|l| l.starts_with("| 7.")).collect();
-    assert_eq!(rows.len(), 5, "{md}");
+    assert_eq!(rows.len(), 6, "{md}");
     assert!(rows[0].contains("(n 2) | reproduced |"), "{}", rows[0]);
     assert!(rows[1].contains("(n 4) | not reproduced |"), "{}", rows[1]);
     assert!(
@@ -705,6 +712,11 @@ fn report_sets_each_claim_beside_our_mean_and_a_verdict() {
     );
     assert!(rows[3].contains("| – | no data yet |"), "{}", rows[3]);
     assert!(rows[4].contains("| not reproduced |"), "{}", rows[4]);
+    assert!(rows[5].contains("(n 2) | reproduced |"), "{}", rows[5]);
+    assert!(
+        md.contains("- Combined: / metric `slip_lower` of `studies/smoke.toml` at"),
+        "{md}"
+    );
     assert!(
         dir.path()
             .join("studies/results/smoke/aggregate.csv")

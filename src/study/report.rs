@@ -76,6 +76,10 @@ pub struct Claim {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Relative {
+    /// The study of the second mean (e.g. the same law at another wall
+    /// speed, run longer); default the claim's study.
+    #[serde(default)]
+    pub study: Option<PathBuf>,
     /// Default: the claim's metric.
     #[serde(default)]
     pub metric: Option<String>,
@@ -255,11 +259,14 @@ pub fn report(claims_path: &Path, out: &Path) -> Result<(usize, usize), StudyErr
     let mut studies: BTreeMap<PathBuf, (Study, Vec<super::collect::RunRow>, RunTime)> =
         BTreeMap::new();
     for c in &claims.claim {
-        if !studies.contains_key(&c.study) {
-            let study = Study::load(&c.study)?;
-            let collected = collect(&study)?;
-            copy_results(&study)?;
-            studies.insert(c.study.clone(), (study, collected.rows, collected.run_time));
+        let other = c.relative_to.as_ref().and_then(|r| r.study.as_ref());
+        for path in std::iter::once(&c.study).chain(other) {
+            if !studies.contains_key(path) {
+                let study = Study::load(path)?;
+                let collected = collect(&study)?;
+                copy_results(&study)?;
+                studies.insert(path.clone(), (study, collected.rows, collected.run_time));
+            }
         }
     }
     let evaluated: Vec<Evaluated<'_>> = claims
@@ -268,11 +275,13 @@ pub fn report(claims_path: &Path, out: &Path) -> Result<(usize, usize), StudyErr
         .enumerate()
         .map(|(index, c)| {
             let (study, rows, _) = &studies[&c.study];
+            let other = c.relative_to.as_ref().and_then(|r| r.study.as_ref());
+            let (other_study, other_rows, _) = &studies[other.unwrap_or(&c.study)];
             Ok(Evaluated {
                 index,
                 claim: c,
                 study: study.name.clone(),
-                ours: evaluate(c, study, rows)?,
+                ours: evaluate(c, (study, rows), (other_study, other_rows))?,
             })
         })
         .collect::<Result<_, StudyError>>()?;
@@ -294,11 +303,12 @@ pub fn report(claims_path: &Path, out: &Path) -> Result<(usize, usize), StudyErr
 }
 
 /// Our number for `claim`: the fit parameter, or the metric over the
-/// done runs of the matching points (all their replicas pooled).
+/// done runs of the matching points (all their replicas pooled), combined
+/// with the second mean from `other` (the study of `relative_to`).
 fn evaluate(
     claim: &Claim,
-    study: &Study,
-    rows: &[super::collect::RunRow],
+    (study, rows): (&Study, &[super::collect::RunRow]),
+    (other_study, other_rows): (&Study, &[super::collect::RunRow]),
 ) -> Result<Ours, StudyError> {
     let m = metric_index(study, "claim.metric", &claim.metric)?;
     if let Some(parameter) = &claim.parameter {
@@ -311,9 +321,9 @@ fn evaluate(
         return Ok(Ours::Mean(a));
     };
     let other = rel.metric.as_ref().unwrap_or(&claim.metric);
-    let k = metric_index(study, "claim.relative_to.metric", other)?;
+    let k = metric_index(other_study, "claim.relative_to.metric", other)?;
     let point = rel.point.as_ref().unwrap_or(&claim.point);
-    Ok(metric_aggregate(study, rows, k, point)
+    Ok(metric_aggregate(other_study, other_rows, k, point)
         .map_or(Ours::NotRun, |b| Ours::Mean(rel.op.combine(&a, &b))))
 }
 
@@ -549,9 +559,12 @@ fn details(e: &Evaluated<'_>) -> String {
     if let Some(r) = &c.relative_to {
         let point = r.point.as_ref().unwrap_or(&c.point);
         md += &format!(
-            "- Combined: {} metric `{}`{} (independent s.e. combined)\n",
+            "- Combined: {} metric `{}`{}{} (independent s.e. combined)\n",
             r.op.symbol(),
             r.metric.as_ref().unwrap_or(&c.metric),
+            r.study
+                .as_ref()
+                .map_or(String::new(), |s| format!(" of `{}`", s.display())),
             if point.is_empty() {
                 String::new()
             } else {
@@ -562,10 +575,17 @@ fn details(e: &Evaluated<'_>) -> String {
     if let Some(test) = criterion(c) {
         md += &format!("- Test: {test}\n");
     }
-    md += &format!(
-        "- Command: `granular study run {0} && granular study collect {0}`\n",
-        c.study.display()
-    );
+    let other = c.relative_to.as_ref().and_then(|r| r.study.as_ref());
+    let commands: Vec<String> = std::iter::once(&c.study)
+        .chain(other.filter(|o| **o != c.study))
+        .map(|s| {
+            format!(
+                "granular study run {0} && granular study collect {0}",
+                s.display()
+            )
+        })
+        .collect();
+    md += &format!("- Command: `{}`\n", commands.join(" && "));
     if !c.note.is_empty() {
         md += &format!("\n{}\n", c.note.trim());
     }

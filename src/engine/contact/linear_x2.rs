@@ -63,8 +63,8 @@ impl LinearLaw {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::engine::contact::lanes::check::{lanes_match_scalar, rng, unit};
     use crate::engine::contact::ContactModel;
+    use crate::engine::contact::lanes::check::{lanes_match_scalar, rng, unit};
     use rand::Rng;
 
     /// Fresh, sticking, sliding, spring along the normal, approaching and

@@ -132,8 +132,8 @@ impl WaltonLaw {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::engine::contact::lanes::check::{lanes_match_scalar, rng, unit};
     use crate::engine::contact::ContactModel;
+    use crate::engine::contact::lanes::check::{lanes_match_scalar, rng, unit};
     use crate::engine::particles::Vec3;
     use rand::Rng;
 
