@@ -8,6 +8,7 @@
 //! on the number of threads.
 
 use super::boundary::Domain;
+use super::contact::kinematics_x2::{PairState, sphere_kinematics_x2};
 use super::contact::{ContactForce, ContactHistory, ContactKinematics, ContactLaw};
 use super::neighbours::{Contact, FLOOR, FORCE_BLOCK, HistoryPool, NO_HISTORY, NeighbourList};
 use super::particles::{Bodies, Vec3};
@@ -27,19 +28,37 @@ pub fn sphere_kinematics(
     wj: Vec3,
     dt: f64,
 ) -> Option<(ContactKinematics, [f64; 2])> {
-    let rsum = ri + rj;
+    touches(d, ri + rj).then(|| {
+        let pair = PairState {
+            d,
+            radius: [ri, rj],
+            velocity: [vi, vj],
+            angular_velocity: [wi, wj],
+        };
+        touching_kinematics(&pair, dt)
+    })
+}
+
+/// `0 < |d| < R_i + R_j`.
+#[inline(always)]
+fn touches(d: Vec3, rsum: f64) -> bool {
     let dist2 = d.norm_squared();
-    if dist2 >= rsum * rsum || dist2 == 0.0 {
-        return None;
-    }
-    let dist = dist2.sqrt();
-    let n = d / dist;
-    let alpha = rsum - dist;
+    !(dist2 >= rsum * rsum || dist2 == 0.0)
+}
+
+/// [`sphere_kinematics`] of a pair known to touch.
+#[inline(always)]
+fn touching_kinematics(p: &PairState, dt: f64) -> (ContactKinematics, [f64; 2]) {
+    let [ri, rj] = p.radius;
+    let [vi, vj] = p.velocity;
+    let [wi, wj] = p.angular_velocity;
+    let dist = p.d.norm_squared().sqrt();
+    let n = p.d / dist;
+    let alpha = (ri + rj) - dist;
     let li = ri - 0.5 * alpha;
     let lj = rj - 0.5 * alpha;
     let v_rel = (vi + wi.cross(&(n * li))) - (vj - wj.cross(&(n * lj)));
-    let kin = kinematics(n, alpha, v_rel, dt);
-    Some((kin, [li, lj]))
+    (kinematics(n, alpha, v_rel, dt), [li, lj])
 }
 
 /// Kinematics from the unit normal, the overlap and the relative velocity
@@ -219,17 +238,36 @@ enum HistoryAt {
     Floor(usize),
 }
 
-/// A touching contact whose law is evaluated once a second one is found.
+/// What a queued contact's kinematics come from.
+enum Geometry {
+    /// A sphere pair: kinematics computed with the second queued contact's.
+    Pair(PairState),
+    /// The floor: kinematics and lever arms already known.
+    Ready(ContactKinematics, [f64; 2]),
+}
+
+impl Geometry {
+    #[inline(always)]
+    fn kinematics(&self, dt: f64) -> (ContactKinematics, [f64; 2]) {
+        match self {
+            Self::Pair(p) => touching_kinematics(p, dt),
+            Self::Ready(k, lever) => (*k, *lever),
+        }
+    }
+}
+
+/// A touching contact whose kinematics and law are evaluated once a second
+/// one is found.
 struct Waiting {
-    kin: ContactKinematics,
-    lever: [f64; 2],
+    geometry: Geometry,
     ids: (u32, u32, u32),
     history: HistoryAt,
 }
 
 /// What the contact laws of one block write: histories and contacts, the
-/// laws evaluated two contacts at a time ([`ContactLaw::contact_forces_x2`]),
-/// the records kept in pair order.
+/// kinematics and laws evaluated two contacts at a time
+/// ([`sphere_kinematics_x2`], [`ContactLaw::contact_forces_x2`]), the
+/// records kept in pair order.
 struct BlockOut<'a> {
     pool: &'a mut HistoryPool,
     floor_history: &'a mut [ContactHistory],
@@ -257,28 +295,30 @@ impl BlockOut<'_> {
     /// (+12 % instructions per step in the dilute Couette cell, where
     /// contacts are rare; −2 % in the dense annulus).
     #[inline(never)]
-    fn add<L: ContactLaw>(&mut self, law: &L, c: Waiting) {
+    fn add<L: ContactLaw>(&mut self, law: &L, dt: f64, c: Waiting) {
         let Some(w) = self.waiting.take() else {
             self.waiting = Some(c);
             return;
         };
+        let [(kw, lw), (kc, lc)] = match (&w.geometry, &c.geometry) {
+            (Geometry::Pair(a), Geometry::Pair(b)) => sphere_kinematics_x2([a, b], dt),
+            (a, b) => [a.kinematics(dt), b.kinematics(dt)],
+        };
         let mut h = [*self.history(w.history), *self.history(c.history)];
         let [h0, h1] = &mut h;
-        let [f0, f1] = law.contact_forces_x2([&w.kin, &c.kin], [h0, h1]);
+        let [f0, f1] = law.contact_forces_x2([&kw, &kc], [h0, h1]);
         *self.history(w.history) = h[0];
         *self.history(c.history) = h[1];
-        self.contacts
-            .push(contact_record(w.ids, &w.kin, &f0, w.lever));
-        self.contacts
-            .push(contact_record(c.ids, &c.kin, &f1, c.lever));
+        self.contacts.push(contact_record(w.ids, &kw, &f0, lw));
+        self.contacts.push(contact_record(c.ids, &kc, &f1, lc));
     }
 
     /// Evaluates a contact still waiting at the end of the block.
-    fn finish<L: ContactLaw>(&mut self, law: &L) {
+    fn finish<L: ContactLaw>(&mut self, law: &L, dt: f64) {
         if let Some(w) = self.waiting.take() {
-            let f = law.contact_force(&w.kin, self.history(w.history));
-            self.contacts
-                .push(contact_record(w.ids, &w.kin, &f, w.lever));
+            let (kin, lever) = w.geometry.kinematics(dt);
+            let f = law.contact_force(&kin, self.history(w.history));
+            self.contacts.push(contact_record(w.ids, &kin, &f, lever));
         }
     }
 }
@@ -338,7 +378,7 @@ fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
             report.max_floor_overlap = report.max_floor_overlap.max(overlap);
         }
     }
-    out.finish(s.law);
+    out.finish(s.law, s.dt);
     report
 }
 
@@ -362,40 +402,30 @@ fn pair_contact<L: ContactLaw>(
     if image_vx != 0.0 {
         vj.x += image_vx;
     }
-    match sphere_kinematics(
-        d,
-        b.radius[i],
-        b.radius[j],
-        b.velocity[i],
-        vj,
-        b.angular_velocity[i],
-        b.angular_velocity[j],
-        s.dt,
-    ) {
-        Some((kin, lever)) => {
-            if *slot == NO_HISTORY {
-                *slot = out.pool.take();
-            }
-            let overlap = kin.overlap;
-            let ids = (i as u32, j as u32, k as u32);
-            let history = HistoryAt::Pool(*slot);
-            out.add(
-                s.law,
-                Waiting {
-                    kin,
-                    lever,
-                    ids,
-                    history,
-                },
-            );
-            overlap
+    let (ri, rj) = (b.radius[i], b.radius[j]);
+    if touches(d, ri + rj) {
+        if *slot == NO_HISTORY {
+            *slot = out.pool.take();
         }
-        None => {
-            // The contact has ended: its history goes back to the pool.
-            out.pool.release(*slot);
-            *slot = NO_HISTORY;
-            0.0
-        }
+        let pair = PairState {
+            d,
+            radius: [ri, rj],
+            velocity: [b.velocity[i], vj],
+            angular_velocity: [b.angular_velocity[i], b.angular_velocity[j]],
+        };
+        let waiting = Waiting {
+            geometry: Geometry::Pair(pair),
+            ids: (i as u32, j as u32, k as u32),
+            history: HistoryAt::Pool(*slot),
+        };
+        out.add(s.law, s.dt, waiting);
+        // The overlap as `touching_kinematics` computes it.
+        (ri + rj) - d.norm_squared().sqrt()
+    } else {
+        // The contact has ended: its history goes back to the pool.
+        out.pool.release(*slot);
+        *slot = NO_HISTORY;
+        0.0
     }
 }
 
@@ -421,11 +451,10 @@ fn floor_contact<L: ContactLaw>(
     let v_rel = b.velocity[i] + b.angular_velocity[i].cross(&(nrm * lever));
     let kin = kinematics(nrm, alpha, v_rel, s.dt);
     let waiting = Waiting {
-        kin,
-        lever: [lever, 0.0],
+        geometry: Geometry::Ready(kin, [lever, 0.0]),
         ids: (i as u32, FLOOR, 0),
         history: HistoryAt::Floor(k),
     };
-    out.add(s.law, waiting);
+    out.add(s.law, s.dt, waiting);
     alpha
 }

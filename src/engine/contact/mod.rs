@@ -4,6 +4,7 @@
 //! force magnitude and the tangential force on sphere `i`. Laws are used by
 //! static dispatch (generic force loop), never through a trait object.
 
+pub mod kinematics_x2;
 mod lanes;
 pub mod linear;
 mod linear_x2;
