@@ -145,7 +145,7 @@ pub(super) mod check {
 
     fn bits(f: &ContactForce, h: &ContactHistory) -> [u64; 11] {
         let (t, s) = (f.tangential, h.tangential);
-        let b = [
+        let mut out = [
             f.normal,
             t.x,
             t.y,
@@ -155,12 +155,10 @@ pub(super) mod check {
             s.x,
             s.y,
             s.z,
-        ];
-        let mut out = [0; 11];
-        for (o, v) in out.iter_mut().zip(b) {
-            *o = v.to_bits();
-        }
-        out[9] = h.turning_point.to_bits();
+            h.turning_point,
+            0.0,
+        ]
+        .map(f64::to_bits);
         out[10] = u64::from(h.loading);
         out
     }

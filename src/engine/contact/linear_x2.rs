@@ -5,7 +5,7 @@
 
 use wide::{CmpGt, f64x2};
 
-use super::lanes::{Vec3x2, pair};
+use super::lanes::Vec3x2;
 use super::{ContactForce, ContactHistory, ContactKinematics, LinearLaw};
 
 impl LinearLaw {
@@ -47,9 +47,8 @@ impl LinearLaw {
         let force = Vec3x2::select(sliding, capped, force);
         let xi = Vec3x2::select(sliding, capped.div(minus_kt), xi);
         let (n, xi, force) = (n.to_array(), xi.lanes(), force.lanes());
-        let alpha_max = pair(|h| h.alpha_max, [&*h0, &*h1]).to_array();
         for (l, h) in [h0, h1].into_iter().enumerate() {
-            h.alpha_max = alpha_max[l].max(k[l].overlap);
+            h.alpha_max = h.alpha_max.max(k[l].overlap);
             h.tangential = xi[l];
             h.normal_force = n[l];
         }
