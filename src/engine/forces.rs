@@ -28,7 +28,7 @@ pub fn sphere_kinematics(
     wj: Vec3,
     dt: f64,
 ) -> Option<(ContactKinematics, [f64; 2])> {
-    touches(d, ri + rj).then(|| {
+    touches(d.norm_squared(), ri + rj).then(|| {
         let pair = PairState {
             d,
             radius: [ri, rj],
@@ -39,10 +39,9 @@ pub fn sphere_kinematics(
     })
 }
 
-/// `0 < |d| < R_i + R_j`.
+/// `0 < |d| < R_i + R_j`, from `|d|^2`.
 #[inline(always)]
-fn touches(d: Vec3, rsum: f64) -> bool {
-    let dist2 = d.norm_squared();
+fn touches(dist2: f64, rsum: f64) -> bool {
     !(dist2 >= rsum * rsum || dist2 == 0.0)
 }
 
@@ -238,26 +237,19 @@ enum HistoryAt {
     Floor(usize),
 }
 
-/// What a queued contact's kinematics come from.
+/// What a queued contact's kinematics come from (the rest is read from the
+/// bodies when the law runs).
+#[derive(Clone, Copy)]
 enum Geometry {
-    /// A sphere pair: kinematics computed with the second queued contact's.
-    Pair(PairState),
-    /// The floor: kinematics and lever arms already known.
-    Ready(ContactKinematics, [f64; 2]),
-}
-
-impl Geometry {
-    #[inline(always)]
-    fn kinematics(&self, dt: f64) -> (ContactKinematics, [f64; 2]) {
-        match self {
-            Self::Pair(p) => touching_kinematics(p, dt),
-            Self::Ready(k, lever) => (*k, *lever),
-        }
-    }
+    /// A sphere pair and `d`, the minimum image from i to j.
+    Pair(Vec3),
+    /// The floor, with the overlap `alpha = R_i - (z_i - z_0)`.
+    Floor(f64),
 }
 
 /// A touching contact whose kinematics and law are evaluated once a second
-/// one is found.
+/// one is found. Small (a few words): it is copied by value.
+#[derive(Clone, Copy)]
 struct Waiting {
     geometry: Geometry,
     ids: (u32, u32, u32),
@@ -267,12 +259,14 @@ struct Waiting {
 /// What the contact laws of one block write: histories and contacts, the
 /// kinematics and laws evaluated two contacts at a time
 /// ([`sphere_kinematics_x2`], [`ContactLaw::contact_forces_x2`]), the
-/// records kept in pair order.
+/// records kept in pair order; and the largest sphere–sphere overlap.
 struct BlockOut<'a> {
     pool: &'a mut HistoryPool,
     floor_history: &'a mut [ContactHistory],
     contacts: &'a mut Vec<Contact>,
     waiting: Option<Waiting>,
+    /// Largest overlap of the sphere pairs recorded [m].
+    max_pair_overlap: f64,
 }
 
 impl BlockOut<'_> {
@@ -295,30 +289,79 @@ impl BlockOut<'_> {
     /// (+12 % instructions per step in the dilute Couette cell, where
     /// contacts are rare; −2 % in the dense annulus).
     #[inline(never)]
-    fn add<L: ContactLaw>(&mut self, law: &L, dt: f64, c: Waiting) {
+    fn add<L: ContactLaw>(&mut self, s: &Shared<L>, c: Waiting) {
         let Some(w) = self.waiting.take() else {
             self.waiting = Some(c);
             return;
         };
-        let [(kw, lw), (kc, lc)] = match (&w.geometry, &c.geometry) {
-            (Geometry::Pair(a), Geometry::Pair(b)) => sphere_kinematics_x2([a, b], dt),
-            (a, b) => [a.kinematics(dt), b.kinematics(dt)],
+        let [(kw, lw), (kc, lc)] = match (w.geometry, c.geometry) {
+            (Geometry::Pair(a), Geometry::Pair(b)) => {
+                let (a, b) = (s.pair_state(w.ids, a), s.pair_state(c.ids, b));
+                sphere_kinematics_x2([&a, &b], s.dt)
+            }
+            _ => [s.kinematics(&w), s.kinematics(&c)],
         };
         let mut h = [*self.history(w.history), *self.history(c.history)];
         let [h0, h1] = &mut h;
-        let [f0, f1] = law.contact_forces_x2([&kw, &kc], [h0, h1]);
+        let [f0, f1] = s.law.contact_forces_x2([&kw, &kc], [h0, h1]);
         *self.history(w.history) = h[0];
         *self.history(c.history) = h[1];
-        self.contacts.push(contact_record(w.ids, &kw, &f0, lw));
-        self.contacts.push(contact_record(c.ids, &kc, &f1, lc));
+        self.record(&w, &kw, &f0, lw);
+        self.record(&c, &kc, &f1, lc);
     }
 
     /// Evaluates a contact still waiting at the end of the block.
-    fn finish<L: ContactLaw>(&mut self, law: &L, dt: f64) {
+    fn finish<L: ContactLaw>(&mut self, s: &Shared<L>) {
         if let Some(w) = self.waiting.take() {
-            let (kin, lever) = w.geometry.kinematics(dt);
-            let f = law.contact_force(&kin, self.history(w.history));
-            self.contacts.push(contact_record(w.ids, &kin, &f, lever));
+            let (kin, lever) = s.kinematics(&w);
+            let f = s.law.contact_force(&kin, self.history(w.history));
+            self.record(&w, &kin, &f, lever);
+        }
+    }
+
+    #[inline(always)]
+    fn record(&mut self, w: &Waiting, k: &ContactKinematics, f: &ContactForce, lever: [f64; 2]) {
+        if let Geometry::Pair(_) = w.geometry {
+            self.max_pair_overlap = self.max_pair_overlap.max(k.overlap);
+        }
+        self.contacts.push(contact_record(w.ids, k, f, lever));
+    }
+}
+
+impl<L> Shared<'_, L> {
+    /// The state of touching pair `(i, j)` with image vector `d`; j's
+    /// velocity is its sliding image's (through y, `+-gamma_dot L_y` more along x).
+    #[inline(always)]
+    fn pair_state(&self, (i, j, _): (u32, u32, u32), d: Vec3) -> PairState {
+        let (i, j) = (i as usize, j as usize);
+        let b = self.bodies;
+        let mut vj = b.velocity[j];
+        let image_vx =
+            (self.domain.sliding).image_velocity_x(b.position[j].y - b.position[i].y, self.half_y);
+        if image_vx != 0.0 {
+            vj.x += image_vx;
+        }
+        PairState {
+            d,
+            radius: [b.radius[i], b.radius[j]],
+            velocity: [b.velocity[i], vj],
+            angular_velocity: [b.angular_velocity[i], b.angular_velocity[j]],
+        }
+    }
+
+    /// Kinematics and lever arms of one queued contact.
+    #[inline(always)]
+    fn kinematics(&self, w: &Waiting) -> (ContactKinematics, [f64; 2]) {
+        match w.geometry {
+            Geometry::Pair(d) => touching_kinematics(&self.pair_state(w.ids, d), self.dt),
+            Geometry::Floor(alpha) => {
+                let b = self.bodies;
+                let i = w.ids.0 as usize;
+                let nrm = Vec3::new(0.0, 0.0, -1.0);
+                let lever = b.radius[i] - 0.5 * alpha;
+                let v_rel = b.velocity[i] + b.angular_velocity[i].cross(&(nrm * lever));
+                (kinematics(nrm, alpha, v_rel, self.dt), [lever, 0.0])
+            }
         }
     }
 }
@@ -341,12 +384,13 @@ fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
     contacts.clear();
     let free_partners = &mut b.partners[0];
     free_partners.clear();
-    let n_free = bodies.n_dynamic;
+    let n_free = bodies.n_dynamic as u32;
     let mut out = BlockOut {
         pool: &mut b.pools[0],
         floor_history: b.floor_history,
         contacts,
         waiting: None,
+        max_pair_overlap: 0.0,
     };
     let mut report = ForceReport::default();
     for i in lo..hi {
@@ -357,20 +401,23 @@ fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
         let slots = &mut b.slot[r0 - base..r1 - base];
         // Zipped, not indexed: no bounds check on the slots in the hot loop.
         for (m, (&j, slot)) in partners.iter().zip(slots.iter_mut()).enumerate() {
-            let j = j as usize;
-            let d = image.apply_for::<Y_PERIODIC>(pos[j] - pi);
-            let rsum = ri + radius[j];
+            let d = image.apply_for::<Y_PERIODIC>(pos[j as usize] - pi);
+            let rsum = ri + radius[j as usize];
             let dist2 = d.norm_squared();
             if (dist2 < rsum * rsum) | (*slot != NO_HISTORY) {
-                let ids = (i, j, r0 + m);
-                let begins = *slot == NO_HISTORY;
-                let index = out.next_index();
-                let overlap = pair_contact(s, &mut out, slot, ids, d);
-                report.collisions_begun += u64::from(begins & (overlap > 0.0));
-                if overlap > 0.0 && j < n_free {
-                    free_partners.push([index, j as u32]);
+                let ids = (i as u32, j, (r0 + m) as u32);
+                if touches(dist2, rsum) {
+                    let begins = *slot == NO_HISTORY;
+                    report.collisions_begun += u64::from(begins);
+                    if j < n_free {
+                        free_partners.push([out.next_index(), j]);
+                    }
+                    pair_contact(s, &mut out, slot, ids, d);
+                } else {
+                    // The contact has ended: its history goes back to the pool.
+                    out.pool.release(*slot);
+                    *slot = NO_HISTORY;
                 }
-                report.max_pair_overlap = report.max_pair_overlap.max(overlap);
             }
         }
         if let Some(z0) = s.floor_z {
@@ -378,55 +425,30 @@ fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
             report.max_floor_overlap = report.max_floor_overlap.max(overlap);
         }
     }
-    out.finish(s.law, s.dt);
+    out.finish(s);
+    report.max_pair_overlap = out.max_pair_overlap;
     report
 }
 
-/// A pair that touches now or did at the last evaluation: its kinematics
-/// queued for the law, or the reset of an ended contact. Returns the overlap
-/// (0 if not touching). Inlined into the pair loop: a call kept the loop's
-/// invariants on the stack for every contact (inlined: −3.3 % instructions
-/// in the dilute Couette cell, −2.4 % in the dense annulus; BENCHMARKS.md).
+/// A touching pair: its history slot taken if new, its kinematics queued
+/// for the law.
 #[inline(always)]
 fn pair_contact<L: ContactLaw>(
     s: &Shared<L>,
     out: &mut BlockOut,
     slot: &mut u32,
-    (i, j, k): (usize, usize, usize),
+    ids: (u32, u32, u32),
     d: Vec3,
-) -> f64 {
-    let b = s.bodies;
-    // Through y to a sliding image, j moves at +-gamma_dot L_y more along x.
-    let mut vj = b.velocity[j];
-    let image_vx = (s.domain.sliding).image_velocity_x(b.position[j].y - b.position[i].y, s.half_y);
-    if image_vx != 0.0 {
-        vj.x += image_vx;
+) {
+    if *slot == NO_HISTORY {
+        *slot = out.pool.take();
     }
-    let (ri, rj) = (b.radius[i], b.radius[j]);
-    if touches(d, ri + rj) {
-        if *slot == NO_HISTORY {
-            *slot = out.pool.take();
-        }
-        let pair = PairState {
-            d,
-            radius: [ri, rj],
-            velocity: [b.velocity[i], vj],
-            angular_velocity: [b.angular_velocity[i], b.angular_velocity[j]],
-        };
-        let waiting = Waiting {
-            geometry: Geometry::Pair(pair),
-            ids: (i as u32, j as u32, k as u32),
-            history: HistoryAt::Pool(*slot),
-        };
-        out.add(s.law, s.dt, waiting);
-        // The overlap as `touching_kinematics` computes it.
-        (ri + rj) - d.norm_squared().sqrt()
-    } else {
-        // The contact has ended: its history goes back to the pool.
-        out.pool.release(*slot);
-        *slot = NO_HISTORY;
-        0.0
-    }
+    let waiting = Waiting {
+        geometry: Geometry::Pair(d),
+        ids,
+        history: HistoryAt::Pool(*slot),
+    };
+    out.add(s, waiting);
 }
 
 /// Sphere i (the block's `k`-th) against the floor plane `z = z0`. Returns
@@ -440,21 +462,16 @@ fn floor_contact<L: ContactLaw>(
     z0: f64,
 ) -> f64 {
     let b = s.bodies;
-    let ri = b.radius[i];
-    let alpha = ri - (b.position[i].z - z0);
+    let alpha = b.radius[i] - (b.position[i].z - z0);
     if alpha <= 0.0 {
         out.floor_history[k] = ContactHistory::default();
         return 0.0;
     }
-    let nrm = Vec3::new(0.0, 0.0, -1.0);
-    let lever = ri - 0.5 * alpha;
-    let v_rel = b.velocity[i] + b.angular_velocity[i].cross(&(nrm * lever));
-    let kin = kinematics(nrm, alpha, v_rel, s.dt);
     let waiting = Waiting {
-        geometry: Geometry::Ready(kin, [lever, 0.0]),
+        geometry: Geometry::Floor(alpha),
         ids: (i as u32, FLOOR, 0),
         history: HistoryAt::Floor(k),
     };
-    out.add(s.law, s.dt, waiting);
+    out.add(s, waiting);
     alpha
 }
