@@ -3,8 +3,9 @@
 //! The free spheres are split into fixed blocks of [`FORCE_BLOCK`]; each block
 //! evaluates its spheres' listed pairs (and floor contacts), updates their
 //! histories in its own pool and collects its touching contacts in pair
-//! order. The contact law runs on two touching contacts at a time (one per
-//! SIMD lane, the scalar law's bits). What a block computes does not depend
+//! order. Touching contacts are queued in batches of `BATCH`; the contact
+//! law runs on two of them at a time (one per SIMD lane, the scalar law's
+//! bits). What a block computes does not depend
 //! on the number of threads.
 
 use super::boundary::Domain;
@@ -247,8 +248,8 @@ enum Geometry {
     Floor(f64),
 }
 
-/// A touching contact whose kinematics and law are evaluated once a second
-/// one is found. Small (a few words): it is copied by value.
+/// A touching contact whose kinematics and law are evaluated with the
+/// rest of its batch. Small (a few words): it is copied by value.
 #[derive(Clone, Copy)]
 struct Waiting {
     geometry: Geometry,
@@ -256,15 +257,30 @@ struct Waiting {
     history: HistoryAt,
 }
 
+impl Waiting {
+    /// A filler for the batch's unused entries.
+    const EMPTY: Self = Self {
+        geometry: Geometry::Floor(0.0),
+        ids: (0, 0, 0),
+        history: HistoryAt::Floor(0),
+    };
+}
+
+/// Touching contacts queued before their laws run (even: the batch is
+/// evaluated in pairs).
+const BATCH: usize = 64;
+
 /// What the contact laws of one block write: histories and contacts, the
-/// kinematics and laws evaluated two contacts at a time
-/// ([`sphere_kinematics_x2`], [`ContactLaw::contact_forces_x2`]), the
-/// records kept in pair order; and the largest sphere–sphere overlap.
+/// records kept in pair order; and the largest sphere–sphere overlap. The
+/// pair loop queues touching contacts; a full batch (and the rest at the
+/// block's end) is evaluated two contacts at a time
+/// ([`sphere_kinematics_x2`], [`ContactLaw::contact_forces_x2`]).
 struct BlockOut<'a> {
     pool: &'a mut HistoryPool,
     floor_history: &'a mut [ContactHistory],
     contacts: &'a mut Vec<Contact>,
-    waiting: Option<Waiting>,
+    batch: [Waiting; BATCH],
+    queued: usize,
     /// Largest overlap of the sphere pairs recorded [m].
     max_pair_overlap: f64,
 }
@@ -281,42 +297,54 @@ impl BlockOut<'_> {
     /// Index in `contacts` the next touching contact will have.
     #[inline(always)]
     fn next_index(&self) -> u32 {
-        (self.contacts.len() + usize::from(self.waiting.is_some())) as u32
+        (self.contacts.len() + self.queued) as u32
     }
 
-    /// Queues a touching contact; with one already waiting, evaluates both.
-    /// Out of line: inlined into the pair loop, it costs the loop registers
-    /// (+12 % instructions per step in the dilute Couette cell, where
-    /// contacts are rare; −2 % in the dense annulus).
-    #[inline(never)]
+    /// Queues a touching contact; evaluates the batch once it is full.
+    #[inline(always)]
     fn add<L: ContactLaw>(&mut self, s: &Shared<L>, c: Waiting) {
-        let Some(w) = self.waiting.take() else {
-            self.waiting = Some(c);
-            return;
-        };
+        self.batch[self.queued % BATCH] = c;
+        self.queued += 1;
+        if self.queued == BATCH {
+            self.flush(s);
+        }
+    }
+
+    /// Evaluates the queued contacts, two at a time, in order. Out of line:
+    /// the pair loop keeps its registers (inlined, the law cost the dilute
+    /// Couette cell's loop +12 % instructions per step).
+    #[inline(never)]
+    fn flush<L: ContactLaw>(&mut self, s: &Shared<L>) {
+        let n = std::mem::take(&mut self.queued).min(BATCH);
+        for k in (0..n / 2).map(|k| 2 * k) {
+            let (w, c) = (self.batch[k], self.batch[k + 1]);
+            self.evaluate_two(s, &w, &c);
+        }
+        if n % 2 == 1 {
+            let w = self.batch[n - 1];
+            let (kin, lever) = s.kinematics(&w);
+            let f = s.law.contact_force(&kin, self.history(w.history));
+            self.record(&w, &kin, &f, lever);
+        }
+    }
+
+    /// The kinematics and laws of two contacts in SIMD lanes.
+    #[inline(always)]
+    fn evaluate_two<L: ContactLaw>(&mut self, s: &Shared<L>, w: &Waiting, c: &Waiting) {
         let [(kw, lw), (kc, lc)] = match (w.geometry, c.geometry) {
             (Geometry::Pair(a), Geometry::Pair(b)) => {
                 let (a, b) = (s.pair_state(w.ids, a), s.pair_state(c.ids, b));
                 sphere_kinematics_x2([&a, &b], s.dt)
             }
-            _ => [s.kinematics(&w), s.kinematics(&c)],
+            _ => [s.kinematics(w), s.kinematics(c)],
         };
         let mut h = [*self.history(w.history), *self.history(c.history)];
         let [h0, h1] = &mut h;
         let [f0, f1] = s.law.contact_forces_x2([&kw, &kc], [h0, h1]);
         *self.history(w.history) = h[0];
         *self.history(c.history) = h[1];
-        self.record(&w, &kw, &f0, lw);
-        self.record(&c, &kc, &f1, lc);
-    }
-
-    /// Evaluates a contact still waiting at the end of the block.
-    fn finish<L: ContactLaw>(&mut self, s: &Shared<L>) {
-        if let Some(w) = self.waiting.take() {
-            let (kin, lever) = s.kinematics(&w);
-            let f = s.law.contact_force(&kin, self.history(w.history));
-            self.record(&w, &kin, &f, lever);
-        }
+        self.record(w, &kw, &f0, lw);
+        self.record(c, &kc, &f1, lc);
     }
 
     #[inline(always)]
@@ -367,7 +395,8 @@ impl<L> Shared<'_, L> {
 }
 
 /// The force pass of one block of free spheres. The loop over pairs only
-/// tests distances; touching pairs and ending contacts go to [`pair_contact`].
+/// tests distances and releases the histories of ended contacts; touching
+/// pairs are queued ([`pair_contact`]) and their laws run in batches.
 /// `Y_PERIODIC`: whether the cell is periodic in y (the minimum image then
 /// has a y step).
 fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
@@ -389,7 +418,8 @@ fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
         pool: &mut b.pools[0],
         floor_history: b.floor_history,
         contacts,
-        waiting: None,
+        batch: [Waiting::EMPTY; BATCH],
+        queued: 0,
         max_pair_overlap: 0.0,
     };
     let mut report = ForceReport::default();
@@ -425,7 +455,7 @@ fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
             report.max_floor_overlap = report.max_floor_overlap.max(overlap);
         }
     }
-    out.finish(s);
+    out.flush(s);
     report.max_pair_overlap = out.max_pair_overlap;
     report
 }
