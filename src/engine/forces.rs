@@ -5,8 +5,7 @@
 //! histories in its own pool and collects its touching contacts in pair
 //! order. Touching contacts are queued in batches of `BATCH`; the contact
 //! law runs on two of them at a time (one per SIMD lane, the scalar law's
-//! bits). What a block computes does not depend
-//! on the number of threads.
+//! bits). What a block computes does not depend on the number of threads.
 
 use super::boundary::Domain;
 use super::contact::kinematics_x2::{PairState, sphere_kinematics_x2};
@@ -279,6 +278,7 @@ struct BlockOut<'a> {
     pool: &'a mut HistoryPool,
     floor_history: &'a mut [ContactHistory],
     contacts: &'a mut Vec<Contact>,
+    /// Touching contacts not yet evaluated: the first `queued`, in pair order.
     batch: [Waiting; BATCH],
     queued: usize,
     /// Largest overlap of the sphere pairs recorded [m].
