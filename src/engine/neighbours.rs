@@ -110,6 +110,8 @@ pub struct NeighbourList {
     #[serde(skip)]
     cell_bodies: Vec<u32>,
     #[serde(skip)]
+    cell_spheres: Vec<[f64; 4]>,
+    #[serde(skip)]
     chunks: Vec<RowChunk>,
 }
 
@@ -218,6 +220,25 @@ struct CellIndex<'a> {
     grid: Grid,
     start: &'a [u32],
     bodies: &'a [u32],
+    /// `[x, y, z, R]` of `bodies[k]` (contiguous reads in the search).
+    sphere: &'a [[f64; 4]],
+}
+
+/// The runs of consecutive cells in `xs` (sorted but for one wrap), as
+/// `(first, last)`: at most 2 for 3 cells.
+#[inline]
+fn runs(xs: &[usize]) -> impl Iterator<Item = (usize, usize)> + '_ {
+    let mut k = 0;
+    std::iter::from_fn(move || {
+        let first = *xs.get(k)?;
+        let mut last = first;
+        k += 1;
+        while k < xs.len() && xs[k] == last + 1 {
+            last += 1;
+            k += 1;
+        }
+        Some((first, last))
+    })
 }
 
 /// The previous list (read-only view for the rebuild tasks).
@@ -254,15 +275,17 @@ impl RowChunk {
             let (xs, nx) = grid.axis_neighbours(c[0], 0, domain.periodic[0]);
             let (ys, ny) = grid.axis_neighbours(c[1], 1, domain.periodic[1]);
             let (zs, nz) = grid.axis_neighbours(c[2], 2, domain.periodic[2]);
-            let mut scan = |cx: usize, cy: usize, cz: usize| {
-                let cell = grid.index([cx, cy, cz]);
-                let range = cells.start[cell] as usize..cells.start[cell + 1] as usize;
-                for &j in &cells.bodies[range] {
+            // Candidates j > i of cells `first..=last` of one row (y, z):
+            // consecutive cells are contiguous in the cell order.
+            let mut scan = |first: usize, last: usize, cy: usize, cz: usize| {
+                let range = cells.start[grid.index([first, cy, cz])] as usize
+                    ..cells.start[grid.index([last, cy, cz]) + 1] as usize;
+                for (&j, q) in cells.bodies[range.clone()].iter().zip(&cells.sphere[range]) {
                     if (j as usize) <= i {
                         continue;
                     }
-                    let d = domain.min_image_wrapped(bodies.position[j as usize] - pi);
-                    let reach = ri + bodies.radius[j as usize] + skin;
+                    let d = domain.min_image_wrapped(Vec3::new(q[0], q[1], q[2]) - pi);
+                    let reach = ri + q[3] + skin;
                     if d.norm_squared() < reach * reach {
                         row.push(j);
                     }
@@ -273,9 +296,11 @@ impl RowChunk {
                     if grid.slides_through(domain, c[1], cy) {
                         // The row lies across y in a sliding image: its
                         // neighbours can be in any x cell.
-                        (0..grid.n[0]).for_each(|cx| scan(cx, cy, cz));
+                        scan(0, grid.n[0] - 1, cy, cz);
                     } else {
-                        xs[..nx].iter().for_each(|&cx| scan(cx, cy, cz));
+                        for (first, last) in runs(&xs[..nx]) {
+                            scan(first, last, cy, cz);
+                        }
                     }
                 }
             }
@@ -408,6 +433,11 @@ impl NeighbourList {
                 fill[c as usize] += 1;
             }
         }
+        self.cell_spheres.clear();
+        self.cell_spheres.extend(self.cell_bodies.iter().map(|&b| {
+            let (p, r) = (bodies.position[b as usize], bodies.radius[b as usize]);
+            [p.x, p.y, p.z, r]
+        }));
 
         let n_blocks = n_dyn.div_ceil(FORCE_BLOCK);
         if self.row_start.len() != n_dyn + 1 || self.pools.len() != n_blocks {
@@ -429,6 +459,7 @@ impl NeighbourList {
                 grid,
                 start: &self.cell_start,
                 bodies: &self.cell_bodies,
+                sphere: &self.cell_spheres,
             };
             let old = OldList {
                 partner: &self.partner,
