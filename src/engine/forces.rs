@@ -7,6 +7,8 @@
 //! law runs on two of them at a time (one per SIMD lane, the scalar law's
 //! bits). What a block computes does not depend on the number of threads.
 
+use std::mem::MaybeUninit;
+
 use super::boundary::Domain;
 use super::contact::kinematics_x2::{PairState, sphere_kinematics_x2};
 use super::contact::{ContactForce, ContactHistory, ContactKinematics, ContactLaw};
@@ -256,15 +258,6 @@ struct Waiting {
     history: HistoryAt,
 }
 
-impl Waiting {
-    /// A filler for the batch's unused entries.
-    const EMPTY: Self = Self {
-        geometry: Geometry::Floor(0.0),
-        ids: (0, 0, 0),
-        history: HistoryAt::Floor(0),
-    };
-}
-
 /// Touching contacts queued before their laws run (even: the batch is
 /// evaluated in pairs).
 const BATCH: usize = 64;
@@ -278,8 +271,10 @@ struct BlockOut<'a> {
     pool: &'a mut HistoryPool,
     floor_history: &'a mut [ContactHistory],
     contacts: &'a mut Vec<Contact>,
-    /// Touching contacts not yet evaluated: the first `queued`, in pair order.
-    batch: [Waiting; BATCH],
+    /// Touching contacts not yet evaluated: the first `queued`, in pair
+    /// order (the rest uninitialised: a 3 KB fill per block cost the dilute
+    /// cell ~1.5 % of its step).
+    batch: [MaybeUninit<Waiting>; BATCH],
     queued: usize,
     /// Largest overlap of the sphere pairs recorded [m].
     max_pair_overlap: f64,
@@ -300,10 +295,18 @@ impl BlockOut<'_> {
         (self.contacts.len() + self.queued) as u32
     }
 
+    /// Queued entry `k`, which `add` wrote since the last flush (`k < queued`).
+    #[inline(always)]
+    fn queued_at(&self, k: usize) -> Waiting {
+        // SAFETY: `flush` reads only entries `k < queued`, each written by
+        // `add` (as `MaybeUninit::new`) since the last flush.
+        unsafe { self.batch[k].assume_init() }
+    }
+
     /// Queues a touching contact; evaluates the batch once it is full.
     #[inline(always)]
     fn add<L: ContactLaw>(&mut self, s: &Shared<L>, c: Waiting) {
-        self.batch[self.queued % BATCH] = c;
+        self.batch[self.queued % BATCH] = MaybeUninit::new(c);
         self.queued += 1;
         if self.queued == BATCH {
             self.flush(s);
@@ -317,11 +320,11 @@ impl BlockOut<'_> {
     fn flush<L: ContactLaw>(&mut self, s: &Shared<L>) {
         let n = std::mem::take(&mut self.queued).min(BATCH);
         for k in (0..n / 2).map(|k| 2 * k) {
-            let (w, c) = (self.batch[k], self.batch[k + 1]);
+            let (w, c) = (self.queued_at(k), self.queued_at(k + 1));
             self.evaluate_two(s, &w, &c);
         }
         if n % 2 == 1 {
-            let w = self.batch[n - 1];
+            let w = self.queued_at(n - 1);
             let (kin, lever) = s.kinematics(&w);
             let f = s.law.contact_force(&kin, self.history(w.history));
             self.record(&w, &kin, &f, lever);
@@ -364,10 +367,12 @@ impl<L> Shared<'_, L> {
         let (i, j) = (i as usize, j as usize);
         let b = self.bodies;
         let mut vj = b.velocity[j];
-        let image_vx =
-            (self.domain.sliding).image_velocity_x(b.position[j].y - b.position[i].y, self.half_y);
-        if image_vx != 0.0 {
-            vj.x += image_vx;
+        if self.domain.sliding.is_active() {
+            let dy = b.position[j].y - b.position[i].y;
+            let image_vx = self.domain.sliding.image_velocity_x(dy, self.half_y);
+            if image_vx != 0.0 {
+                vj.x += image_vx;
+            }
         }
         PairState {
             d,
@@ -404,7 +409,9 @@ fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
     b: BlockSlices,
 ) -> ForceReport {
     let bodies = s.bodies;
-    let (pos, radius) = (&bodies.position[..], &bodies.radius[..]);
+    // Equal lengths: one bounds check per partner covers both arrays.
+    let n_all = bodies.position.len();
+    let (pos, radius) = (&bodies.position[..n_all], &bodies.radius[..n_all]);
     let image = s.domain.wrapped_image();
     let lo = b.block * FORCE_BLOCK;
     let hi = (lo + FORCE_BLOCK).min(bodies.n_dynamic);
@@ -418,7 +425,7 @@ fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
         pool: &mut b.pools[0],
         floor_history: b.floor_history,
         contacts,
-        batch: [Waiting::EMPTY; BATCH],
+        batch: [const { MaybeUninit::uninit() }; BATCH],
         queued: 0,
         max_pair_overlap: 0.0,
     };
@@ -431,8 +438,9 @@ fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
         let slots = &mut b.slot[r0 - base..r1 - base];
         // Zipped, not indexed: no bounds check on the slots in the hot loop.
         for (m, (&j, slot)) in partners.iter().zip(slots.iter_mut()).enumerate() {
-            let d = image.apply_for::<Y_PERIODIC>(pos[j as usize] - pi);
-            let rsum = ri + radius[j as usize];
+            let (pj, rj) = (pos[j as usize], radius[j as usize]);
+            let d = image.apply_for::<Y_PERIODIC>(pj - pi);
+            let rsum = ri + rj;
             let dist2 = d.norm_squared();
             if (dist2 < rsum * rsum) | (*slot != NO_HISTORY) {
                 let ids = (i as u32, j, (r0 + m) as u32);
