@@ -10,7 +10,10 @@
 use std::mem::MaybeUninit;
 
 use super::boundary::Domain;
+use wide::f64x2;
+
 use super::contact::kinematics_x2::{PairState, sphere_kinematics_x2};
+use super::contact::lanes::KinematicsX2;
 use super::contact::{ContactForce, ContactHistory, ContactKinematics, ContactLaw};
 use super::neighbours::{Contact, FLOOR, FORCE_BLOCK, HistoryPool, NO_HISTORY, NeighbourList};
 use super::particles::{Bodies, Vec3};
@@ -331,23 +334,44 @@ impl BlockOut<'_> {
         }
     }
 
-    /// The kinematics and laws of two contacts in SIMD lanes.
+    /// The kinematics, laws and records of two contacts in SIMD lanes.
     #[inline(always)]
     fn evaluate_two<L: ContactLaw>(&mut self, s: &Shared<L>, w: &Waiting, c: &Waiting) {
-        let [(kw, lw), (kc, lc)] = match (w.geometry, c.geometry) {
+        let (kin, [li, lj]) = match (w.geometry, c.geometry) {
             (Geometry::Pair(a), Geometry::Pair(b)) => {
                 let (a, b) = (s.pair_state(w.ids, a), s.pair_state(c.ids, b));
                 sphere_kinematics_x2([&a, &b], s.dt)
             }
-            _ => [s.kinematics(w), s.kinematics(c)],
+            _ => {
+                let [(k0, l0), (k1, l1)] = [s.kinematics(w), s.kinematics(c)];
+                let lever = |m: usize| f64x2::new([l0[m], l1[m]]);
+                (KinematicsX2::gather([&k0, &k1]), [lever(0), lever(1)])
+            }
         };
         let mut h = [*self.history(w.history), *self.history(c.history)];
         let [h0, h1] = &mut h;
-        let [f0, f1] = s.law.contact_forces_x2([&kw, &kc], [h0, h1]);
+        let f = s.law.contact_forces_lanes(&kin, [h0, h1]);
         *self.history(w.history) = h[0];
         *self.history(c.history) = h[1];
-        self.record(w, &kw, &f0, lw);
-        self.record(c, &kc, &f1, lc);
+        // [`contact_record`] in lanes.
+        let force = f.tangential.sub(kin.normal.scale(f.normal)).lanes();
+        let moment = kin.normal.cross(f.tangential).lanes();
+        let (alpha, li, lj) = (kin.overlap.to_array(), li.to_array(), lj.to_array());
+        for (l, q) in [w, c].into_iter().enumerate() {
+            if let Geometry::Pair(_) = q.geometry {
+                self.max_pair_overlap = self.max_pair_overlap.max(alpha[l]);
+            }
+            let (i, j, pair) = q.ids;
+            self.contacts.push(Contact {
+                i,
+                j,
+                pair,
+                force: force[l],
+                moment: moment[l],
+                overlap: alpha[l],
+                lever: [li[l], lj[l]],
+            });
+        }
     }
 
     #[inline(always)]

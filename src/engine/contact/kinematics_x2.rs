@@ -6,8 +6,7 @@
 
 use wide::f64x2;
 
-use super::ContactKinematics;
-use super::lanes::Vec3x2;
+use super::lanes::{KinematicsX2, Vec3x2};
 use crate::engine::particles::Vec3;
 
 /// One touching pair: `d` the minimum image from i to j, the radii, the
@@ -20,19 +19,10 @@ pub struct PairState {
     pub angular_velocity: [Vec3; 2],
 }
 
-/// `a x b` in nalgebra's order.
+/// The kinematics and lever arms `[l_i, l_j]` of two touching pairs
+/// (`0 < |d| < R_i + R_j`), one per lane.
 #[inline(always)]
-fn cross(a: Vec3x2, b: Vec3x2) -> Vec3x2 {
-    Vec3x2 {
-        x: a.y * b.z - a.z * b.y,
-        y: a.z * b.x - a.x * b.z,
-        z: a.x * b.y - a.y * b.x,
-    }
-}
-
-/// The kinematics and lever arms of two touching pairs (`0 < |d| < R_i + R_j`).
-#[inline(always)]
-pub fn sphere_kinematics_x2(p: [&PairState; 2], dt: f64) -> [(ContactKinematics, [f64; 2]); 2] {
+pub fn sphere_kinematics_x2(p: [&PairState; 2], dt: f64) -> (KinematicsX2, [f64x2; 2]) {
     let lanes = |f: fn(&PairState) -> f64| f64x2::new([f(p[0]), f(p[1])]);
     let vec = |f: fn(&PairState) -> &Vec3| Vec3x2::gather(f(p[0]), f(p[1]));
     let (ri, rj) = (lanes(|s| s.radius[0]), lanes(|s| s.radius[1]));
@@ -49,32 +39,23 @@ pub fn sphere_kinematics_x2(p: [&PairState; 2], dt: f64) -> [(ContactKinematics,
     let wi = vec(|s| &s.angular_velocity[0]);
     let wj = vec(|s| &s.angular_velocity[1]);
     let v_rel = vi
-        .add(cross(wi, n.scale(li)))
-        .sub(vj.sub(cross(wj, n.scale(lj))));
+        .add(wi.cross(n.scale(li)))
+        .sub(vj.sub(wj.cross(n.scale(lj))));
     let vn = v_rel.dot(n);
-    let t = v_rel.sub(n.scale(vn));
-    let (n, t) = (n.lanes(), t.lanes());
-    let (alpha, vn, li, lj) = (
-        alpha.to_array(),
-        vn.to_array(),
-        li.to_array(),
-        lj.to_array(),
-    );
-    [0, 1].map(|l| {
-        let kin = ContactKinematics {
-            normal: n[l],
-            overlap: alpha[l],
-            overlap_rate: vn[l],
-            tangential_velocity: t[l],
-            dt,
-        };
-        (kin, [li[l], lj[l]])
-    })
+    let kin = KinematicsX2 {
+        normal: n,
+        overlap: alpha,
+        overlap_rate: vn,
+        tangential_velocity: v_rel.sub(n.scale(vn)),
+        dt: f64x2::splat(dt),
+    };
+    (kin, [li, lj])
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::engine::contact::ContactKinematics;
     use crate::engine::contact::lanes::check::{rng, unit};
     use crate::engine::forces::sphere_kinematics;
     use rand::Rng;
@@ -124,13 +105,14 @@ mod tests {
         let dt = 2.5e-6;
         for _ in 0..50000 {
             let p = [pair(&mut rng), pair(&mut rng)];
-            let lanes = sphere_kinematics_x2([&p[0], &p[1]], dt);
-            for (q, (kin, lever)) in p.iter().zip(&lanes) {
+            let (kin, [li, lj]) = sphere_kinematics_x2([&p[0], &p[1]], dt);
+            let (li, lj) = (li.to_array(), lj.to_array());
+            for (l, (q, kin)) in p.iter().zip(kin.lanes()).enumerate() {
                 let [vi, vj] = q.velocity;
                 let [wi, wj] = q.angular_velocity;
-                let (k, l) =
+                let (k, lever) =
                     sphere_kinematics(q.d, q.radius[0], q.radius[1], vi, vj, wi, wj, dt).unwrap();
-                assert_eq!(bits(kin, lever), bits(&k, &l), "{q:?}");
+                assert_eq!(bits(&kin, &[li[l], lj[l]]), bits(&k, &lever), "{q:?}");
             }
         }
     }

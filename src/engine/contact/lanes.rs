@@ -4,20 +4,23 @@
 
 use wide::f64x2;
 
-use super::ContactHistory;
+use super::{ContactForce, ContactHistory, ContactKinematics};
 use crate::engine::particles::Vec3;
 
 /// Two 3-vectors, one per lane.
 #[derive(Clone, Copy)]
-pub(super) struct Vec3x2 {
+pub struct Vec3x2 {
     pub x: f64x2,
     pub y: f64x2,
     pub z: f64x2,
 }
 
+// Named methods, not operator traits: each is one lane-wise operation in
+// nalgebra's order, and the law files read as the scalar code.
+#[allow(clippy::should_implement_trait)]
 impl Vec3x2 {
     #[inline(always)]
-    pub(super) fn gather(a: &Vec3, b: &Vec3) -> Self {
+    pub fn gather(a: &Vec3, b: &Vec3) -> Self {
         Self {
             x: f64x2::new([a.x, b.x]),
             y: f64x2::new([a.y, b.y]),
@@ -25,32 +28,32 @@ impl Vec3x2 {
         }
     }
 
-    pub(super) const ZERO: Self = Self {
+    pub const ZERO: Self = Self {
         x: f64x2::ZERO,
         y: f64x2::ZERO,
         z: f64x2::ZERO,
     };
 
     #[inline(always)]
-    pub(super) fn lanes(self) -> [Vec3; 2] {
+    pub fn lanes(self) -> [Vec3; 2] {
         let (x, y, z) = (self.x.to_array(), self.y.to_array(), self.z.to_array());
         [Vec3::new(x[0], y[0], z[0]), Vec3::new(x[1], y[1], z[1])]
     }
 
     /// `(a_x b_x + a_y b_y) + a_z b_z`, nalgebra's order for `Vector3::dot`.
     #[inline(always)]
-    pub(super) fn dot(self, o: Self) -> f64x2 {
+    pub fn dot(self, o: Self) -> f64x2 {
         self.x * o.x + self.y * o.y + self.z * o.z
     }
 
     /// `sqrt(dot(self, self))` (nalgebra adds it to +0, which keeps a sum of squares).
     #[inline(always)]
-    pub(super) fn norm(self) -> f64x2 {
+    pub fn norm(self) -> f64x2 {
         self.dot(self).sqrt()
     }
 
     #[inline(always)]
-    pub(super) fn scale(self, s: f64x2) -> Self {
+    pub fn scale(self, s: f64x2) -> Self {
         Self {
             x: self.x * s,
             y: self.y * s,
@@ -59,7 +62,7 @@ impl Vec3x2 {
     }
 
     #[inline(always)]
-    pub(super) fn sub(self, o: Self) -> Self {
+    pub fn sub(self, o: Self) -> Self {
         Self {
             x: self.x - o.x,
             y: self.y - o.y,
@@ -68,7 +71,7 @@ impl Vec3x2 {
     }
 
     #[inline(always)]
-    pub(super) fn add(self, o: Self) -> Self {
+    pub fn add(self, o: Self) -> Self {
         Self {
             x: self.x + o.x,
             y: self.y + o.y,
@@ -78,7 +81,7 @@ impl Vec3x2 {
 
     /// `v / s` per component (nalgebra divides, it does not multiply by 1/s).
     #[inline(always)]
-    pub(super) fn div(self, s: f64x2) -> Self {
+    pub fn div(self, s: f64x2) -> Self {
         Self {
             x: self.x / s,
             y: self.y / s,
@@ -86,9 +89,19 @@ impl Vec3x2 {
         }
     }
 
+    /// `a x b` in nalgebra's order.
+    #[inline(always)]
+    pub fn cross(self, b: Self) -> Self {
+        Self {
+            x: self.y * b.z - self.z * b.y,
+            y: self.z * b.x - self.x * b.z,
+            z: self.x * b.y - self.y * b.x,
+        }
+    }
+
     /// `-v`: the sign bits flipped (as scalar negation, `-0` included).
     #[inline(always)]
-    pub(super) fn neg(self) -> Self {
+    pub fn neg(self) -> Self {
         let sign = f64x2::splat(-0.0);
         Self {
             x: self.x ^ sign,
@@ -99,12 +112,82 @@ impl Vec3x2 {
 
     /// Per lane: `a` where `mask` is set, else `b`.
     #[inline(always)]
-    pub(super) fn select(mask: f64x2, a: Self, b: Self) -> Self {
+    pub fn select(mask: f64x2, a: Self, b: Self) -> Self {
         Self {
             x: mask.blend(a.x, b.x),
             y: mask.blend(a.y, b.y),
             z: mask.blend(a.z, b.z),
         }
+    }
+}
+
+/// [`ContactKinematics`] of two contacts, one per lane.
+#[derive(Clone, Copy)]
+pub struct KinematicsX2 {
+    pub normal: Vec3x2,
+    pub overlap: f64x2,
+    pub overlap_rate: f64x2,
+    pub tangential_velocity: Vec3x2,
+    pub dt: f64x2,
+}
+
+impl KinematicsX2 {
+    #[inline(always)]
+    pub fn gather(k: [&ContactKinematics; 2]) -> Self {
+        let lanes = |f: fn(&ContactKinematics) -> f64| f64x2::new([f(k[0]), f(k[1])]);
+        Self {
+            normal: Vec3x2::gather(&k[0].normal, &k[1].normal),
+            overlap: lanes(|k| k.overlap),
+            overlap_rate: lanes(|k| k.overlap_rate),
+            tangential_velocity: Vec3x2::gather(
+                &k[0].tangential_velocity,
+                &k[1].tangential_velocity,
+            ),
+            dt: lanes(|k| k.dt),
+        }
+    }
+
+    #[inline(always)]
+    pub fn lanes(&self) -> [ContactKinematics; 2] {
+        let (n, t) = (self.normal.lanes(), self.tangential_velocity.lanes());
+        let (alpha, rate, dt) = (
+            self.overlap.to_array(),
+            self.overlap_rate.to_array(),
+            self.dt.to_array(),
+        );
+        [0, 1].map(|l| ContactKinematics {
+            normal: n[l],
+            overlap: alpha[l],
+            overlap_rate: rate[l],
+            tangential_velocity: t[l],
+            dt: dt[l],
+        })
+    }
+}
+
+/// [`ContactForce`] of two contacts, one per lane.
+#[derive(Clone, Copy)]
+pub struct ForceX2 {
+    pub normal: f64x2,
+    pub tangential: Vec3x2,
+}
+
+impl ForceX2 {
+    #[inline(always)]
+    pub fn gather(f: [ContactForce; 2]) -> Self {
+        Self {
+            normal: f64x2::new([f[0].normal, f[1].normal]),
+            tangential: Vec3x2::gather(&f[0].tangential, &f[1].tangential),
+        }
+    }
+
+    #[inline(always)]
+    pub fn lanes(&self) -> [ContactForce; 2] {
+        let (n, t) = (self.normal.to_array(), self.tangential.lanes());
+        [0, 1].map(|l| ContactForce {
+            normal: n[l],
+            tangential: t[l],
+        })
     }
 }
 

@@ -5,22 +5,17 @@
 
 use wide::{CmpGt, f64x2};
 
-use super::lanes::Vec3x2;
-use super::{ContactForce, ContactHistory, ContactKinematics, LinearLaw};
+use super::lanes::{ForceX2, KinematicsX2, Vec3x2};
+use super::{ContactHistory, LinearLaw};
 
 impl LinearLaw {
     /// [`ContactLaw::contact_force`](super::ContactLaw::contact_force) of two
     /// touching contacts, lane by lane; the same bits as two scalar calls.
     #[inline(always)]
-    pub fn contact_forces_lanes(
-        &self,
-        k: [&ContactKinematics; 2],
-        h: [&mut ContactHistory; 2],
-    ) -> [ContactForce; 2] {
+    pub(super) fn forces_x2(&self, k: &KinematicsX2, h: [&mut ContactHistory; 2]) -> ForceX2 {
         let [h0, h1] = h;
         let (sd, th) = (&self.normal, &self.tangential);
-        let alpha = f64x2::new([k[0].overlap, k[1].overlap]);
-        let rate = f64x2::new([k[0].overlap_rate, k[1].overlap_rate]);
+        let (alpha, rate) = (k.overlap, k.overlap_rate);
         let n = f64x2::splat(sd.kn) * alpha + f64x2::splat(sd.eta_n) * rate;
         // `f64::max(n, 0)`, NaN included.
         let n = if sd.limit_damping {
@@ -28,15 +23,14 @@ impl LinearLaw {
         } else {
             n
         };
-        let normal = Vec3x2::gather(&k[0].normal, &k[1].normal);
+        let normal = k.normal;
         // The spring rotated into the tangent plane, magnitude kept.
         let xi = Vec3x2::gather(&h0.tangential, &h1.tangential);
         let mag = xi.norm();
         let xi = xi.sub(normal.scale(xi.dot(normal)));
         let in_plane = xi.norm();
         let xi = Vec3x2::select(in_plane.cmp_gt(f64x2::ZERO), xi.scale(mag / in_plane), xi);
-        let v_t = Vec3x2::gather(&k[0].tangential_velocity, &k[1].tangential_velocity);
-        let xi = xi.add(v_t.scale(f64x2::new([k[0].dt, k[1].dt])));
+        let xi = xi.add(k.tangential_velocity.scale(k.dt));
         let minus_kt = f64x2::splat(-th.kt);
         let force = xi.scale(minus_kt);
         let limit = f64x2::splat(th.friction) * n.abs();
@@ -46,23 +40,23 @@ impl LinearLaw {
         let capped = force.scale(ratio);
         let force = Vec3x2::select(sliding, capped, force);
         let xi = Vec3x2::select(sliding, capped.div(minus_kt), xi);
-        let (n, xi, force) = (n.to_array(), xi.lanes(), force.lanes());
+        let (n_l, xi, alpha) = (n.to_array(), xi.lanes(), alpha.to_array());
         for (l, h) in [h0, h1].into_iter().enumerate() {
-            h.alpha_max = h.alpha_max.max(k[l].overlap);
+            h.alpha_max = h.alpha_max.max(alpha[l]);
             h.tangential = xi[l];
-            h.normal_force = n[l];
+            h.normal_force = n_l[l];
         }
-        [0, 1].map(|l| ContactForce {
-            normal: n[l],
-            tangential: force[l],
-        })
+        ForceX2 {
+            normal: n,
+            tangential: force,
+        }
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::engine::contact::ContactModel;
+    use crate::engine::contact::{ContactKinematics, ContactModel};
     use crate::engine::contact::lanes::check::{lanes_match_scalar, rng, unit};
     use rand::Rng;
 

@@ -5,7 +5,7 @@
 //! static dispatch (generic force loop), never through a trait object.
 
 pub mod kinematics_x2;
-mod lanes;
+pub mod lanes;
 pub mod linear;
 mod linear_x2;
 pub mod walton_braun;
@@ -13,6 +13,7 @@ pub mod walton_tangential;
 mod walton_x2;
 
 use super::particles::Vec3;
+use lanes::{ForceX2, KinematicsX2};
 pub use linear::{LinearHistory, LinearSpringDashpot};
 pub use walton_braun::WaltonBraun;
 pub use walton_tangential::WaltonTangential;
@@ -70,16 +71,25 @@ pub trait ContactLaw: Sync + Send {
     /// Forces of a touching contact (`k.overlap > 0`); updates the history.
     fn contact_force(&self, k: &ContactKinematics, h: &mut ContactHistory) -> ContactForce;
 
-    /// Two touching contacts at once: the same bits as two calls of
-    /// [`Self::contact_force`] (a law may overlap their computations).
+    /// Two touching contacts at once, one per SIMD lane: the same bits as
+    /// two calls of [`Self::contact_force`] (a law may overlap their
+    /// computations).
+    #[inline(always)]
+    fn contact_forces_lanes(&self, k: &KinematicsX2, h: [&mut ContactHistory; 2]) -> ForceX2 {
+        let [h0, h1] = h;
+        let [k0, k1] = k.lanes();
+        ForceX2::gather([self.contact_force(&k0, h0), self.contact_force(&k1, h1)])
+    }
+
+    /// [`Self::contact_forces_lanes`] of two contacts given apart.
     #[inline(always)]
     fn contact_forces_x2(
         &self,
         k: [&ContactKinematics; 2],
         h: [&mut ContactHistory; 2],
     ) -> [ContactForce; 2] {
-        let [h0, h1] = h;
-        [self.contact_force(k[0], h0), self.contact_force(k[1], h1)]
+        self.contact_forces_lanes(&KinematicsX2::gather(k), h)
+            .lanes()
     }
 }
 
@@ -105,12 +115,8 @@ impl ContactLaw for WaltonLaw {
     }
 
     #[inline(always)]
-    fn contact_forces_x2(
-        &self,
-        k: [&ContactKinematics; 2],
-        h: [&mut ContactHistory; 2],
-    ) -> [ContactForce; 2] {
-        self.contact_forces_lanes(k, h)
+    fn contact_forces_lanes(&self, k: &KinematicsX2, h: [&mut ContactHistory; 2]) -> ForceX2 {
+        self.forces_x2(k, h)
     }
 }
 
@@ -138,12 +144,8 @@ impl ContactLaw for LinearLaw {
     }
 
     #[inline(always)]
-    fn contact_forces_x2(
-        &self,
-        k: [&ContactKinematics; 2],
-        h: [&mut ContactHistory; 2],
-    ) -> [ContactForce; 2] {
-        self.contact_forces_lanes(k, h)
+    fn contact_forces_lanes(&self, k: &KinematicsX2, h: [&mut ContactHistory; 2]) -> ForceX2 {
+        self.forces_x2(k, h)
     }
 }
 

@@ -9,43 +9,36 @@
 
 use wide::{CmpEq, CmpGe, CmpGt, CmpLe, CmpLt, f64x2};
 
-use super::lanes::{Vec3x2, lane_bools, mask, pair};
-use super::{ContactForce, ContactHistory, ContactKinematics, WaltonLaw};
+use super::lanes::{ForceX2, KinematicsX2, Vec3x2, lane_bools, mask, pair};
+use super::{ContactHistory, WaltonLaw};
 
 impl WaltonLaw {
     /// [`ContactLaw::contact_force`](super::ContactLaw::contact_force) of two
     /// touching contacts, lane by lane; the same bits as two scalar calls.
     #[inline(always)]
-    pub fn contact_forces_lanes(
-        &self,
-        k: [&ContactKinematics; 2],
-        h: [&mut ContactHistory; 2],
-    ) -> [ContactForce; 2] {
+    pub(super) fn forces_x2(&self, k: &KinematicsX2, h: [&mut ContactHistory; 2]) -> ForceX2 {
         let [h0, h1] = h;
         let old = [&*h0, &*h1];
-        let normal = Vec3x2::gather(&k[0].normal, &k[1].normal);
-        let alpha = f64x2::new([k[0].overlap, k[1].overlap]);
         let alpha_max = pair(|h| h.alpha_max, old);
-        let (n, alpha_max) = self.normal_x2(alpha, alpha_max);
-        let v_t = Vec3x2::gather(&k[0].tangential_velocity, &k[1].tangential_velocity);
-        let ds = v_t.scale(f64x2::new([k[0].dt, k[1].dt]));
-        let (t, turning_point, loading) = self.tangential_x2(old, n, normal, ds);
-        let (n, alpha_max, turning_point) =
+        let (n, alpha_max) = self.normal_x2(k.overlap, alpha_max);
+        let ds = k.tangential_velocity.scale(k.dt);
+        let (t, turning_point, loading) = self.tangential_x2(old, n, k.normal, ds);
+        let (n_l, alpha_max, turning_point) =
             (n.to_array(), alpha_max.to_array(), turning_point.to_array());
-        let t = t.lanes();
+        let t_l = t.lanes();
         for (l, h) in [h0, h1].into_iter().enumerate() {
             *h = ContactHistory {
                 alpha_max: alpha_max[l],
-                normal_force: n[l],
-                tangential: t[l],
+                normal_force: n_l[l],
+                tangential: t_l[l],
                 turning_point: turning_point[l],
                 loading: loading[l],
             };
         }
-        [0, 1].map(|l| ContactForce {
-            normal: n[l],
-            tangential: t[l],
-        })
+        ForceX2 {
+            normal: n,
+            tangential: t,
+        }
     }
 
     /// [`WaltonBraun::normal_force`](super::WaltonBraun::normal_force) per
@@ -132,7 +125,7 @@ impl WaltonLaw {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::engine::contact::ContactModel;
+    use crate::engine::contact::{ContactKinematics, ContactModel};
     use crate::engine::contact::lanes::check::{lanes_match_scalar, rng, unit};
     use crate::engine::particles::Vec3;
     use rand::Rng;
