@@ -234,22 +234,40 @@ fn drift_chunk(
     // through memory stalls on store forwarding.
     let mut first_bad: Option<usize> = None;
     let mut flag = |i: usize| first_bad = Some(first_bad.map_or(i, |b| b.min(i)));
-    let mut impulse = |i: usize, force: Vec3, torque: Vec3| {
-        let (v, w) = (&mut vs[i - first], &mut ws[i - first]);
-        *v += force * (inv_mass[i] * ctx.dt);
-        *w += torque * (inv_inertia[i] * ctx.dt);
-        // Spins change only here: catch a non-finite (or overflowing) one.
-        !w.norm_squared().is_finite()
-    };
+    let dt = ctx.dt;
+    // As sphere i: the chunk's contacts are in pair order, so each sphere's
+    // run of impulses is summed in registers, in the same order. The run
+    // of sphere `i` is `(i, v, w)`.
+    let mut run: Option<(usize, Vec3, Vec3)> = None;
     for c in &contacts[chunk] {
-        if impulse(c.i as usize, c.force, c.moment * c.lever[0]) {
-            flag(c.i as usize);
-        }
+        let i = c.i as usize;
+        let (_, v, w) = match run {
+            Some(r) if r.0 == i => r,
+            _ => {
+                if let Some((k, v, w)) = run
+                    && store_spin_bad(vs, ws, k - first, v, w)
+                {
+                    flag(k);
+                }
+                (i, vs[i - first], ws[i - first])
+            }
+        };
+        let v = v + c.force * (inv_mass[i] * dt);
+        let w = w + (c.moment * c.lever[0]) * (inv_inertia[i] * dt);
+        run = Some((i, v, w));
+    }
+    if let Some((k, v, w)) = run
+        && store_spin_bad(vs, ws, k - first, v, w)
+    {
+        flag(k);
     }
     for &[b, k] in from_partners {
         let c = &contacts[b as usize][k as usize];
-        if impulse(c.j as usize, -c.force, c.moment * c.lever[1]) {
-            flag(c.j as usize);
+        let j = c.j as usize;
+        let v = vs[j - first] + (-c.force) * (inv_mass[j] * dt);
+        let w = ws[j - first] + (c.moment * c.lever[1]) * (inv_inertia[j] * dt);
+        if store_spin_bad(vs, ws, j - first, v, w) {
+            flag(j);
         }
     }
     let mut max_v2: f64 = 0.0;
@@ -292,6 +310,15 @@ fn drift_chunk(
         max_displacement: max_d2,
         first_bad,
     }
+}
+
+/// Stores the chunk's `k`-th sphere's velocity and spin after its impulses;
+/// true when the spin is non-finite (or overflowed: spins change only
+/// through impulses, and a non-finite spin stays non-finite under more).
+#[inline(always)]
+fn store_spin_bad(vs: &mut [Vec3], ws: &mut [Vec3], k: usize, v: Vec3, w: Vec3) -> bool {
+    (vs[k], ws[k]) = (v, w);
+    !w.norm_squared().is_finite()
 }
 
 /// True when the three components are finite.

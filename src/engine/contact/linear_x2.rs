@@ -56,8 +56,8 @@ impl LinearLaw {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::engine::contact::{ContactKinematics, ContactModel};
     use crate::engine::contact::lanes::check::{lanes_match_scalar, rng, unit};
+    use crate::engine::contact::{ContactKinematics, ContactModel};
     use rand::Rng;
 
     /// Fresh, sticking, sliding, spring along the normal, approaching and

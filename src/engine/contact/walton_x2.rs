@@ -125,8 +125,8 @@ impl WaltonLaw {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::engine::contact::{ContactKinematics, ContactModel};
     use crate::engine::contact::lanes::check::{lanes_match_scalar, rng, unit};
+    use crate::engine::contact::{ContactKinematics, ContactModel};
     use crate::engine::particles::Vec3;
     use rand::Rng;
 
