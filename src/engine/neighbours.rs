@@ -3,7 +3,9 @@
 //! Pairs `(i, j)` with `i` a free sphere and `j > i` (free or wall) whose gap
 //! is below the search distance (skin) are listed sorted by `(i, j)` in rows
 //! (CSR: only j is stored). A rebuild is O(N): counting sort of spheres into
-//! cells of edge at least `2 R_max + skin`, then a 27-cell search.
+//! cells of edge at least `2 R_max + skin`, then a 27-cell search over a
+//! copy of the positions and radii in cell order (a row's 3 x cells are one
+//! contiguous range).
 //!
 //! Contact histories are sparse (a few % of listed pairs touch): each block
 //! of [`FORCE_BLOCK`] free spheres owns a pool of histories, and a pair holds
@@ -511,5 +513,23 @@ impl NeighbourList {
             .binary_search(&(j as u32))
             .ok()
             .map(|k| row.start + k)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::runs;
+
+    #[test]
+    fn runs_join_consecutive_cells() {
+        let check = |xs: &[usize], want: &[(usize, usize)]| {
+            assert_eq!(runs(xs).collect::<Vec<_>>(), want, "{xs:?}");
+        };
+        check(&[3, 4, 5], &[(3, 5)]);
+        check(&[9, 0, 1], &[(9, 9), (0, 1)]);
+        check(&[8, 9, 0], &[(8, 9), (0, 0)]);
+        check(&[1, 0], &[(1, 1), (0, 0)]);
+        check(&[4, 5], &[(4, 5)]);
+        check(&[0], &[(0, 0)]);
     }
 }
