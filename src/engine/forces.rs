@@ -9,9 +9,9 @@
 
 use std::mem::MaybeUninit;
 
-use super::boundary::Domain;
 use wide::f64x2;
 
+use super::boundary::Domain;
 use super::contact::kinematics_x2::{PairState, sphere_kinematics_x2};
 use super::contact::lanes::KinematicsX2;
 use super::contact::{ContactForce, ContactHistory, ContactKinematics, ContactLaw};
@@ -269,7 +269,7 @@ const BATCH: usize = 64;
 /// records kept in pair order; and the largest sphere–sphere overlap. The
 /// pair loop queues touching contacts; a full batch (and the rest at the
 /// block's end) is evaluated two contacts at a time
-/// ([`sphere_kinematics_x2`], [`ContactLaw::contact_forces_x2`]).
+/// ([`sphere_kinematics_x2`], [`ContactLaw::contact_forces_lanes`]).
 struct BlockOut<'a> {
     pool: &'a mut HistoryPool,
     floor_history: &'a mut [ContactHistory],

@@ -1,5 +1,5 @@
 //! Two contacts in the two lanes of an SSE2 register (`wide::f64x2`), for
-//! the laws' `contact_forces_x2`. Each operation is the scalar one per lane,
+//! the laws' `contact_forces_lanes`. Each operation is the scalar one per lane,
 //! in nalgebra's order, so a lane gives the scalar code's bits.
 
 use wide::f64x2;
@@ -209,10 +209,11 @@ pub(super) fn lane_bools(m: f64x2) -> [bool; 2] {
     [bits & 1 != 0, bits & 2 != 0]
 }
 
-/// Checks that a law's `contact_forces_x2` gives the bits of two scalar calls.
+/// Checks that a law's `contact_forces_lanes` gives the bits of two scalar calls.
 #[cfg(test)]
 pub(super) mod check {
     use super::super::{ContactForce, ContactHistory, ContactKinematics, ContactLaw};
+    use super::KinematicsX2;
     use crate::engine::particles::Vec3;
     use rand::{Rng, SeedableRng};
 
@@ -261,7 +262,8 @@ pub(super) mod check {
             for _ in 0..3 {
                 let f0 = law.contact_force(&k0, &mut s0);
                 let f1 = law.contact_force(&k1, &mut s1);
-                let [g0, g1] = law.contact_forces_x2([&k0, &k1], [&mut v0, &mut v1]);
+                let k = KinematicsX2::gather([&k0, &k1]);
+                let [g0, g1] = law.contact_forces_lanes(&k, [&mut v0, &mut v1]).lanes();
                 assert_eq!(bits(&f0, &s0), bits(&g0, &v0), "lane 0: {k0:?} {h0:?}");
                 assert_eq!(bits(&f1, &s1), bits(&g1, &v1), "lane 1: {k1:?} {h1:?}");
             }

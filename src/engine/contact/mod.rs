@@ -80,17 +80,6 @@ pub trait ContactLaw: Sync + Send {
         let [k0, k1] = k.lanes();
         ForceX2::gather([self.contact_force(&k0, h0), self.contact_force(&k1, h1)])
     }
-
-    /// [`Self::contact_forces_lanes`] of two contacts given apart.
-    #[inline(always)]
-    fn contact_forces_x2(
-        &self,
-        k: [&ContactKinematics; 2],
-        h: [&mut ContactHistory; 2],
-    ) -> [ContactForce; 2] {
-        self.contact_forces_lanes(&KinematicsX2::gather(k), h)
-            .lanes()
-    }
 }
 
 /// Walton–Braun normal spring with Walton's tangential model (SPEC 3.1 + 3.2).
