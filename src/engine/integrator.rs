@@ -244,9 +244,7 @@ fn drift_chunk(
         let (_, v, w) = match run {
             Some(r) if r.0 == i => r,
             _ => {
-                if let Some((k, v, w)) = run
-                    && store_spin_bad(vs, ws, k - first, v, w)
-                {
+                if let Some(k) = end_run(vs, ws, first, run) {
                     flag(k);
                 }
                 (i, vs[i - first], ws[i - first])
@@ -256,9 +254,7 @@ fn drift_chunk(
         let w = w + (c.moment * c.lever[0]) * (inv_inertia[i] * dt);
         run = Some((i, v, w));
     }
-    if let Some((k, v, w)) = run
-        && store_spin_bad(vs, ws, k - first, v, w)
-    {
+    if let Some(k) = end_run(vs, ws, first, run) {
         flag(k);
     }
     for &[b, k] in from_partners {
@@ -266,7 +262,7 @@ fn drift_chunk(
         let j = c.j as usize;
         let v = vs[j - first] + (-c.force) * (inv_mass[j] * dt);
         let w = ws[j - first] + (c.moment * c.lever[1]) * (inv_inertia[j] * dt);
-        if store_spin_bad(vs, ws, j - first, v, w) {
+        if let Some(j) = end_run(vs, ws, first, Some((j, v, w))) {
             flag(j);
         }
     }
@@ -312,13 +308,20 @@ fn drift_chunk(
     }
 }
 
-/// Stores the chunk's `k`-th sphere's velocity and spin after its impulses;
-/// true when the spin is non-finite (or overflowed: spins change only
-/// through impulses, and a non-finite spin stays non-finite under more).
+/// Stores sphere `i`'s velocity and spin after its run of impulses `(i, v,
+/// w)` (the chunk's slices start at sphere `first`); returns `i` when the
+/// spin is non-finite (or overflowed: spins change only through impulses,
+/// and a non-finite spin stays non-finite under more).
 #[inline(always)]
-fn store_spin_bad(vs: &mut [Vec3], ws: &mut [Vec3], k: usize, v: Vec3, w: Vec3) -> bool {
-    (vs[k], ws[k]) = (v, w);
-    !w.norm_squared().is_finite()
+fn end_run(
+    vs: &mut [Vec3],
+    ws: &mut [Vec3],
+    first: usize,
+    run: Option<(usize, Vec3, Vec3)>,
+) -> Option<usize> {
+    let (i, v, w) = run?;
+    (vs[i - first], ws[i - first]) = (v, w);
+    (!w.norm_squared().is_finite()).then_some(i)
 }
 
 /// True when the three components are finite.
