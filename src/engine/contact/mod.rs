@@ -4,6 +4,7 @@
 //! force magnitude and the tangential force on sphere `i`. Laws are used by
 //! static dispatch (generic force loop), never through a trait object.
 
+pub mod cube_root;
 pub mod kinematics_x2;
 pub mod lanes;
 pub mod linear;

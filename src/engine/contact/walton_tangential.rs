@@ -7,6 +7,7 @@
 //! `|T| <= mu N`. T and T* are signed along the current direction of T.
 
 use super::ContactHistory;
+use super::cube_root::cube_root;
 use crate::engine::particles::Vec3;
 
 /// Parameters of Walton's tangential model.
@@ -23,12 +24,9 @@ impl WaltonTangential {
         Self { kt0, friction }
     }
 
-    /// Stiffness factor `(1 - x)^(1/3)`, x clamped to [0, 1]. A sliding
-    /// contact (x >= 1) gets 0 without `f64::cbrt(0)`, whose special-case
-    /// path costs ~370 instructions (callgrind), a quarter of the annulus's
-    /// contacts at μ = 0.2; x <= 0 (a fresh contact, or T at its turning
-    /// point) gets 1 without `cbrt(1)`. Both are the correctly rounded roots,
-    /// so the result is the same to the bit.
+    /// Stiffness factor `(1 - x)^(1/3)`, x clamped to [0, 1]: 0 for a
+    /// sliding contact (x >= 1), 1 for a fresh one or T at its turning point
+    /// (x <= 0), else [`cube_root`] (within 2e-14 of the exact root).
     #[inline]
     pub(super) fn softening(x: f64) -> f64 {
         if x >= 1.0 {
@@ -37,7 +35,7 @@ impl WaltonTangential {
         if x <= 0.0 {
             return 1.0;
         }
-        (1.0 - x).cbrt()
+        cube_root(1.0 - x)
     }
 
     /// Advances the tangential force on sphere `i` by the relative tangential

@@ -9,6 +9,7 @@
 
 use wide::{CmpEq, CmpGe, CmpGt, CmpLe, CmpLt, f64x2};
 
+use super::cube_root::cube_root_x2;
 use super::lanes::{ForceX2, KinematicsX2, Vec3x2, lane_bools, mask, pair};
 use super::{ContactHistory, WaltonLaw};
 
@@ -102,11 +103,11 @@ impl WaltonLaw {
         let num = increasing.blend(t_mag - tp, tp - t_mag);
         let span = increasing.blend(mu_n - tp, mu_n + tp);
         let x = span.cmp_gt(f64x2::ZERO).blend(num / span, f64x2::ONE);
-        let x = x.to_array();
-        let soft = f64x2::new([
-            super::WaltonTangential::softening(x[0]),
-            super::WaltonTangential::softening(x[1]),
-        ]);
+        // `WaltonTangential::softening` per lane (the root of every lane
+        // taken, the clamped ones then replaced).
+        let soft = cube_root_x2(f64x2::ONE - x);
+        let soft = x.cmp_le(f64x2::ZERO).blend(f64x2::ONE, soft);
+        let soft = x.cmp_ge(f64x2::ONE).blend(f64x2::ZERO, soft);
         let kt = f64x2::splat(self.tangential.kt0) * soft;
         let t_new = t.add(push.scale(kt));
         let flip = t_mag.cmp_gt(f64x2::ZERO) & t_new.dot(t).cmp_lt(f64x2::ZERO);
