@@ -86,3 +86,35 @@ fn a_sphere_leaving_the_cell_is_diagnosed() {
     assert!(matches!(err, Instability::LeftCell { i: 0, .. }), "{err}");
     assert!(err.to_string().contains("left the cell"));
 }
+
+#[test]
+fn a_non_finite_spin_names_the_lowest_such_sphere() {
+    // Spins change only through contact torques, which the drift checks
+    // once per sphere's run of impulses: give two spheres with torqued
+    // contacts an infinite inverse inertia, their velocities stay finite.
+    let o = ["packing.growth_steps=300", "packing.relax_steps=300"].map(String::from);
+    let s = granular::config::Scenario::load(std::path::Path::new("scenarios/annulus.toml"), &o)
+        .unwrap();
+    let mut sim = granular::scenarios::build(&s).unwrap().simulation;
+    for _ in 0..200 {
+        sim.step().unwrap();
+    }
+    let mut torqued: Vec<usize> = (sim.neighbours.contact_blocks.iter().flatten())
+        .filter(|c| c.moment.norm() > 0.0)
+        .map(|c| c.i as usize)
+        .collect();
+    torqued.sort_unstable();
+    torqued.dedup();
+    let (a, b) = (torqued[torqued.len() / 3], torqued[2 * torqued.len() / 3]);
+    assert!(a < b);
+    for k in [b, a] {
+        sim.bodies.inv_inertia[k] = f64::INFINITY;
+    }
+    match sim.step() {
+        Err(Instability::NonFinite { i, position, .. }) => {
+            assert_eq!(i, a);
+            assert!(position.iter().all(|x| x.is_finite()));
+        }
+        other => panic!("expected a non-finite spin at sphere {a}, got {other:?}"),
+    }
+}

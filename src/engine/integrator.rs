@@ -239,14 +239,15 @@ fn drift_chunk(
     // run of impulses is summed in registers, in the same order. The run
     // of sphere `i` is `(i, v, w)`.
     let mut run: Option<(usize, Vec3, Vec3)> = None;
+    // Whether a spin became non-finite (which one is found after the
+    // impulses: a rare case, kept out of the loops).
+    let mut spin_bad = false;
     for c in &contacts[chunk] {
         let i = c.i as usize;
         let (_, v, w) = match run {
             Some(r) if r.0 == i => r,
             _ => {
-                if let Some(k) = end_run(vs, ws, first, run) {
-                    flag(k);
-                }
+                spin_bad |= end_run(vs, ws, first, run);
                 (i, vs[i - first], ws[i - first])
             }
         };
@@ -254,16 +255,19 @@ fn drift_chunk(
         let w = w + (c.moment * c.lever[0]) * (inv_inertia[i] * dt);
         run = Some((i, v, w));
     }
-    if let Some(k) = end_run(vs, ws, first, run) {
-        flag(k);
-    }
+    spin_bad |= end_run(vs, ws, first, run);
     for &[b, k] in from_partners {
         let c = &contacts[b as usize][k as usize];
         let j = c.j as usize;
         let v = vs[j - first] + (-c.force) * (inv_mass[j] * dt);
         let w = ws[j - first] + (c.moment * c.lever[1]) * (inv_inertia[j] * dt);
-        if let Some(j) = end_run(vs, ws, first, Some((j, v, w))) {
-            flag(j);
+        spin_bad |= end_run(vs, ws, first, Some((j, v, w)));
+    }
+    if spin_bad {
+        // The lowest sphere whose spin is non-finite; it became so in this
+        // step (the run stops at the first one).
+        if let Some(k) = ws.iter().position(|w| !w.norm_squared().is_finite()) {
+            flag(first + k);
         }
     }
     let mut max_v2: f64 = 0.0;
@@ -309,19 +313,21 @@ fn drift_chunk(
 }
 
 /// Stores sphere `i`'s velocity and spin after its run of impulses `(i, v,
-/// w)` (the chunk's slices start at sphere `first`); returns `i` when the
-/// spin is non-finite (or overflowed: spins change only through impulses,
-/// and a non-finite spin stays non-finite under more).
+/// w)` (the chunk's slices start at sphere `first`); true when the spin is
+/// non-finite (or overflowed: spins change only through impulses, and a
+/// non-finite spin stays non-finite under more).
 #[inline(always)]
 fn end_run(
     vs: &mut [Vec3],
     ws: &mut [Vec3],
     first: usize,
     run: Option<(usize, Vec3, Vec3)>,
-) -> Option<usize> {
-    let (i, v, w) = run?;
+) -> bool {
+    let Some((i, v, w)) = run else {
+        return false;
+    };
     (vs[i - first], ws[i - first]) = (v, w);
-    (!w.norm_squared().is_finite()).then_some(i)
+    !w.norm_squared().is_finite()
 }
 
 /// True when the three components are finite.

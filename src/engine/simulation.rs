@@ -361,7 +361,12 @@ impl Simulation {
     fn bad_sphere(&self, i: usize) -> Instability {
         let p = self.bodies.position[i];
         let v = self.bodies.velocity[i];
-        if p.iter().chain(v.iter()).all(|x| x.is_finite()) {
+        let w = self.bodies.angular_velocity[i];
+        if p.iter()
+            .chain(v.iter())
+            .chain(w.iter())
+            .all(|x| x.is_finite())
+        {
             Instability::LeftCell {
                 step: self.step,
                 time: self.time,
