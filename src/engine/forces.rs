@@ -131,6 +131,15 @@ struct Shared<'a, L> {
     row_start: &'a [u32],
     floor_z: Option<f64>,
     dt: f64,
+    /// [`NeighbourList::closure_bound`] [m], and as f32 rounded up: a row
+    /// whose `apart_until` is above it cannot touch.
+    closure_bound: f64,
+    reach: f32,
+    /// `1 / (pair_span + 2 closure_bound)` [1/m]: a gap is at least its
+    /// `|d|^2 - (R_i + R_j)^2` times this.
+    inv_span: f64,
+    /// Rounding margin of a row's gap [m].
+    gap_margin: f64,
 }
 
 /// The slices one run of consecutive blocks writes.
@@ -139,6 +148,8 @@ struct BlockSlices<'a> {
     block: usize,
     /// History slots of the blocks' pairs.
     slot: &'a mut [u32],
+    /// `apart_until` of the blocks' spheres.
+    apart: &'a mut [f32],
     /// The blocks' history pools.
     pools: &'a mut [HistoryPool],
     /// Floor histories of the blocks' spheres (empty without a floor).
@@ -162,6 +173,9 @@ pub fn compute_contact_forces<L: ContactLaw>(
     let NeighbourList {
         partner,
         slot,
+        apart_until,
+        closure_bound,
+        pair_span,
         row_start,
         pools,
         contact_blocks,
@@ -169,6 +183,12 @@ pub fn compute_contact_forces<L: ContactLaw>(
         ..
     } = list;
     contact_partners.resize_with(contact_blocks.len(), Vec::new);
+    if apart_until.len() != bodies.n_dynamic || *pair_span <= 0.0 {
+        // Not saved in checkpoints: test every row until the next build.
+        apart_until.clear();
+        apart_until.resize(bodies.n_dynamic, 0.0);
+        *closure_bound = f64::INFINITY;
+    }
     let shared = Shared {
         law,
         bodies,
@@ -178,6 +198,10 @@ pub fn compute_contact_forces<L: ContactLaw>(
         row_start,
         floor_z,
         dt,
+        closure_bound: *closure_bound,
+        reach: (*closure_bound as f32).next_up(),
+        inv_span: 1.0 / (*pair_span + 2.0 * *closure_bound),
+        gap_margin: 1e-9 * *pair_span,
     };
     if contact_blocks.is_empty() {
         return ForceReport::default();
@@ -185,6 +209,7 @@ pub fn compute_contact_forces<L: ContactLaw>(
     let slices = BlockSlices {
         block: 0,
         slot,
+        apart: apart_until,
         pools,
         floor_history,
         contacts: contact_blocks,
@@ -210,6 +235,7 @@ fn split_blocks<L: ContactLaw>(s: &Shared<L>, b: BlockSlices) -> ForceReport {
     let pair_split = (s.row_start[mid_sphere.min(n)] - s.row_start[first_sphere.min(n)]) as usize;
     let floor_split = (mid * FORCE_BLOCK).min(b.floor_history.len());
     let (s0, s1) = b.slot.split_at_mut(pair_split);
+    let (a0, a1) = b.apart.split_at_mut((mid * FORCE_BLOCK).min(b.apart.len()));
     let (p0, p1) = b.pools.split_at_mut(mid);
     let (f0, f1) = b.floor_history.split_at_mut(floor_split);
     let (c0, c1) = b.contacts.split_at_mut(mid);
@@ -217,6 +243,7 @@ fn split_blocks<L: ContactLaw>(s: &Shared<L>, b: BlockSlices) -> ForceReport {
     let lower = BlockSlices {
         block: b.block,
         slot: s0,
+        apart: a0,
         pools: p0,
         floor_history: f0,
         contacts: c0,
@@ -225,6 +252,7 @@ fn split_blocks<L: ContactLaw>(s: &Shared<L>, b: BlockSlices) -> ForceReport {
     let upper = BlockSlices {
         block: b.block + mid,
         slot: s1,
+        apart: a1,
         pools: p1,
         floor_history: f1,
         contacts: c1,
@@ -455,32 +483,45 @@ fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
     };
     let mut report = ForceReport::default();
     for i in lo..hi {
-        let pi = pos[i];
-        let ri = radius[i];
-        let (r0, r1) = (s.row_start[i] as usize, s.row_start[i + 1] as usize);
-        let partners = &s.partner[r0..r1];
-        let slots = &mut b.slot[r0 - base..r1 - base];
-        // Zipped, not indexed: no bounds check on the slots in the hot loop.
-        for (m, (&j, slot)) in partners.iter().zip(slots.iter_mut()).enumerate() {
-            let (pj, rj) = (pos[j as usize], radius[j as usize]);
-            let d = image.apply_for::<Y_PERIODIC>(pj - pi);
-            let rsum = ri + rj;
-            let dist2 = d.norm_squared();
-            if (dist2 < rsum * rsum) | (*slot != NO_HISTORY) {
-                let ids = (i as u32, j, (r0 + m) as u32);
-                if touches(dist2, rsum) {
-                    let begins = *slot == NO_HISTORY;
-                    report.collisions_begun += u64::from(begins);
-                    if j < n_free {
-                        free_partners.push([out.next_index(), j]);
+        let apart = &mut b.apart[i - lo];
+        // Skipped while the row is known apart: it was at its last test (so
+        // no pair has a history), and closed by at most twice the bound's
+        // growth since.
+        if *apart <= s.reach {
+            let pi = pos[i];
+            let ri = radius[i];
+            let (r0, r1) = (s.row_start[i] as usize, s.row_start[i + 1] as usize);
+            let partners = &s.partner[r0..r1];
+            let slots = &mut b.slot[r0 - base..r1 - base];
+            // Least `|d|^2 - (R_i + R_j)^2` of the row, negative if a pair
+            // touches [m^2].
+            let mut excess = f64::INFINITY;
+            // Zipped, not indexed: no bounds check on the slots in the hot loop.
+            for (m, (&j, slot)) in partners.iter().zip(slots.iter_mut()).enumerate() {
+                let (pj, rj) = (pos[j as usize], radius[j as usize]);
+                let d = image.apply_for::<Y_PERIODIC>(pj - pi);
+                let rsum = ri + rj;
+                let dist2 = d.norm_squared();
+                let e = dist2 - rsum * rsum;
+                // Not `f64::min`: one `minsd` (a NaN state stops the run anyway).
+                excess = if e < excess { e } else { excess };
+                if (dist2 < rsum * rsum) | (*slot != NO_HISTORY) {
+                    let ids = (i as u32, j, (r0 + m) as u32);
+                    if touches(dist2, rsum) {
+                        let begins = *slot == NO_HISTORY;
+                        report.collisions_begun += u64::from(begins);
+                        if j < n_free {
+                            free_partners.push([out.next_index(), j]);
+                        }
+                        pair_contact(s, &mut out, slot, ids, d);
+                    } else {
+                        // The contact has ended: its history goes back to the pool.
+                        out.pool.release(*slot);
+                        *slot = NO_HISTORY;
                     }
-                    pair_contact(s, &mut out, slot, ids, d);
-                } else {
-                    // The contact has ended: its history goes back to the pool.
-                    out.pool.release(*slot);
-                    *slot = NO_HISTORY;
                 }
             }
+            *apart = apart_until(s.closure_bound, excess * s.inv_span - s.gap_margin);
         }
         if let Some(z0) = s.floor_z {
             let overlap = floor_contact(s, &mut out, i, i - lo, z0);
@@ -490,6 +531,16 @@ fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
     out.flush(s);
     report.max_pair_overlap = out.max_pair_overlap;
     report
+}
+
+/// The [`NeighbourList::apart_until`] of a row whose nearest gap is at least
+/// `gap` (less a margin for rounding, and for radii reset to within rounding
+/// without a rebuild): `bound + gap / 2`, as f32 one step below the nearest
+/// (always: a branch on the rounding's direction is mispredicted half the
+/// time, which cost the dense annulus 16 %).
+#[inline(always)]
+fn apart_until(closure_bound: f64, gap: f64) -> f32 {
+    ((closure_bound + 0.5 * gap) as f32).next_down()
 }
 
 /// A touching pair: its history slot taken if new, its kinematics queued

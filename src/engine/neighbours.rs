@@ -92,6 +92,23 @@ pub struct NeighbourList {
     pub slot: Vec<u32>,
     /// Row starts (length: free spheres + 1).
     pub row_start: Vec<u32>,
+    /// Per free sphere i, a lower bound on [`Self::closure_bound`] before a
+    /// pair of its row can touch [m] (f32, rounded down): the force pass
+    /// skips the row's distance tests while the bound is below. Set when the
+    /// row is tested, `closure_bound + min gap / 2` (below the bound when a
+    /// pair touches); 0 after a build (test every row).
+    #[serde(skip)]
+    pub apart_until: Vec<f32>,
+    /// `4 R_max + skin` at the last build [m]: a listed pair is closer than
+    /// `2 R_max + skin` then, so `|d| + R_i + R_j` is below this plus twice
+    /// the closure bound (0 until a build: nothing is skipped).
+    #[serde(skip)]
+    pub pair_span: f64,
+    /// Since the last build, the sum over steps of the largest displacement
+    /// of any sphere, free or wall, plus the slide of the Lees–Edwards
+    /// images [m]: two spheres' distance closes by at most twice its growth.
+    #[serde(skip)]
+    pub closure_bound: f64,
     /// Contact histories, one pool per block of [`FORCE_BLOCK`] free spheres.
     pub pools: Vec<HistoryPool>,
     /// Contacts of the last force evaluation, per block of
@@ -494,6 +511,10 @@ impl NeighbourList {
             self.slot.extend_from_slice(&chunk.slot);
         }
         self.row_start.push(self.partner.len() as u32);
+        self.apart_until.clear();
+        self.apart_until.resize(n_dyn, 0.0);
+        self.closure_bound = 0.0;
+        self.pair_span = 4.0 * r_max + self.skin;
         // Pair indices change: the last evaluation's contacts are void.
         self.contact_blocks.resize_with(n_blocks, Vec::new);
         self.contact_blocks.iter_mut().for_each(Vec::clear);

@@ -267,12 +267,19 @@ impl Simulation {
         if self.needs_rebuild {
             self.rebuild_neighbours();
         }
+        if self.growth_since_build > 0.0 {
+            // Radii grew since the build: no pair may be skipped until the next.
+            self.neighbours.closure_bound = f64::INFINITY;
+        }
+        let slide_before = self.sliding_shift_since_build;
         laps.lap(&mut self.counters.neighbours);
         let (forces, report) = match self.model {
             ContactModel::Walton(law) => self.forces_and_motion(&law, &mut laps),
             ContactModel::Linear(law) => self.forces_and_motion(&law, &mut laps),
         };
-        self.advance_walls();
+        let wall_speed = self.advance_walls();
+        self.neighbours.closure_bound += self.params.dt * report.max_speed.max(wall_speed)
+            + (self.sliding_shift_since_build - slide_before);
         laps.lap(&mut self.counters.integrate);
         self.counters.steps += 1;
         self.time += self.params.dt;
@@ -351,11 +358,13 @@ impl Simulation {
         }
     }
 
-    /// Moves wall spheres with their imposed velocity, wrapping on periodic axes.
-    fn advance_walls(&mut self) {
+    /// Moves wall spheres with their imposed velocity, wrapping on periodic
+    /// axes; returns the fastest wall speed [m/s].
+    fn advance_walls(&mut self) -> f64 {
         let dt = self.params.dt;
         let fastest = advance_walls(&mut self.bodies, &self.boundaries.domain, dt);
         self.wall_shift_since_build += fastest * dt;
+        fastest
     }
 
     fn bad_sphere(&self, i: usize) -> Instability {
