@@ -270,29 +270,14 @@ fn drift_chunk(
             flag(first + k);
         }
     }
-    let mut max_v2: f64 = 0.0;
-    for k in 0..ps.len() {
-        let (p, v) = (&mut ps[k], &mut vs[k]);
-        if has_gravity {
-            *v += gravity_dt;
-        }
-        *p += *v * ctx.dt;
-        // NaN fails every comparison, so the box test also catches a non-finite p.
-        let mut ok = in_box(p, &box_lo, &box_hi);
-        if !ok {
-            ctx.domain.wrap(p, v, &mut ims[k]);
-            ok = all_finite(p) && inside(p, &ctx);
-        }
-        // Non-finite (or absurdly large) velocity. Squared here, one
-        // sqrt per step at the end (max commutes with sqrt).
-        let v2 = v.norm_squared();
-        ok &= v2 < f64::INFINITY;
-        if v2 > max_v2 {
-            max_v2 = v2;
-        }
-        if !ok {
-            flag(first + k);
-        }
+    let moved = if has_gravity {
+        advance_spheres::<true>(ps, vs, ims, gravity_dt, &ctx, (&box_lo, &box_hi))
+    } else {
+        advance_spheres::<false>(ps, vs, ims, gravity_dt, &ctx, (&box_lo, &box_hi))
+    };
+    let (max_v2, bad) = moved;
+    if let Some(k) = bad {
+        flag(first + k);
     }
     let mut max_d2: Option<f64> = None;
     if measure_displacement {
@@ -310,6 +295,45 @@ fn drift_chunk(
         max_displacement: max_d2,
         first_bad,
     }
+}
+
+/// The leapfrog drift of a chunk's spheres: `v += g dt` (with `GRAVITY`),
+/// `x += v dt`, wrapped on periodic axes. Returns the largest `|v|^2` and
+/// the lowest index (in the chunk) with a non-finite or too large state, or
+/// outside the allowed region; `box_` is where no wrap is needed.
+#[inline(always)]
+fn advance_spheres<const GRAVITY: bool>(
+    ps: &mut [Vec3],
+    vs: &mut [Vec3],
+    ims: &mut [[i32; 3]],
+    gravity_dt: Vec3,
+    ctx: &StepContext,
+    (box_lo, box_hi): (&Vec3, &Vec3),
+) -> (f64, Option<usize>) {
+    let mut max_v2: f64 = 0.0;
+    let mut bad = None;
+    let spheres = ps.iter_mut().zip(vs.iter_mut()).zip(ims.iter_mut());
+    for (k, ((p, v), im)) in spheres.enumerate() {
+        if GRAVITY {
+            *v += gravity_dt;
+        }
+        *p += *v * ctx.dt;
+        // NaN fails every comparison, so the box test also catches a non-finite p.
+        let mut ok = in_box(p, box_lo, box_hi);
+        if !ok {
+            ctx.domain.wrap(p, v, im);
+            ok = all_finite(p) && inside(p, ctx);
+        }
+        // Non-finite (or absurdly large) velocity. Squared here, one
+        // sqrt per step at the end (max commutes with sqrt).
+        let v2 = v.norm_squared();
+        ok &= v2 < f64::INFINITY;
+        max_v2 = if v2 > max_v2 { v2 } else { max_v2 };
+        if !ok && bad.is_none() {
+            bad = Some(k);
+        }
+    }
+    (max_v2, bad)
 }
 
 /// Stores sphere `i`'s velocity and spin after its run of impulses `(i, v,
