@@ -1,12 +1,13 @@
 //! The cube root of Walton's stiffness factor `(1 - x)^(1/3)` (SPEC 3.2),
 //! one value or two SSE2 lanes with the same bits.
 //!
-//! `a^(1/3)` for `a` in [2^-700, 2^700] (Halley's `y (y^3 + 2a)` must neither
-//! underflow nor overflow; Walton's argument lies in [2^-53, 1]): the bit seed `bits(a) / 3 + K`
-//! (integer arithmetic on the IEEE bits, relative error below 3.4 %), then
-//! two of Halley's steps `y <- y (y^3 + 2a) / (2 y^3 + a)`, each of which
-//! cubes the relative error. The result is within **2e-14** of the exact
-//! root (tested against `f64::cbrt` below; ~53 ulp at most, mostly 0–2).
+//! `a^(1/3)` for `a` in [2^-700, 2^700] (Halley's `y (y^3 + 2a)` must
+//! neither underflow nor overflow; Walton's argument lies in [2^-53, 1]):
+//! the bit seed `bits(a) / 3 + K` (integer arithmetic on the IEEE bits,
+//! relative error below 3.4 %), then two of Halley's steps
+//! `y <- y (y^3 + 2a) / (2 y^3 + a)`, each of which cubes the relative
+//! error. The result is within **2e-14** of the exact root (tested against
+//! `f64::cbrt` below; at most ~53 ulp).
 //! `f64::cbrt` is correctly rounded but a scalar call of ~150 instructions
 //! whose chain is as long as one contact's law (BENCHMARKS.md, sessions 6
 //! and 11); this one is ~15 instructions a lane and runs in both lanes at
