@@ -154,3 +154,36 @@ fn contact_history_survives_rebuilds_and_periodic_wrap() {
     // Friction acted: the relative sliding velocity changed.
     assert!(((a1 - a0).x + 0.6).abs() > 1e-3, "friction must act");
 }
+
+/// Rows known apart are skipped in the dilute Couette cell, and the run is
+/// the same to the bit as one where no row is ever skipped (a positive
+/// `growth_since_build` makes every step test every row).
+#[test]
+fn rows_known_apart_are_skipped_without_changing_a_bit() {
+    let o = ["packing.growth_steps=300", "packing.relax_steps=300"].map(String::from);
+    let s = Scenario::load(Path::new("scenarios/couette.toml"), &o).unwrap();
+    let mut skipping = build(&s).unwrap().simulation;
+    let mut testing_all = skipping.clone();
+    let (steps, rows) = (600, skipping.n_dynamic());
+    let mut known_apart = 0;
+    for _ in 0..steps {
+        skipping.step().unwrap();
+        testing_all.growth_since_build = f64::MIN_POSITIVE;
+        testing_all.step().unwrap();
+        let nl = &skipping.neighbours;
+        known_apart += (nl.apart_until.iter())
+            .filter(|&&t| f64::from(t) > nl.closure_bound)
+            .count();
+    }
+    assert_eq!(
+        granular::bench::state_hash(&skipping),
+        granular::bench::state_hash(&testing_all)
+    );
+    // Most rows of this dilute flow are apart at a given step.
+    let share = known_apart as f64 / (steps * rows) as f64;
+    assert!(share > 0.5, "rows known apart: {share:.3}");
+    // And none in the other run (an empty row's bound is NaN: tested too).
+    let nl = &testing_all.neighbours;
+    let apart = |t: &&f32| f64::from(**t) > nl.closure_bound;
+    assert_eq!(nl.apart_until.iter().filter(apart).count(), 0);
+}

@@ -486,8 +486,9 @@ fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
         let apart = &mut b.apart[i - lo];
         // Skipped while the row is known apart: it was at its last test (so
         // no pair has a history), and closed by at most twice the bound's
-        // growth since.
-        if *apart <= s.reach {
+        // growth since. (Tested unless provably apart: NaN is tested.)
+        let known_apart = *apart > s.reach;
+        if !known_apart {
             let pi = pos[i];
             let ri = radius[i];
             let (r0, r1) = (s.row_start[i] as usize, s.row_start[i + 1] as usize);
