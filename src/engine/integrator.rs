@@ -208,7 +208,6 @@ fn drift_chunk(
         measure_displacement,
         ctx,
     } = *shared;
-    let c = SPHERE_CHUNK;
     let has_gravity = gravity_dt != Vec3::zeros();
     // Local copies: the stores below would otherwise force reloads.
     let domain = *ctx.domain;
@@ -216,33 +215,69 @@ fn drift_chunk(
         domain: &domain,
         ..*ctx
     };
-    // One box for the common case: inside the cell on periodic axes
-    // (no wrap needed) and inside the allowed region on the others.
-    let mut box_lo = Vec3::zeros();
-    let mut box_hi = Vec3::zeros();
-    for a in 0..3 {
-        if domain.periodic[a] {
-            box_lo[a] = domain.lo[a];
-            box_hi[a] = domain.lo[a] + domain.lengths[a];
-        } else {
-            box_lo[a] = ctx.bounds.0[a];
-            box_hi[a] = ctx.bounds.1[a].next_up();
-        }
+    let first = chunk * SPHERE_CHUNK;
+    let impulses = ChunkImpulses {
+        contacts,
+        chunk,
+        from_partners,
+        inv_mass,
+        inv_inertia,
+        dt: ctx.dt,
+    };
+    let spin_bad = apply_impulses(&impulses, vs, ws, first);
+    let (box_lo, box_hi) = no_wrap_box(&ctx);
+    let (max_v2, bad) = if has_gravity {
+        advance_spheres::<true>(ps, vs, ims, gravity_dt, &ctx, (&box_lo, &box_hi))
+    } else {
+        advance_spheres::<false>(ps, vs, ims, gravity_dt, &ctx, (&box_lo, &box_hi))
+    };
+    let first_bad = match (spin_bad, bad) {
+        (Some(a), Some(b)) => Some(first + a.min(b)),
+        (a, b) => a.or(b).map(|k| first + k),
+    };
+    let max_d2 = measure_displacement.then(|| {
+        let d2 = ps.iter().zip(p0s);
+        d2.map(|(p, p0)| ctx.domain.min_image_wrapped(p - p0).norm_squared())
+            .fold(0.0, |m: f64, d2| if d2 > m { d2 } else { m })
+    });
+    IntegrationReport {
+        max_speed: max_v2,
+        max_displacement: max_d2,
+        first_bad,
     }
-    let first = chunk * c;
-    // Kept in locals (registers), not in `report`: a loop-carried max
-    // through memory stalls on store forwarding.
-    let mut first_bad: Option<usize> = None;
-    let mut flag = |i: usize| first_bad = Some(first_bad.map_or(i, |b| b.min(i)));
-    let dt = ctx.dt;
-    // As sphere i: the chunk's contacts are in pair order, so each sphere's
-    // run of impulses is summed in registers, in the same order. The run
-    // of sphere `i` is `(i, v, w)`.
+}
+
+/// The contact impulses one drift chunk applies.
+struct ChunkImpulses<'a> {
+    /// Every block's contacts; the chunk's own (as sphere i, in pair order)
+    /// are block `chunk`'s.
+    contacts: &'a [Vec<Contact>],
+    chunk: usize,
+    /// `(block, index)` of the contacts whose partner j is in the chunk.
+    from_partners: &'a [[u32; 2]],
+    inv_mass: &'a [f64],
+    inv_inertia: &'a [f64],
+    dt: f64,
+}
+
+/// `v += F dt / m`, `w += tau dt / I` of a chunk (its slices start at sphere
+/// `first`): first as sphere i (each sphere's run summed in registers, in
+/// pair order), then as partner j, in contact order. Returns the lowest
+/// index in the chunk whose spin became non-finite.
+#[inline(always)]
+fn apply_impulses(
+    imp: &ChunkImpulses,
+    vs: &mut [Vec3],
+    ws: &mut [Vec3],
+    first: usize,
+) -> Option<usize> {
+    let (inv_mass, inv_inertia, dt) = (imp.inv_mass, imp.inv_inertia, imp.dt);
+    // The run of sphere `i` is `(i, v, w)`.
     let mut run: Option<(usize, Vec3, Vec3)> = None;
     // Whether a spin became non-finite (which one is found after the
     // impulses: a rare case, kept out of the loops).
     let mut spin_bad = false;
-    for c in &contacts[chunk] {
+    for c in &imp.contacts[imp.chunk] {
         let i = c.i as usize;
         let (_, v, w) = match run {
             Some(r) if r.0 == i => r,
@@ -256,45 +291,36 @@ fn drift_chunk(
         run = Some((i, v, w));
     }
     spin_bad |= end_run(vs, ws, first, run);
-    for &[b, k] in from_partners {
-        let c = &contacts[b as usize][k as usize];
+    for &[b, k] in imp.from_partners {
+        let c = &imp.contacts[b as usize][k as usize];
         let j = c.j as usize;
         let v = vs[j - first] + (-c.force) * (inv_mass[j] * dt);
         let w = ws[j - first] + (c.moment * c.lever[1]) * (inv_inertia[j] * dt);
         spin_bad |= end_run(vs, ws, first, Some((j, v, w)));
     }
-    if spin_bad {
-        // The lowest sphere whose spin is non-finite; it became so in this
-        // step (the run stops at the first one).
-        if let Some(k) = ws.iter().position(|w| !w.norm_squared().is_finite()) {
-            flag(first + k);
+    // It became non-finite in this step (the run stops at the first one).
+    spin_bad
+        .then(|| ws.iter().position(|w| !w.norm_squared().is_finite()))
+        .flatten()
+}
+
+/// One box for the common case: inside the cell on periodic axes (no wrap
+/// needed) and inside the allowed region on the others.
+#[inline(always)]
+fn no_wrap_box(ctx: &StepContext) -> (Vec3, Vec3) {
+    let domain = ctx.domain;
+    let mut box_lo = Vec3::zeros();
+    let mut box_hi = Vec3::zeros();
+    for a in 0..3 {
+        if domain.periodic[a] {
+            box_lo[a] = domain.lo[a];
+            box_hi[a] = domain.lo[a] + domain.lengths[a];
+        } else {
+            box_lo[a] = ctx.bounds.0[a];
+            box_hi[a] = ctx.bounds.1[a].next_up();
         }
     }
-    let moved = if has_gravity {
-        advance_spheres::<true>(ps, vs, ims, gravity_dt, &ctx, (&box_lo, &box_hi))
-    } else {
-        advance_spheres::<false>(ps, vs, ims, gravity_dt, &ctx, (&box_lo, &box_hi))
-    };
-    let (max_v2, bad) = moved;
-    if let Some(k) = bad {
-        flag(first + k);
-    }
-    let mut max_d2: Option<f64> = None;
-    if measure_displacement {
-        let mut m: f64 = 0.0;
-        for (p, p0) in ps.iter().zip(p0s) {
-            let d2 = ctx.domain.min_image_wrapped(p - p0).norm_squared();
-            if d2 > m {
-                m = d2;
-            }
-        }
-        max_d2 = Some(m);
-    }
-    IntegrationReport {
-        max_speed: max_v2,
-        max_displacement: max_d2,
-        first_bad,
-    }
+    (box_lo, box_hi)
 }
 
 /// The leapfrog drift of a chunk's spheres: `v += g dt` (with `GRAVITY`),
