@@ -14,6 +14,8 @@
 //! once. 2e-14 in the tangential stiffness is far below every tolerance of
 //! the contact tests (SPEC §8) and below the time-step error.
 
+use std::ops::{Add, Div, Mul};
+
 use wide::f64x2;
 
 /// `K` of the seed: 682 · 2^52 less a shift that minimises the largest
@@ -26,25 +28,28 @@ fn seed(a: f64) -> f64 {
     f64::from_bits(a.to_bits() / 3 + SEED_OFFSET)
 }
 
+/// One of Halley's steps towards `a^(1/3)`, `y (y^3 + 2a) / (2 y^3 + a)`:
+/// the one sequence of operations for a value and for two lanes.
+#[inline(always)]
+fn halley<T>(y: T, a: T) -> T
+where
+    T: Copy + Add<Output = T> + Mul<Output = T> + Div<Output = T>,
+{
+    let y3 = y * y * y;
+    y * (y3 + (a + a)) / ((y3 + y3) + a)
+}
+
 /// `a^(1/3)` for `a` in [2^-700, 2^700], within 2e-14 (relative).
 #[inline(always)]
 pub fn cube_root(a: f64) -> f64 {
-    let halley = |y: f64| {
-        let y3 = y * y * y;
-        y * (y3 + (a + a)) / ((y3 + y3) + a)
-    };
-    halley(halley(seed(a)))
+    halley(halley(seed(a), a), a)
 }
 
 /// [`cube_root`] of two lanes: its operations lane by lane, so its bits.
 #[inline(always)]
 pub fn cube_root_x2(a: f64x2) -> f64x2 {
     let [a0, a1] = a.to_array();
-    let halley = |y: f64x2| {
-        let y3 = y * y * y;
-        y * (y3 + (a + a)) / ((y3 + y3) + a)
-    };
-    halley(halley(f64x2::new([seed(a0), seed(a1)])))
+    halley(halley(f64x2::new([seed(a0), seed(a1)]), a), a)
 }
 
 #[cfg(test)]
