@@ -156,8 +156,8 @@ fn contact_history_survives_rebuilds_and_periodic_wrap() {
 }
 
 /// Rows known apart are skipped in the dilute Couette cell, and the run is
-/// the same to the bit as one where no row is ever skipped (a positive
-/// `growth_since_build` makes every step test every row).
+/// the same to the bit as one where no row is ever skipped (an infinite
+/// closure bound, set before each step, makes it test every row).
 #[test]
 fn rows_known_apart_are_skipped_without_changing_a_bit() {
     let o = ["packing.growth_steps=300", "packing.relax_steps=300"].map(String::from);
@@ -168,7 +168,7 @@ fn rows_known_apart_are_skipped_without_changing_a_bit() {
     let mut known_apart = 0;
     for _ in 0..steps {
         skipping.step().unwrap();
-        testing_all.growth_since_build = f64::MIN_POSITIVE;
+        testing_all.neighbours.closure_bound = f64::INFINITY;
         testing_all.step().unwrap();
         let nl = &skipping.neighbours;
         known_apart += (nl.apart_until.iter())

@@ -101,12 +101,14 @@ pub struct NeighbourList {
     pub apart_until: Vec<f32>,
     /// `4 R_max + skin` at the last build [m]: a listed pair is closer than
     /// `2 R_max + skin` then, so `|d| + R_i + R_j` is below this plus twice
-    /// the closure bound (0 until a build: nothing is skipped).
+    /// the closure bound (radii grown included; 0 until a build: nothing is
+    /// skipped).
     #[serde(skip)]
     pub pair_span: f64,
     /// Since the last build, the sum over steps of the largest displacement
     /// of any sphere, free or wall, plus the slide of the Lees–Edwards
-    /// images [m]: two spheres' distance closes by at most twice its growth.
+    /// images and the largest radius growth [m]: a gap closes by at most
+    /// twice its growth.
     #[serde(skip)]
     pub closure_bound: f64,
     /// Contact histories, one pool per block of [`FORCE_BLOCK`] free spheres.

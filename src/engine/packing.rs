@@ -254,7 +254,7 @@ fn grow_and_relax(
             pinned,
             initial_fraction + per_step * s as f64,
         );
-        sim.growth_since_build += per_step * r_max;
+        sim.radii_grew_by(per_step * r_max);
         sim.step()?;
         damp(sim, 0.995);
         *steps += 1;

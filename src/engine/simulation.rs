@@ -37,8 +37,9 @@ pub struct Simulation {
     pub last_max_overlap: f64,
     /// Largest overlap since the start (or the last reset) [m].
     pub peak_overlap: f64,
-    /// Extra reach from radius growth since the last build (packing) [m].
-    pub growth_since_build: f64,
+    /// Extra reach from radius growth since the last build (packing) [m]
+    /// ([`Self::radii_grew_by`]).
+    growth_since_build: f64,
     /// Sphere–sphere collisions begun since the start (contacts that touch
     /// at a step and did not at the one before).
     pub collisions: u64,
@@ -178,6 +179,14 @@ impl Simulation {
         self.bodies.n_dynamic
     }
 
+    /// Radii grew by at most `dr` [m] before this step (packing, spin-up):
+    /// the rebuild reach widens by it, and the bound on how far two spheres
+    /// have closed by it as well (a gap closes by at most `2 dr`).
+    pub fn radii_grew_by(&mut self, dr: f64) {
+        self.growth_since_build += dr;
+        self.neighbours.closure_bound += dr;
+    }
+
     /// Rebuilds the neighbour list now (histories kept).
     pub fn rebuild_neighbours(&mut self) {
         self.neighbours
@@ -266,10 +275,6 @@ impl Simulation {
         let mut laps = Laps::start();
         if self.needs_rebuild {
             self.rebuild_neighbours();
-        }
-        if self.growth_since_build > 0.0 {
-            // Radii grew since the build: no pair may be skipped until the next.
-            self.neighbours.closure_bound = f64::INFINITY;
         }
         let slide_before = self.sliding_shift_since_build;
         laps.lap(&mut self.counters.neighbours);

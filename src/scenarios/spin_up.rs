@@ -218,7 +218,7 @@ fn grow(sim: &mut Simulation, radius: f64, hold: Vec3) -> Result<u64, SetupError
     let per_step = (radius - clear) / GROWTH_STEPS as f64;
     for k in 1..=GROWTH_STEPS {
         sim.bodies.radius[i] = clear + per_step * k as f64;
-        sim.growth_since_build += per_step;
+        sim.radii_grew_by(per_step);
         sim.step()?;
     }
     sim.bodies.radius[i] = radius;
