@@ -231,10 +231,7 @@ fn drift_chunk(
     } else {
         advance_spheres::<false>(ps, vs, ims, gravity_dt, &ctx, (&box_lo, &box_hi))
     };
-    let first_bad = match (spin_bad, bad) {
-        (Some(a), Some(b)) => Some(first + a.min(b)),
-        (a, b) => a.or(b).map(|k| first + k),
-    };
+    let first_bad = spin_bad.into_iter().chain(bad).min().map(|k| first + k);
     let max_d2 = measure_displacement.then(|| {
         let d2 = ps.iter().zip(p0s);
         d2.map(|(p, p0)| ctx.domain.min_image_wrapped(p - p0).norm_squared())
