@@ -17,6 +17,7 @@ use super::contact::lanes::KinematicsX2;
 use super::contact::{ContactForce, ContactHistory, ContactKinematics, ContactLaw};
 use super::neighbours::{Contact, FLOOR, FORCE_BLOCK, HistoryPool, NO_HISTORY, NeighbourList};
 use super::particles::{Bodies, Vec3};
+use super::team::Team;
 
 /// Kinematics of two touching spheres; `None` when they do not touch.
 /// `d` is the minimum-image vector from i to j. Returns the kinematics and
@@ -159,17 +160,22 @@ struct BlockSlices<'a> {
 }
 
 /// Evaluates every listed pair and floor contact: updates the histories and
-/// fills `list.contact_blocks`. `floor_history` has one entry per free sphere
-/// when there is a floor, none otherwise.
+/// fills `list.contact_blocks`. `floor` is the floor's height and its
+/// histories, one per free sphere. The blocks are cut into one run
+/// per thread of `team`.
 pub fn compute_contact_forces<L: ContactLaw>(
     law: &L,
     bodies: &Bodies,
     domain: &Domain,
     list: &mut NeighbourList,
-    floor_z: Option<f64>,
-    floor_history: &mut [ContactHistory],
+    floor: Option<(f64, &mut [ContactHistory])>,
     dt: f64,
+    team: &Team,
 ) -> ForceReport {
+    let (floor_z, floor_history) = match floor {
+        Some((z, history)) => (Some(z), history),
+        None => (None, &mut [][..]),
+    };
     let NeighbourList {
         partner,
         slot,
@@ -215,21 +221,17 @@ pub fn compute_contact_forces<L: ContactLaw>(
         contacts: contact_blocks,
         partners: contact_partners,
     };
-    split_blocks(&shared, slices)
+    let pieces = cut_pieces(&shared, slices, team.threads());
+    let reports = team.map(pieces, |b| run_blocks(&shared, b));
+    reports
+        .into_iter()
+        .fold(ForceReport::default(), ForceReport::merge)
 }
 
-/// Splits a run of blocks in two (at a block boundary) until one is left.
-fn split_blocks<L: ContactLaw>(s: &Shared<L>, b: BlockSlices) -> ForceReport {
-    let n_blocks = b.contacts.len();
-    if n_blocks == 1 {
-        return if s.domain.wrapped_image().y_periodic() {
-            block_forces::<L, true>(s, b)
-        } else {
-            block_forces::<L, false>(s, b)
-        };
-    }
+/// Cuts a run of blocks at block `mid` (relative to its first): the run's
+/// first `mid` blocks, and the rest.
+fn split_at_block<'a, L>(s: &Shared<L>, b: BlockSlices<'a>, mid: usize) -> [BlockSlices<'a>; 2] {
     let n = s.bodies.n_dynamic;
-    let mid = n_blocks / 2;
     let first_sphere = b.block * FORCE_BLOCK;
     let mid_sphere = (b.block + mid) * FORCE_BLOCK;
     let pair_split = (s.row_start[mid_sphere.min(n)] - s.row_start[first_sphere.min(n)]) as usize;
@@ -258,8 +260,59 @@ fn split_blocks<L: ContactLaw>(s: &Shared<L>, b: BlockSlices) -> ForceReport {
         contacts: c1,
         partners: q1,
     };
-    let (a, c) = rayon::join(|| split_blocks(s, lower), || split_blocks(s, upper));
-    ForceReport::merge(a, c)
+    [lower, upper]
+}
+
+/// The blocks cut into `pieces` runs of consecutive blocks with about the
+/// same number of listed pairs plus spheres each (the work of a piece; which
+/// thread runs it does not change what it computes).
+fn cut_pieces<'a, L>(s: &Shared<L>, b: BlockSlices<'a>, pieces: usize) -> Vec<BlockSlices<'a>> {
+    let n_blocks = b.contacts.len();
+    let n = s.bodies.n_dynamic;
+    let work = |block: usize| {
+        let i = (block * FORCE_BLOCK).min(n);
+        s.row_start[i] as usize + i
+    };
+    let total = work(n_blocks);
+    let mut out = Vec::with_capacity(pieces);
+    let mut rest = b;
+    for k in 1..pieces.min(n_blocks) {
+        let target = total * k / pieces;
+        let start = rest.block;
+        // The first block boundary at or past the target (at least one block each).
+        let cut = (start + 1..n_blocks)
+            .find(|&c| work(c) >= target)
+            .unwrap_or(n_blocks);
+        if cut >= n_blocks {
+            break;
+        }
+        let [lower, upper] = split_at_block(s, rest, cut - start);
+        out.push(lower);
+        rest = upper;
+    }
+    out.push(rest);
+    out
+}
+
+/// The force pass of a run of consecutive blocks, one after the other.
+fn run_blocks<L: ContactLaw>(s: &Shared<L>, b: BlockSlices) -> ForceReport {
+    let mut report = ForceReport::default();
+    let mut rest = b;
+    while rest.contacts.len() > 1 {
+        let [one, others] = split_at_block(s, rest, 1);
+        report = ForceReport::merge(report, one_block(s, one));
+        rest = others;
+    }
+    ForceReport::merge(report, one_block(s, rest))
+}
+
+/// [`block_forces`] of a single block.
+fn one_block<L: ContactLaw>(s: &Shared<L>, b: BlockSlices) -> ForceReport {
+    if s.domain.wrapped_image().y_periodic() {
+        block_forces::<L, true>(s, b)
+    } else {
+        block_forces::<L, false>(s, b)
+    }
 }
 
 /// Where a contact's history lives: a slot of the block's pool, or the

@@ -9,32 +9,34 @@
 use super::boundary::Domain;
 use super::neighbours::{Contact, FORCE_BLOCK, NeighbourList};
 use super::particles::{Bodies, Vec3};
-use rayon::prelude::*;
+use super::team::Team;
+use wide::{CmpGe, CmpLt, f64x2};
 
-/// Moves the wall spheres (`n_dynamic..`) with their imposed velocity,
-/// wrapping on periodic axes; returns the fastest wall speed [m/s].
-pub fn advance_walls(bodies: &mut Bodies, domain: &Domain, dt: f64) -> f64 {
-    let n = bodies.n_dynamic;
-    bodies.position[n..]
-        .par_chunks_mut(4 * SPHERE_CHUNK)
-        .zip(bodies.velocity[n..].par_chunks(4 * SPHERE_CHUNK))
-        .map(|(ps, vs)| {
-            let mut fastest: f64 = 0.0;
-            for (p, v) in ps.iter_mut().zip(vs) {
-                fastest = fastest.max(v.norm_squared());
-                *p += v * dt;
-                let mut image = [0; 3];
-                // Walls are not sheared through y: the imposed velocity stays.
-                let mut v_image = *v;
-                domain.wrap(p, &mut v_image, &mut image);
-            }
-            fastest
-        })
-        .reduce(|| 0.0, f64::max)
-        .sqrt()
+/// Moves wall spheres with their imposed velocity, wrapping on periodic
+/// axes; returns their largest `|v|^2` [m^2/s^2].
+fn move_walls(ps: &mut [Vec3], vs: &[Vec3], domain: &Domain, dt: f64) -> f64 {
+    // Inside the cell on periodic axes, anywhere on the others: no wrap.
+    let (mut lo, mut hi) = (Vec3::repeat(f64::NEG_INFINITY), Vec3::repeat(f64::INFINITY));
+    for a in (0..3).filter(|&a| domain.periodic[a]) {
+        lo[a] = domain.lo[a];
+        hi[a] = domain.lo[a] + domain.lengths[a];
+    }
+    let no_wrap = BoxLanes::new(&lo, &hi);
+    let mut fastest: f64 = 0.0;
+    for (p, v) in ps.iter_mut().zip(vs) {
+        fastest = fastest.max(v.norm_squared());
+        *p += v * dt;
+        if !BoxLanes::all(no_wrap.inside(p, 0.0)) {
+            let mut image = [0; 3];
+            // Walls are not sheared through y: the imposed velocity stays.
+            let mut v_image = *v;
+            domain.wrap(p, &mut v_image, &mut image);
+        }
+    }
+    fastest
 }
 
-/// Spheres per rayon task: the force blocks, so that chunk c receives the
+/// Spheres per drift chunk: the force blocks, so that chunk c receives the
 /// contacts of force block c as sphere i.
 const SPHERE_CHUNK: usize = FORCE_BLOCK;
 
@@ -48,6 +50,8 @@ pub struct IntegrationReport {
     pub max_displacement: Option<f64>,
     /// Lowest index of a sphere with a non-finite state or outside the bounds.
     pub first_bad: Option<usize>,
+    /// Largest speed of a wall sphere [m/s].
+    pub max_wall_speed: f64,
 }
 
 impl IntegrationReport {
@@ -58,11 +62,8 @@ impl IntegrationReport {
                 (Some(x), Some(y)) => Some(x.max(y)),
                 (x, y) => x.or(y),
             },
-            first_bad: match (a.first_bad, b.first_bad) {
-                (Some(x), Some(y)) => Some(x.min(y)),
-                (x, None) => x,
-                (None, y) => y,
-            },
+            first_bad: a.first_bad.into_iter().chain(b.first_bad).min(),
+            max_wall_speed: a.max_wall_speed.max(b.max_wall_speed),
         }
     }
 }
@@ -86,7 +87,8 @@ pub struct StepContext<'a> {
 /// groups of chunks (one per thread): each group first indexes, into
 /// `incoming`, the `(block, index)` references of the contacts whose free
 /// partner j it holds (in contact order: the lists do not depend on the
-/// grouping), then drifts its chunks.
+/// grouping), then drifts its chunks; the walls move (with their imposed
+/// velocity, wrapped on periodic axes) in the same region.
 pub fn drift(
     bodies: &mut Bodies,
     build_position: &[Vec3],
@@ -94,12 +96,13 @@ pub fn drift(
     list: &NeighbourList,
     incoming: &mut Vec<Vec<[u32; 2]>>,
     ctx: &StepContext,
+    team: &Team,
 ) -> IntegrationReport {
     let n = bodies.n_dynamic;
     let c = SPHERE_CHUNK;
     let n_chunks = n.div_ceil(c);
     incoming.resize_with(n_chunks, Vec::new);
-    let per_task = n_chunks.div_ceil(rayon::current_num_threads()).max(1);
+    let per_task = n_chunks.div_ceil(team.threads()).max(1);
     let g = per_task * c;
     let Bodies {
         position,
@@ -114,44 +117,99 @@ pub fn drift(
         inv_mass,
         inv_inertia,
         contacts: &list.contact_blocks,
+        contacts_partners: &list.contact_partners,
         gravity_dt: ctx.gravity * ctx.dt,
         measure_displacement,
         ctx,
     };
-    let mut report = position[..n]
-        .par_chunks_mut(g)
-        .zip(velocity[..n].par_chunks_mut(g))
-        .zip(angular_velocity[..n].par_chunks_mut(g))
-        .zip(image[..n].par_chunks_mut(g))
-        .zip(build_position[..n].par_chunks(g))
-        .zip(incoming.par_chunks_mut(per_task))
+    let (free_ps, wall_ps) = position.split_at_mut(n);
+    let (free_vs, wall_vs) = velocity.split_at_mut(n);
+    let mut groups = free_ps
+        .chunks_mut(g)
+        .zip(free_vs.chunks_mut(g))
+        .zip(angular_velocity[..n].chunks_mut(g))
+        .zip(image[..n].chunks_mut(g))
+        .zip(build_position[..n].chunks(g))
+        .zip(incoming.chunks_mut(per_task))
         .enumerate()
         .map(|(t, (((((ps, vs), ws), ims), p0s), group))| {
-            let first_chunk = t * per_task;
-            index_group(&list.contact_partners, first_chunk, group);
-            ps.chunks_mut(c)
-                .zip(vs.chunks_mut(c))
-                .zip(ws.chunks_mut(c))
-                .zip(ims.chunks_mut(c))
-                .zip(p0s.chunks(c))
-                .zip(group.iter())
-                .enumerate()
-                .map(|(q, (((((ps, vs), ws), ims), p0s), from_partners))| {
-                    let chunk = ChunkSlices {
-                        ps,
-                        vs,
-                        ws,
-                        ims,
-                        p0s,
-                    };
-                    drift_chunk(first_chunk + q, chunk, from_partners, &shared)
-                })
-                .fold(IntegrationReport::default(), IntegrationReport::merge)
-        })
-        .reduce(IntegrationReport::default, IntegrationReport::merge);
+            let spheres = ChunkSlices {
+                ps,
+                vs,
+                ws,
+                ims,
+                p0s,
+            };
+            (t * per_task, spheres, group)
+        });
+    // The walls move in the same phase, a piece per thread.
+    let per_wall_piece = wall_ps.len().div_ceil(team.threads()).max(1);
+    let mut walls = wall_ps
+        .chunks_mut(per_wall_piece)
+        .zip(wall_vs.chunks(per_wall_piece));
+    let mut pieces = Vec::with_capacity(team.threads());
+    loop {
+        let piece = (groups.next(), walls.next());
+        if piece.0.is_none() && piece.1.is_none() {
+            break;
+        }
+        pieces.push(piece);
+    }
+    let domain = ctx.domain;
+    let reports = team.map(pieces, |(group, walls)| {
+        let mut report = group
+            .map_or_else(IntegrationReport::default, |(first, spheres, group)| {
+                drift_group(first, spheres, group, &shared)
+            });
+        if let Some((ps, vs)) = walls {
+            report.max_wall_speed = move_walls(ps, vs, domain, ctx.dt);
+        }
+        report
+    });
+    let mut report = reports
+        .into_iter()
+        .fold(IntegrationReport::default(), IntegrationReport::merge);
     report.max_speed = report.max_speed.sqrt();
+    report.max_wall_speed = report.max_wall_speed.sqrt();
     report.max_displacement = report.max_displacement.map(f64::sqrt);
     report
+}
+
+/// [`drift`] of a group of consecutive chunks from `first_chunk` on: first
+/// the partner-j references of its chunks (`incoming`), then each chunk.
+fn drift_group(
+    first_chunk: usize,
+    spheres: ChunkSlices,
+    incoming: &mut [Vec<[u32; 2]>],
+    shared: &DriftShared,
+) -> IntegrationReport {
+    index_group(shared.contacts_partners, first_chunk, incoming);
+    let c = SPHERE_CHUNK;
+    let ChunkSlices {
+        ps,
+        vs,
+        ws,
+        ims,
+        p0s,
+    } = spheres;
+    ps.chunks_mut(c)
+        .zip(vs.chunks_mut(c))
+        .zip(ws.chunks_mut(c))
+        .zip(ims.chunks_mut(c))
+        .zip(p0s.chunks(c))
+        .zip(incoming.iter())
+        .enumerate()
+        .map(|(q, (((((ps, vs), ws), ims), p0s), from_partners))| {
+            let chunk = ChunkSlices {
+                ps,
+                vs,
+                ws,
+                ims,
+                p0s,
+            };
+            drift_chunk(first_chunk + q, chunk, from_partners, shared)
+        })
+        .fold(IntegrationReport::default(), IntegrationReport::merge)
 }
 
 /// The partner-j references of the chunks `first..first + group.len()`,
@@ -173,6 +231,8 @@ struct DriftShared<'a> {
     inv_mass: &'a [f64],
     inv_inertia: &'a [f64],
     contacts: &'a [Vec<Contact>],
+    /// Per block, `[index, j]` of its contacts with a free partner j.
+    contacts_partners: &'a [Vec<[u32; 2]>],
     gravity_dt: Vec3,
     measure_displacement: bool,
     ctx: &'a StepContext<'a>,
@@ -205,6 +265,7 @@ fn drift_chunk(
         inv_inertia,
         contacts,
         gravity_dt,
+        contacts_partners: _,
         measure_displacement,
         ctx,
     } = *shared;
@@ -241,6 +302,7 @@ fn drift_chunk(
         max_speed: max_v2,
         max_displacement: max_d2,
         first_bad,
+        max_wall_speed: 0.0,
     }
 }
 
@@ -323,7 +385,10 @@ fn no_wrap_box(ctx: &StepContext) -> (Vec3, Vec3) {
 /// The leapfrog drift of a chunk's spheres: `v += g dt` (with `GRAVITY`),
 /// `x += v dt`, wrapped on periodic axes. Returns the largest `|v|^2` and
 /// the lowest index (in the chunk) with a non-finite or too large state, or
-/// outside the allowed region; `box_` is where no wrap is needed.
+/// outside the allowed region; `box_` is where no wrap is needed. The pass
+/// is branch-free, with four running maxima (a single one is a chain of
+/// dependent `maxsd` through the stack, ~8 cycles a sphere); a chunk with a
+/// sphere outside the box (a rare step) is finished by [`wrap_and_check`].
 #[inline(always)]
 fn advance_spheres<const GRAVITY: bool>(
     ps: &mut [Vec3],
@@ -333,15 +398,44 @@ fn advance_spheres<const GRAVITY: bool>(
     ctx: &StepContext,
     (box_lo, box_hi): (&Vec3, &Vec3),
 ) -> (f64, Option<usize>) {
-    let mut max_v2: f64 = 0.0;
-    let mut bad = None;
-    let spheres = ps.iter_mut().zip(vs.iter_mut()).zip(ims.iter_mut());
-    for (k, ((p, v), im)) in spheres.enumerate() {
+    let mut max_v2 = [0.0f64; 4];
+    let lanes = BoxLanes::new(box_lo, box_hi);
+    let mut all_in = BoxLanes::ALL;
+    for (k, (p, v)) in ps.iter_mut().zip(vs.iter_mut()).enumerate() {
         if GRAVITY {
             *v += gravity_dt;
         }
         *p += *v * ctx.dt;
-        // NaN fails every comparison, so the box test also catches a non-finite p.
+        let v2 = v.norm_squared();
+        // NaN fails every comparison: the box test also catches a non-finite p.
+        all_in &= lanes.inside(p, v2);
+        let m = &mut max_v2[k % 4];
+        *m = if v2 > *m { v2 } else { *m };
+    }
+    if BoxLanes::all(all_in) {
+        let [a, b, c, d] = max_v2;
+        return (a.max(b).max(c.max(d)), None);
+    }
+    wrap_and_check(ps, vs, ims, ctx, (box_lo, box_hi))
+}
+
+/// The end of [`advance_spheres`] for a chunk with a sphere outside the
+/// no-wrap box or a non-finite speed: wraps those on periodic axes (which
+/// may change an image's velocity), then returns the largest `|v|^2` and
+/// the lowest bad index.
+#[cold]
+#[inline(never)]
+fn wrap_and_check(
+    ps: &mut [Vec3],
+    vs: &mut [Vec3],
+    ims: &mut [[i32; 3]],
+    ctx: &StepContext,
+    (box_lo, box_hi): (&Vec3, &Vec3),
+) -> (f64, Option<usize>) {
+    let mut max_v2: f64 = 0.0;
+    let mut bad = None;
+    let spheres = ps.iter_mut().zip(vs.iter_mut()).zip(ims.iter_mut());
+    for (k, ((p, v), im)) in spheres.enumerate() {
         let mut ok = in_box(p, box_lo, box_hi);
         if !ok {
             ctx.domain.wrap(p, v, im);
@@ -387,6 +481,47 @@ fn all_finite(p: &Vec3) -> bool {
 #[inline(always)]
 fn in_box(p: &Vec3, lo: &Vec3, hi: &Vec3) -> bool {
     (p.x >= lo.x) & (p.x < hi.x) & (p.y >= lo.y) & (p.y < hi.y) & (p.z >= lo.z) & (p.z < hi.z)
+}
+
+/// The no-wrap box in two SSE2 lanes, `(x, y)` and `(z, |v|^2)`, with
+/// `|v|^2` bounded by `[-inf, inf)`: [`in_box`] and a finite speed in four
+/// compares (the six scalar compares and their `&` were 25 instructions a
+/// sphere, a fifth of the dilute step's).
+struct BoxLanes {
+    lo_xy: f64x2,
+    hi_xy: f64x2,
+    lo_zv: f64x2,
+    hi_zv: f64x2,
+}
+
+impl BoxLanes {
+    /// Every lane set.
+    const ALL: f64x2 = f64x2::new([f64::from_bits(u64::MAX); 2]);
+
+    fn new(lo: &Vec3, hi: &Vec3) -> Self {
+        Self {
+            lo_xy: f64x2::new([lo.x, lo.y]),
+            hi_xy: f64x2::new([hi.x, hi.y]),
+            lo_zv: f64x2::new([lo.z, f64::NEG_INFINITY]),
+            hi_zv: f64x2::new([hi.z, f64::INFINITY]),
+        }
+    }
+
+    /// Lanes set where `lo <= p < hi` (x, y; z) and `v2 < inf` (false for NaN).
+    #[inline(always)]
+    fn inside(&self, p: &Vec3, v2: f64) -> f64x2 {
+        let (xy, zv) = (f64x2::new([p.x, p.y]), f64x2::new([p.z, v2]));
+        xy.cmp_ge(self.lo_xy)
+            & xy.cmp_lt(self.hi_xy)
+            & zv.cmp_ge(self.lo_zv)
+            & zv.cmp_lt(self.hi_zv)
+    }
+
+    /// Whether both lanes of a mask are set.
+    #[inline(always)]
+    fn all(mask: f64x2) -> bool {
+        mask.move_mask() == 0b11
+    }
 }
 
 /// True when `p` lies inside the allowed region on every non-periodic axis.

@@ -12,6 +12,7 @@ pub mod parameters;
 pub mod particles;
 pub mod simulation;
 pub mod stability;
+pub mod team;
 
 pub use boundary::Boundaries;
 pub use parameters::StepParameters;

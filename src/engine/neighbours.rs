@@ -15,7 +15,7 @@
 use super::boundary::Domain;
 use super::contact::ContactHistory;
 use super::particles::{Bodies, Vec3};
-use rayon::prelude::*;
+use super::team::with_team;
 
 /// Slot index of a pair without contact history.
 pub const NO_HISTORY: u32 = u32::MAX;
@@ -472,7 +472,7 @@ impl NeighbourList {
         if self.chunks.len() < n_blocks {
             self.chunks.resize_with(n_blocks, RowChunk::default);
         }
-        // Rows in parallel, one task per block of spheres; each row's history
+        // Rows in parallel, one piece per block of spheres; each row's history
         // slots are carried over from the old row of the same sphere. The
         // current list is read in place, then overwritten.
         {
@@ -488,15 +488,18 @@ impl NeighbourList {
                 row_start: &self.row_start,
             };
             let skin = self.skin;
-            self.chunks[..n_blocks]
-                .par_iter_mut()
-                .zip(self.pools.par_iter_mut())
+            let blocks = self.chunks[..n_blocks]
+                .iter_mut()
+                .zip(self.pools.iter_mut())
                 .enumerate()
-                .for_each(|(c, (chunk, pool))| {
+                .collect();
+            with_team(|team| {
+                team.map(blocks, |(c, (chunk, pool))| {
                     let lo = c * FORCE_BLOCK;
                     let hi = (lo + FORCE_BLOCK).min(n_dyn);
                     chunk.build(lo..hi, bodies, domain, &cells, &old, pool, skin);
-                });
+                })
+            });
         }
         // Concatenate in block order.
         self.partner.clear();

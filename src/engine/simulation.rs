@@ -5,11 +5,12 @@ use super::boundary::Boundaries;
 use super::contact::{ContactHistory, ContactLaw, ContactModel};
 use super::counters::{Laps, StepCounters};
 use super::forces::{ForceReport, compute_contact_forces};
-use super::integrator::{IntegrationReport, StepContext, advance_walls, drift};
+use super::integrator::{IntegrationReport, StepContext, drift};
 use super::neighbours::{FLOOR, FORCE_BLOCK, NO_HISTORY, NeighbourList};
 use super::parameters::StepParameters;
 use super::particles::{Bodies, Vec3};
 use super::stability::{Instability, arr};
+use super::team::{Team, with_team};
 
 /// The largest free-sphere displacement since the last build is measured
 /// exactly at every this many steps; in between it is bounded by `max |v| dt`
@@ -270,8 +271,13 @@ impl Simulation {
         }
     }
 
-    /// Advances one time step.
+    /// Advances one time step (its parallel phases on this thread's
+    /// [`Team`] for the current rayon pool's width).
     pub fn step(&mut self) -> Result<(), Instability> {
+        with_team(|team| self.step_on(team))
+    }
+
+    fn step_on(&mut self, team: &Team) -> Result<(), Instability> {
         let mut laps = Laps::start();
         if self.needs_rebuild {
             self.rebuild_neighbours();
@@ -279,10 +285,11 @@ impl Simulation {
         let slide_before = self.sliding_shift_since_build;
         laps.lap(&mut self.counters.neighbours);
         let (forces, report) = match self.model {
-            ContactModel::Walton(law) => self.forces_and_motion(&law, &mut laps),
-            ContactModel::Linear(law) => self.forces_and_motion(&law, &mut laps),
+            ContactModel::Walton(law) => self.forces_and_motion(&law, &mut laps, team),
+            ContactModel::Linear(law) => self.forces_and_motion(&law, &mut laps, team),
         };
-        let wall_speed = self.advance_walls();
+        let wall_speed = report.max_wall_speed;
+        self.wall_shift_since_build += wall_speed * self.params.dt;
         self.neighbours.closure_bound += self.params.dt * report.max_speed.max(wall_speed)
             + (self.sliding_shift_since_build - slide_before);
         laps.lap(&mut self.counters.integrate);
@@ -317,19 +324,21 @@ impl Simulation {
         &mut self,
         law: &L,
         laps: &mut Laps,
+        team: &Team,
     ) -> (ForceReport, IntegrationReport) {
-        let (floor_z, floor_history) = match &mut self.boundaries.floor {
-            Some(f) => (Some(f.z), &mut f.history[..]),
-            None => (None, &mut [][..]),
-        };
+        let floor = self
+            .boundaries
+            .floor
+            .as_mut()
+            .map(|f| (f.z, &mut f.history[..]));
         let forces = compute_contact_forces(
             law,
             &self.bodies,
             &self.boundaries.domain,
             &mut self.neighbours,
-            floor_z,
-            floor_history,
+            floor,
             self.params.dt,
+            team,
         );
         laps.lap(&mut self.counters.pairs);
         self.advance_sliding_images();
@@ -348,6 +357,7 @@ impl Simulation {
             &self.neighbours,
             &mut self.incoming,
             &ctx,
+            team,
         );
         (forces, report)
     }
@@ -361,15 +371,6 @@ impl Simulation {
             domain.sliding.advance(dt, domain.lengths.x);
             self.sliding_shift_since_build += domain.sliding.image_velocity.abs() * dt;
         }
-    }
-
-    /// Moves wall spheres with their imposed velocity, wrapping on periodic
-    /// axes; returns the fastest wall speed [m/s].
-    fn advance_walls(&mut self) -> f64 {
-        let dt = self.params.dt;
-        let fastest = advance_walls(&mut self.bodies, &self.boundaries.domain, dt);
-        self.wall_shift_since_build += fastest * dt;
-        fastest
     }
 
     fn bad_sphere(&self, i: usize) -> Instability {

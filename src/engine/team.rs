@@ -1,0 +1,321 @@
+//! A persistent team of threads for the parallel phases of a step.
+//!
+//! A step has a few parallel phases of a few µs each in a small cell (force
+//! pass, drift, walls). A rayon fork-join costs ~1.3 µs per phase on the
+//! 2-vCPU benchmark machine (the idle worker has to notice the job and steal
+//! it), which is why 2 threads gained little below a few thousand spheres.
+//! Here the helpers of a [`Team`] spin on an epoch counter for a while after
+//! each phase (then yield, then park), and a phase hands each thread fixed
+//! pieces of the work ([`Team::map`]): a phase costs ~0.1 µs to start and
+//! end. Rayon has no spin-then-park team with a fixed split of the work,
+//! hence this file.
+//!
+//! Which thread runs a piece never changes what the piece computes: the
+//! caller fixes the pieces, and the results come back in piece order.
+
+use std::any::Any;
+use std::cell::{Cell, RefCell, UnsafeCell};
+use std::marker::PhantomData;
+use std::panic::{AssertUnwindSafe, catch_unwind, resume_unwind};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
+use std::sync::{Arc, Condvar, Mutex, OnceLock};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+/// How long an idle helper spins on the epoch before it yields [µs]: a
+/// step's serial part between two phases is a few µs.
+const SPIN_US: u64 = 50;
+/// How long it then yields before it parks [µs].
+const YIELD_US: u64 = 2000;
+
+/// A job of one phase: called once per thread with the thread's index.
+type Job<'a> = &'a (dyn Fn(usize) + Sync);
+
+/// What the calling thread and its helpers share.
+struct Shared {
+    threads: usize,
+    /// Bumped by the caller to start a phase (and to stop the helpers).
+    epoch: AtomicU64,
+    /// Helpers done with the current phase.
+    finished: AtomicUsize,
+    /// The current phase's job: written by the caller before it bumps the
+    /// epoch, read by helpers after they see the bump, cleared after every
+    /// helper has finished.
+    job: UnsafeCell<Option<Job<'static>>>,
+    stop: AtomicBool,
+    /// A helper's panic, resumed on the calling thread.
+    panic: Mutex<Option<Box<dyn Any + Send>>>,
+    /// Helpers parked on `wake`.
+    parked: AtomicUsize,
+    lock: Mutex<()>,
+    wake: Condvar,
+}
+
+// SAFETY: `job` is written only by the calling thread while no helper reads
+// it (before the epoch's release bump, after every helper's release of
+// `finished`), and read by helpers only in between.
+unsafe impl Sync for Shared {}
+
+/// The calling thread plus `threads - 1` helper threads.
+pub struct Team {
+    shared: Arc<Shared>,
+    helpers: Vec<JoinHandle<()>>,
+    /// A phase is running (a job that starts another phase runs it inline).
+    busy: Cell<bool>,
+    /// Used from its creating thread only.
+    _not_sync: PhantomData<Cell<()>>,
+}
+
+impl Team {
+    /// A team of `threads` (at least 1; 1 runs every piece inline).
+    pub fn new(threads: usize) -> Self {
+        let threads = threads.max(1);
+        let shared = Arc::new(Shared {
+            threads,
+            epoch: AtomicU64::new(0),
+            finished: AtomicUsize::new(0),
+            job: UnsafeCell::new(None),
+            stop: AtomicBool::new(false),
+            panic: Mutex::new(None),
+            parked: AtomicUsize::new(0),
+            lock: Mutex::new(()),
+            wake: Condvar::new(),
+        });
+        let helpers = (1..threads)
+            .map(|index| {
+                let shared = Arc::clone(&shared);
+                std::thread::Builder::new()
+                    .name(format!("granular-team-{index}"))
+                    .spawn(move || helper(&shared, index))
+                    .expect("cannot start a team thread")
+            })
+            .collect();
+        Self {
+            shared,
+            helpers,
+            busy: Cell::new(false),
+            _not_sync: PhantomData,
+        }
+    }
+
+    /// Threads of the team, the calling one included.
+    pub fn threads(&self) -> usize {
+        self.shared.threads
+    }
+
+    /// Runs `job(t)` for every thread index `t` (the caller's is 0) and
+    /// returns when all have returned; a panic in any is resumed here.
+    pub fn run(&self, job: &(dyn Fn(usize) + Sync)) {
+        let s = &*self.shared;
+        if s.threads == 1 || self.busy.get() {
+            (0..s.threads).for_each(job);
+            return;
+        }
+        self.busy.set(true);
+        // SAFETY: no helper reads `job` now (the last phase ended with every
+        // helper's `finished`); the reference outlives the phase, which ends
+        // below before this function returns, panics included.
+        unsafe { *s.job.get() = Some(std::mem::transmute::<Job<'_>, Job<'static>>(job)) };
+        s.finished.store(0, Ordering::Relaxed);
+        s.epoch.fetch_add(1, Ordering::SeqCst);
+        if s.parked.load(Ordering::SeqCst) > 0 {
+            let _guard = s.lock.lock().unwrap_or_else(|e| e.into_inner());
+            s.wake.notify_all();
+        }
+        let mine = catch_unwind(AssertUnwindSafe(|| job(0)));
+        wait_until(|| s.finished.load(Ordering::Acquire) == s.threads - 1);
+        // SAFETY: every helper has finished with the job.
+        unsafe { *s.job.get() = None };
+        self.busy.set(false);
+        let theirs = s.panic.lock().unwrap_or_else(|e| e.into_inner()).take();
+        if let Some(p) = theirs {
+            resume_unwind(p);
+        }
+        if let Err(p) = mine {
+            resume_unwind(p);
+        }
+    }
+
+    /// `f` of each piece, in piece order; piece `k` runs on thread
+    /// `k % threads`.
+    pub fn map<P: Send, R: Send>(&self, pieces: Vec<P>, f: impl Fn(P) -> R + Sync) -> Vec<R> {
+        if self.threads() == 1 || pieces.len() <= 1 {
+            return pieces.into_iter().map(f).collect();
+        }
+        let n = pieces.len();
+        let pieces: Vec<Mutex<Option<P>>> =
+            pieces.into_iter().map(|p| Mutex::new(Some(p))).collect();
+        let results: Vec<Mutex<Option<R>>> = (0..n).map(|_| Mutex::new(None)).collect();
+        let threads = self.threads();
+        self.run(&|t| {
+            for k in (t..n).step_by(threads) {
+                let piece = pieces[k].lock().unwrap_or_else(|e| e.into_inner()).take();
+                if let Some(p) = piece {
+                    let r = f(p);
+                    *results[k].lock().unwrap_or_else(|e| e.into_inner()) = Some(r);
+                }
+            }
+        });
+        results
+            .into_iter()
+            .map(|r| {
+                let r = r.into_inner().unwrap_or_else(|e| e.into_inner());
+                r.expect("every piece ran")
+            })
+            .collect()
+    }
+}
+
+impl Drop for Team {
+    fn drop(&mut self) {
+        let s = &*self.shared;
+        s.stop.store(true, Ordering::SeqCst);
+        s.epoch.fetch_add(1, Ordering::SeqCst);
+        {
+            let _guard = s.lock.lock().unwrap_or_else(|e| e.into_inner());
+            s.wake.notify_all();
+        }
+        for h in self.helpers.drain(..) {
+            let _ = h.join();
+        }
+    }
+}
+
+/// Spins, then yields, until `done()`.
+fn wait_until(done: impl Fn() -> bool) {
+    let start = Instant::now();
+    let mut k = 0u32;
+    while !done() {
+        k = k.wrapping_add(1);
+        if !k.is_multiple_of(64) || start.elapsed() < Duration::from_micros(SPIN_US) {
+            std::hint::spin_loop();
+        } else {
+            std::thread::yield_now();
+        }
+    }
+}
+
+/// A helper's life: wait for the next epoch, run the job with `index`, report.
+fn helper(s: &Shared, index: usize) {
+    let mut seen = 0;
+    loop {
+        seen = next_epoch(s, seen);
+        if s.stop.load(Ordering::Acquire) {
+            return;
+        }
+        // SAFETY: the caller wrote the job before the epoch we have seen,
+        // and clears it only after our `finished` below.
+        let job = unsafe { *s.job.get() };
+        if let Some(job) = job
+            && let Err(p) = catch_unwind(AssertUnwindSafe(|| job(index)))
+        {
+            *s.panic.lock().unwrap_or_else(|e| e.into_inner()) = Some(p);
+        }
+        s.finished.fetch_add(1, Ordering::Release);
+    }
+}
+
+/// Waits for an epoch after `seen` (spin, yield, then park) and returns it.
+fn next_epoch(s: &Shared, seen: u64) -> u64 {
+    let start = Instant::now();
+    let mut k = 0u32;
+    loop {
+        let e = s.epoch.load(Ordering::Acquire);
+        if e != seen {
+            return e;
+        }
+        k = k.wrapping_add(1);
+        if !k.is_multiple_of(64) {
+            std::hint::spin_loop();
+            continue;
+        }
+        let idle = start.elapsed();
+        if idle < Duration::from_micros(SPIN_US) {
+            std::hint::spin_loop();
+        } else if idle < Duration::from_micros(YIELD_US) {
+            std::thread::yield_now();
+        } else {
+            let guard = s.lock.lock().unwrap_or_else(|e| e.into_inner());
+            s.parked.fetch_add(1, Ordering::SeqCst);
+            let mut guard = guard;
+            while s.epoch.load(Ordering::SeqCst) == seen {
+                guard = s.wake.wait(guard).unwrap_or_else(|e| e.into_inner());
+            }
+            s.parked.fetch_sub(1, Ordering::SeqCst);
+        }
+    }
+}
+
+thread_local! {
+    static TEAM: RefCell<Option<Team>> = const { RefCell::new(None) };
+}
+
+/// Runs `f` with this thread's team for the current rayon pool's width
+/// (at most the machine's cores), made on first use.
+pub fn with_team<R>(f: impl FnOnce(&Team) -> R) -> R {
+    static CORES: OnceLock<usize> = OnceLock::new();
+    let cores = *CORES.get_or_init(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let threads = rayon::current_num_threads().min(cores).max(1);
+    TEAM.with(|cell| {
+        let fits = cell
+            .borrow()
+            .as_ref()
+            .is_some_and(|t| t.threads() == threads);
+        if !fits {
+            // A busy team (a phase that asks for the team again) is kept.
+            if let Ok(mut slot) = cell.try_borrow_mut() {
+                *slot = Some(Team::new(threads));
+            }
+        }
+        match cell.borrow().as_ref() {
+            Some(team) => f(team),
+            None => f(&Team::new(1)),
+        }
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_piece_runs_once_and_results_keep_piece_order() {
+        for threads in [1, 2, 3] {
+            let team = Team::new(threads);
+            for n in [0, 1, 2, 5, 17] {
+                let out = team.map((0..n).collect(), |k: usize| k * k);
+                assert_eq!(out, (0..n).map(|k| k * k).collect::<Vec<_>>());
+            }
+        }
+    }
+
+    #[test]
+    fn every_thread_index_runs_once_per_phase() {
+        let team = Team::new(3);
+        for _ in 0..1000 {
+            let hits: Vec<AtomicUsize> = (0..3).map(|_| AtomicUsize::new(0)).collect();
+            team.run(&|t| {
+                hits[t].fetch_add(1, Ordering::Relaxed);
+            });
+            assert!(hits.iter().all(|h| h.load(Ordering::Relaxed) == 1));
+        }
+    }
+
+    #[test]
+    fn a_helpers_panic_reaches_the_caller_and_the_team_goes_on() {
+        let team = Team::new(2);
+        let r = catch_unwind(AssertUnwindSafe(|| {
+            team.run(&|t| assert_ne!(t, 1, "helper fails"));
+        }));
+        assert!(r.is_err());
+        assert_eq!(team.map(vec![1, 2], |x| x + 1), vec![2, 3]);
+    }
+
+    #[test]
+    fn a_parked_helper_wakes_for_the_next_phase() {
+        let team = Team::new(2);
+        team.run(&|_| {});
+        std::thread::sleep(Duration::from_micros(2 * YIELD_US + 2000));
+        assert_eq!(team.map(vec![3, 4], |x| 2 * x), vec![6, 8]);
+    }
+}
