@@ -16,6 +16,7 @@
 
 use crate::diagnostics::Diagnostics;
 use crate::engine::Simulation;
+use crate::engine::neighbours::{FORCE_BLOCK, FORCE_BLOCK_OF_FORMAT_5};
 use crate::record::Trail;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -23,7 +24,9 @@ use std::path::{Path, PathBuf};
 /// First bytes of every checkpoint file.
 pub const MAGIC: &[u8; 8] = b"GRANCKPT";
 /// Version of the payload layout; bumped whenever a saved struct changes.
-pub const FORMAT_VERSION: u32 = 5;
+/// 6: history pools per block of [`FORCE_BLOCK`] (128) free spheres; format 5
+/// (the same structs, blocks of 256) is read and regrouped.
+pub const FORMAT_VERSION: u32 = 6;
 
 /// Why a checkpoint could not be written or read.
 #[derive(Debug, thiserror::Error)]
@@ -145,7 +148,7 @@ pub fn decode(path: &Path, bytes: &[u8]) -> Result<CheckpointState, CheckpointEr
     let found = r.u32("format version")?;
     let writer_len = r.u32("crate version length")? as usize;
     let writer = String::from_utf8_lossy(r.take(writer_len, "crate version")?).into_owned();
-    if found != FORMAT_VERSION {
+    if found != FORMAT_VERSION && found != 5 {
         return Err(CheckpointError::Version {
             path: path.to_owned(),
             found,
@@ -169,10 +172,16 @@ pub fn decode(path: &Path, bytes: &[u8]) -> Result<CheckpointState, CheckpointEr
             computed,
         });
     }
-    bincode::deserialize(payload).map_err(|e| CheckpointError::Decode {
-        path: path.to_owned(),
-        message: e.to_string(),
-    })
+    let mut state: CheckpointState =
+        bincode::deserialize(payload).map_err(|e| CheckpointError::Decode {
+            path: path.to_owned(),
+            message: e.to_string(),
+        })?;
+    if found == 5 {
+        let list = &mut state.sim.neighbours;
+        list.regroup(FORCE_BLOCK_OF_FORMAT_5, FORCE_BLOCK);
+    }
+    Ok(state)
 }
 
 struct Reader<'a> {

@@ -187,3 +187,42 @@ fn rows_known_apart_are_skipped_without_changing_a_bit() {
     let apart = |t: &&f32| f64::from(**t) > nl.closure_bound;
     assert_eq!(nl.apart_until.iter().filter(apart).count(), 0);
 }
+
+/// A list regrouped into blocks of another size and back (a checkpoint of
+/// format 5, blocks of 256, is read so) keeps every pair's history, and the
+/// run its bits.
+#[test]
+fn regrouped_histories_keep_every_pair_and_the_bits() {
+    use granular::engine::neighbours::{FORCE_BLOCK, FORCE_BLOCK_OF_FORMAT_5};
+    let o = ["packing.growth_steps=300", "packing.relax_steps=300"].map(String::from);
+    let s = Scenario::load(Path::new("scenarios/annulus.toml"), &o).unwrap();
+    let mut sim = build(&s).unwrap().simulation;
+    for _ in 0..300 {
+        sim.step().unwrap();
+    }
+    let histories = |sim: &Simulation| -> Vec<_> {
+        let nl = &sim.neighbours;
+        nl.histories().map(|(i, j, h)| (i, j, *h)).collect()
+    };
+    let before = histories(&sim);
+    assert!(before.len() > 100, "{} histories", before.len());
+    let mut regrouped = sim.clone();
+    let nl = &mut regrouped.neighbours;
+    nl.regroup(FORCE_BLOCK, FORCE_BLOCK_OF_FORMAT_5);
+    let old_blocks = sim.n_dynamic().div_ceil(FORCE_BLOCK_OF_FORMAT_5);
+    assert_eq!(
+        (nl.pools.len(), nl.contact_blocks.len()),
+        (old_blocks, old_blocks)
+    );
+    nl.regroup(FORCE_BLOCK_OF_FORMAT_5, FORCE_BLOCK);
+    assert_eq!(histories(&regrouped), before);
+    regrouped.check_consistency().unwrap();
+    for _ in 0..300 {
+        sim.step().unwrap();
+        regrouped.step().unwrap();
+    }
+    assert_eq!(
+        granular::bench::state_hash(&sim),
+        granular::bench::state_hash(&regrouped)
+    );
+}

@@ -263,26 +263,40 @@ fn split_at_block<'a, L>(s: &Shared<L>, b: BlockSlices<'a>, mid: usize) -> [Bloc
     [lower, upper]
 }
 
+/// Work of a contact in [`cut_pieces`], in units of a listed pair's
+/// distance test (law, kinematics and record: ~250 instructions against ~35).
+const CONTACT_WORK: usize = 8;
+
 /// The blocks cut into `pieces` runs of consecutive blocks with about the
-/// same number of listed pairs plus spheres each (the work of a piece; which
-/// thread runs it does not change what it computes).
+/// same work each: listed pairs, spheres, and the contacts the blocks had at
+/// the last evaluation (a dense bed's bottom blocks hold most of them).
+/// Which thread runs a piece does not change what it computes.
 fn cut_pieces<'a, L>(s: &Shared<L>, b: BlockSlices<'a>, pieces: usize) -> Vec<BlockSlices<'a>> {
     let n_blocks = b.contacts.len();
     let n = s.bodies.n_dynamic;
-    let work = |block: usize| {
-        let i = (block * FORCE_BLOCK).min(n);
-        s.row_start[i] as usize + i
-    };
-    let total = work(n_blocks);
+    // Work before block c.
+    let mut before = Vec::with_capacity(n_blocks + 1);
+    before.push(0);
+    for (c, contacts) in b.contacts.iter().enumerate() {
+        let (lo, hi) = ((c * FORCE_BLOCK).min(n), ((c + 1) * FORCE_BLOCK).min(n));
+        let pairs = (s.row_start[hi] - s.row_start[lo]) as usize;
+        before.push(before[c] + pairs + (hi - lo) + CONTACT_WORK * contacts.len());
+    }
+    let total = before[n_blocks];
     let mut out = Vec::with_capacity(pieces);
     let mut rest = b;
     for k in 1..pieces.min(n_blocks) {
         let target = total * k / pieces;
         let start = rest.block;
-        // The first block boundary at or past the target (at least one block each).
-        let cut = (start + 1..n_blocks)
-            .find(|&c| work(c) >= target)
+        // The block boundary nearest the target, at least one block on.
+        let past = (start + 1..n_blocks)
+            .find(|&c| before[c] >= target)
             .unwrap_or(n_blocks);
+        let cut = if past > start + 1 && target - before[past - 1] < before[past] - target {
+            past - 1
+        } else {
+            past
+        };
         if cut >= n_blocks {
             break;
         }

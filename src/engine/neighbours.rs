@@ -137,8 +137,13 @@ pub struct NeighbourList {
 }
 
 /// Free spheres per force-pass block (fixed: the order of contacts, and so
-/// every sum over them, does not depend on the thread count).
-pub const FORCE_BLOCK: usize = 256;
+/// every sum over them, does not depend on the thread count, nor on this
+/// size). 128, not 256: a dense bed's bottom blocks hold most contacts, and
+/// finer blocks let the threads' runs of blocks balance.
+pub const FORCE_BLOCK: usize = 128;
+
+/// [`FORCE_BLOCK`] of checkpoint format 5 (sessions before 15).
+pub const FORCE_BLOCK_OF_FORMAT_5: usize = 256;
 
 /// Rows of one fixed block of free spheres, built by one rayon task.
 #[derive(Clone, Debug, Default)]
@@ -420,6 +425,50 @@ impl NeighbourList {
         self.pools
             .iter_mut()
             .for_each(|p| *p = HistoryPool::default());
+    }
+
+    /// Regroups the history pools and last contacts of a list laid out in
+    /// blocks of `old_block` free spheres into blocks of `new_block` (a
+    /// checkpoint written with another [`FORCE_BLOCK`]); each pair keeps its
+    /// history. Leaves a list whose slots do not fit its pools unchanged
+    /// (the consistency check then names it).
+    pub fn regroup(&mut self, old_block: usize, new_block: usize) {
+        let n_dyn = self.row_start.len().saturating_sub(1);
+        let fits = old_block > 0
+            && new_block > 0
+            && self
+                .row_start
+                .last()
+                .is_some_and(|&e| e as usize == self.slot.len())
+            && (0..n_dyn).all(|i| {
+                let pool = self.pools.get(i / old_block);
+                self.slot[self.row(i)]
+                    .iter()
+                    .all(|&s| s == NO_HISTORY || pool.is_some_and(|p| (s as usize) < p.slots.len()))
+            });
+        if old_block == new_block || !fits {
+            return;
+        }
+        let old_pools = std::mem::take(&mut self.pools);
+        self.pools = vec![HistoryPool::default(); n_dyn.div_ceil(new_block)];
+        for i in 0..n_dyn {
+            let row = self.row(i);
+            let (old, new) = (&old_pools[i / old_block], &mut self.pools[i / new_block]);
+            for k in row {
+                let s = self.slot[k];
+                if s != NO_HISTORY {
+                    new.slots.push(old.slots[s as usize]);
+                    self.slot[k] = (new.slots.len() - 1) as u32;
+                }
+            }
+        }
+        let contacts: Vec<Contact> = self.contact_blocks.drain(..).flatten().collect();
+        self.contact_blocks = vec![Vec::new(); self.pools.len()];
+        for c in contacts {
+            if let Some(block) = self.contact_blocks.get_mut(c.i as usize / new_block) {
+                block.push(c);
+            }
+        }
     }
 
     /// Rebuilds the list from the current positions, keeping histories of listed pairs.
