@@ -145,7 +145,7 @@ pub const FORCE_BLOCK: usize = 128;
 /// [`FORCE_BLOCK`] of checkpoint format 5 (sessions before 15).
 pub const FORCE_BLOCK_OF_FORMAT_5: usize = 256;
 
-/// Rows of one fixed block of free spheres, built by one rayon task.
+/// Rows of one fixed block of free spheres, built as one piece of the team.
 #[derive(Clone, Debug, Default)]
 struct RowChunk {
     partner: Vec<u32>,

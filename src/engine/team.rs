@@ -5,10 +5,12 @@
 //! 2-vCPU benchmark machine (the idle worker has to notice the job and steal
 //! it), which is why 2 threads gained little below a few thousand spheres.
 //! Here the helpers of a [`Team`] spin on an epoch counter for a while after
-//! each phase (then yield, then park), and a phase hands each thread fixed
-//! pieces of the work ([`Team::map`]): a phase costs ~0.1 µs to start and
-//! end. Rayon has no spin-then-park team with a fixed split of the work,
-//! hence this file.
+//! each phase (then yield, then park), and a phase hands each thread its own
+//! run of pieces first ([`Team::map`]): a phase costs ~0.1 µs to start and
+//! end. A helper joins a phase only until the caller, done with its own
+//! pieces and those left, closes it: the caller never waits for a helper
+//! the host has not run. Rayon has no spin-then-park team with an owned
+//! split of the work, hence this file.
 //!
 //! Which thread runs a piece never changes what the piece computes: the
 //! caller fixes the pieces, and the results come back in piece order.
@@ -28,7 +30,12 @@ const SPIN_US: u64 = 50;
 /// How long it then yields before it parks [µs].
 const YIELD_US: u64 = 2000;
 
-/// A job of one phase: called once per thread with the thread's index.
+/// [`Shared::phase`]'s flag of a closed phase.
+const CLOSED: u64 = 1 << 31;
+
+/// A job of one phase: called with a thread's index, on the caller's thread
+/// and on each helper that joins in time (so a job must not need every index:
+/// [`Team::map`] lets each thread claim the pieces left).
 type Job<'a> = &'a (dyn Fn(usize) + Sync);
 
 /// What the calling thread and its helpers share.
@@ -36,7 +43,11 @@ struct Shared {
     threads: usize,
     /// Bumped by the caller to start a phase (and to stop the helpers).
     epoch: AtomicU64,
-    /// Helpers done with the current phase.
+    /// The current phase: its epoch (high 32 bits), [`CLOSED`] once the
+    /// caller has done every piece left, and the helpers that joined it
+    /// before (low bits). A helper that comes later skips the phase.
+    phase: AtomicU64,
+    /// Helpers that joined the current phase and are done with it.
     finished: AtomicUsize,
     /// The current phase's job: written by the caller before it bumps the
     /// epoch, read by helpers after they see the bump, cleared after every
@@ -73,6 +84,7 @@ impl Team {
         let shared = Arc::new(Shared {
             threads,
             epoch: AtomicU64::new(0),
+            phase: AtomicU64::new(0),
             finished: AtomicUsize::new(0),
             job: UnsafeCell::new(None),
             stop: AtomicBool::new(false),
@@ -117,13 +129,17 @@ impl Team {
         // below before this function returns, panics included.
         unsafe { *s.job.get() = Some(std::mem::transmute::<Job<'_>, Job<'static>>(job)) };
         s.finished.store(0, Ordering::Relaxed);
-        s.epoch.fetch_add(1, Ordering::SeqCst);
+        let epoch = s.epoch.load(Ordering::Relaxed) + 1;
+        s.phase.store((epoch & 0xffff_ffff) << 32, Ordering::SeqCst);
+        s.epoch.store(epoch, Ordering::SeqCst);
         if s.parked.load(Ordering::SeqCst) > 0 {
             let _guard = s.lock.lock().unwrap_or_else(|e| e.into_inner());
             s.wake.notify_all();
         }
         let mine = catch_unwind(AssertUnwindSafe(|| job(0)));
-        wait_until(|| s.finished.load(Ordering::Acquire) == s.threads - 1);
+        // Helpers not in by now skip the phase; wait for those that are.
+        let joined = (s.phase.fetch_or(CLOSED, Ordering::SeqCst) & (CLOSED - 1)) as usize;
+        wait_until(|| s.finished.load(Ordering::Acquire) == joined);
         // SAFETY: every helper has finished with the job.
         unsafe { *s.job.get() = None };
         self.busy.set(false);
@@ -136,8 +152,10 @@ impl Team {
         }
     }
 
-    /// `f` of each piece, in piece order; piece `k` runs on thread
-    /// `k % threads`.
+    /// `f` of each piece, in piece order. Thread `t` owns the `t`-th of
+    /// `threads` runs of consecutive pieces and does them first, in order;
+    /// then it claims those left, from the last (a helper the host has not
+    /// run yet, or a slower one, leaves its pieces to the others).
     pub fn map<P: Send, R: Send>(&self, pieces: Vec<P>, f: impl Fn(P) -> R + Sync) -> Vec<R> {
         if self.threads() == 1 || pieces.len() <= 1 {
             return pieces.into_iter().map(f).collect();
@@ -146,15 +164,21 @@ impl Team {
         let pieces: Vec<Mutex<Option<P>>> =
             pieces.into_iter().map(|p| Mutex::new(Some(p))).collect();
         let results: Vec<Mutex<Option<R>>> = (0..n).map(|_| Mutex::new(None)).collect();
+        let claimed: Vec<AtomicBool> = (0..n).map(|_| AtomicBool::new(false)).collect();
         let threads = self.threads();
-        self.run(&|t| {
-            for k in (t..n).step_by(threads) {
-                let piece = pieces[k].lock().unwrap_or_else(|e| e.into_inner()).take();
-                if let Some(p) = piece {
-                    let r = f(p);
-                    *results[k].lock().unwrap_or_else(|e| e.into_inner()) = Some(r);
-                }
+        let piece = |k: usize| {
+            if claimed[k].swap(true, Ordering::AcqRel) {
+                return;
             }
+            let p = pieces[k].lock().unwrap_or_else(|e| e.into_inner()).take();
+            if let Some(p) = p {
+                let r = f(p);
+                *results[k].lock().unwrap_or_else(|e| e.into_inner()) = Some(r);
+            }
+        };
+        self.run(&|t| {
+            (t * n / threads..(t + 1) * n / threads).for_each(piece);
+            (0..n).rev().for_each(piece);
         });
         results
             .into_iter()
@@ -203,8 +227,12 @@ fn helper(s: &Shared, index: usize) {
         if s.stop.load(Ordering::Acquire) {
             return;
         }
+        if !join_phase(s, seen) {
+            continue;
+        }
         // SAFETY: the caller wrote the job before the epoch we have seen,
-        // and clears it only after our `finished` below.
+        // and, as we joined before it closed the phase, clears it only after
+        // our `finished` below.
         let job = unsafe { *s.job.get() };
         if let Some(job) = job
             && let Err(p) = catch_unwind(AssertUnwindSafe(|| job(index)))
@@ -212,6 +240,24 @@ fn helper(s: &Shared, index: usize) {
             *s.panic.lock().unwrap_or_else(|e| e.into_inner()) = Some(p);
         }
         s.finished.fetch_add(1, Ordering::Release);
+    }
+}
+
+/// Joins the phase of `epoch` unless the caller has closed it (or started
+/// a later one).
+fn join_phase(s: &Shared, epoch: u64) -> bool {
+    let mut now = s.phase.load(Ordering::SeqCst);
+    loop {
+        if now >> 32 != epoch & 0xffff_ffff || now & CLOSED != 0 {
+            return false;
+        }
+        match s
+            .phase
+            .compare_exchange_weak(now, now + 1, Ordering::SeqCst, Ordering::SeqCst)
+        {
+            Ok(_) => return true,
+            Err(v) => now = v,
+        }
     }
 }
 
@@ -290,24 +336,40 @@ mod tests {
     }
 
     #[test]
-    fn every_thread_index_runs_once_per_phase() {
+    fn each_index_runs_at_most_once_per_phase_and_the_callers_always() {
         let team = Team::new(3);
+        let mut joined = 0;
         for _ in 0..1000 {
             let hits: Vec<AtomicUsize> = (0..3).map(|_| AtomicUsize::new(0)).collect();
             team.run(&|t| {
                 hits[t].fetch_add(1, Ordering::Relaxed);
+                std::thread::sleep(Duration::from_micros(20));
             });
-            assert!(hits.iter().all(|h| h.load(Ordering::Relaxed) == 1));
+            let hits: Vec<usize> = hits.iter().map(|h| h.load(Ordering::Relaxed)).collect();
+            assert_eq!(hits[0], 1);
+            assert!(hits.iter().all(|&h| h <= 1), "{hits:?}");
+            joined += hits[1] + hits[2];
         }
+        // The helpers spin between phases: they join (most, on an idle machine).
+        assert!(joined > 0, "helpers joined {joined} of 2000 phases");
     }
 
     #[test]
     fn a_helpers_panic_reaches_the_caller_and_the_team_goes_on() {
         let team = Team::new(2);
-        let r = catch_unwind(AssertUnwindSafe(|| {
-            team.run(&|t| assert_ne!(t, 1, "helper fails"));
-        }));
-        assert!(r.is_err());
+        // A helper joins a phase unless it comes after the caller's part.
+        let failed = (0..100).any(|_| {
+            let r = catch_unwind(AssertUnwindSafe(|| {
+                team.run(&|t| {
+                    if t == 0 {
+                        std::thread::sleep(Duration::from_millis(1));
+                    }
+                    assert_ne!(t, 1, "helper fails");
+                });
+            }));
+            r.is_err()
+        });
+        assert!(failed);
         assert_eq!(team.map(vec![1, 2], |x| x + 1), vec![2, 3]);
     }
 
