@@ -124,7 +124,7 @@ pub fn drift(
     };
     let (free_ps, wall_ps) = position.split_at_mut(n);
     let (free_vs, wall_vs) = velocity.split_at_mut(n);
-    let mut groups = free_ps
+    let groups = free_ps
         .chunks_mut(g)
         .zip(free_vs.chunks_mut(g))
         .zip(angular_velocity[..n].chunks_mut(g))
@@ -144,17 +144,10 @@ pub fn drift(
         });
     // The walls move in the same phase, a piece per thread.
     let per_wall_piece = wall_ps.len().div_ceil(team.threads()).max(1);
-    let mut walls = wall_ps
+    let walls = wall_ps
         .chunks_mut(per_wall_piece)
         .zip(wall_vs.chunks(per_wall_piece));
-    let mut pieces = Vec::with_capacity(team.threads());
-    loop {
-        let piece = (groups.next(), walls.next());
-        if piece.0.is_none() && piece.1.is_none() {
-            break;
-        }
-        pieces.push(piece);
-    }
+    let pieces = zip_longest(groups, walls);
     let domain = ctx.domain;
     let reports = team.map(pieces, |(group, walls)| {
         let mut report = group
@@ -173,6 +166,18 @@ pub fn drift(
     report.max_wall_speed = report.max_wall_speed.sqrt();
     report.max_displacement = report.max_displacement.map(f64::sqrt);
     report
+}
+
+/// The pairs `(a_k, b_k)` of two sequences, `None` where one has ended.
+fn zip_longest<A, B>(
+    mut a: impl Iterator<Item = A>,
+    mut b: impl Iterator<Item = B>,
+) -> Vec<(Option<A>, Option<B>)> {
+    std::iter::from_fn(|| match (a.next(), b.next()) {
+        (None, None) => None,
+        pair => Some(pair),
+    })
+    .collect()
 }
 
 /// [`drift`] of a group of consecutive chunks from `first_chunk` on: first
