@@ -427,6 +427,23 @@ impl NeighbourList {
             .for_each(|p| *p = HistoryPool::default());
     }
 
+    /// Whether the rows fit `slot` (from 0, non-decreasing, to its length)
+    /// and every history slot lies in its pool, the pools being per block
+    /// of `block` free spheres.
+    pub fn slots_fit_pools(&self, block: usize) -> bool {
+        let rows = &self.row_start;
+        block > 0
+            && rows.first().is_some_and(|&e| e == 0)
+            && rows.last().is_some_and(|&e| e as usize == self.slot.len())
+            && rows.windows(2).all(|w| w[0] <= w[1])
+            && rows.windows(2).enumerate().all(|(i, w)| {
+                let pool = self.pools.get(i / block);
+                self.slot[w[0] as usize..w[1] as usize]
+                    .iter()
+                    .all(|&s| s == NO_HISTORY || pool.is_some_and(|p| (s as usize) < p.slots.len()))
+            })
+    }
+
     /// Regroups the history pools and last contacts of a list laid out in
     /// blocks of `old_block` free spheres into blocks of `new_block` (a
     /// checkpoint written with another [`FORCE_BLOCK`]); each pair keeps its
@@ -434,19 +451,7 @@ impl NeighbourList {
     /// (the consistency check then names it).
     pub fn regroup(&mut self, old_block: usize, new_block: usize) {
         let n_dyn = self.row_start.len().saturating_sub(1);
-        let fits = old_block > 0
-            && new_block > 0
-            && self
-                .row_start
-                .last()
-                .is_some_and(|&e| e as usize == self.slot.len())
-            && (0..n_dyn).all(|i| {
-                let pool = self.pools.get(i / old_block);
-                self.slot[self.row(i)]
-                    .iter()
-                    .all(|&s| s == NO_HISTORY || pool.is_some_and(|p| (s as usize) < p.slots.len()))
-            });
-        if old_block == new_block || !fits {
+        if old_block == new_block || new_block == 0 || !self.slots_fit_pools(old_block) {
             return;
         }
         let old_pools = std::mem::take(&mut self.pools);

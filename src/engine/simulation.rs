@@ -6,7 +6,7 @@ use super::contact::{ContactHistory, ContactLaw, ContactModel};
 use super::counters::{Laps, StepCounters};
 use super::forces::{ForceReport, compute_contact_forces};
 use super::integrator::{IntegrationReport, StepContext, drift};
-use super::neighbours::{FLOOR, FORCE_BLOCK, NO_HISTORY, NeighbourList};
+use super::neighbours::{FLOOR, FORCE_BLOCK, NeighbourList};
 use super::parameters::StepParameters;
 use super::particles::{Bodies, Vec3};
 use super::stability::{Instability, arr};
@@ -149,16 +149,8 @@ impl Simulation {
         let ok = nl.slot.len() == pairs
             && nl.pools.len() == blocks
             && nl.row_start.len() == nd + 1
-            && nl.row_start.first().is_some_and(|&e| e == 0)
-            && nl.row_start.last().is_some_and(|&e| e as usize == pairs)
-            && nl.row_start.windows(2).all(|w| w[0] <= w[1])
             && nl.partner.iter().all(|&j| (j as usize) < n)
-            && nl.row_start.windows(2).enumerate().all(|(i, w)| {
-                let pool = &nl.pools[i / FORCE_BLOCK];
-                nl.slot[w[0] as usize..w[1] as usize]
-                    .iter()
-                    .all(|&s| s == NO_HISTORY || (s as usize) < pool.slots.len())
-            })
+            && nl.slots_fit_pools(FORCE_BLOCK)
             && nl.pools.iter().all(|p| {
                 p.free.len() <= p.slots.len()
                     && p.free.iter().all(|&s| (s as usize) < p.slots.len())
