@@ -421,10 +421,14 @@ impl Runner {
         let mut result = Ok(true);
         while left > 0 && matches!(result, Ok(true)) {
             let n = left.min(BLOCK_STEPS);
-            let mut block = || self.step_block(n, steps, &mut on_frame, checkpoint.as_ref());
+            let mut block = || {
+                let stepping_s = self.wall_time;
+                let result = self.step_block(n, steps, &mut on_frame, checkpoint.as_ref());
+                (result, self.wall_time - stepping_s)
+            };
             result = match &mut tuner {
                 Some(t) => t.run_block(n, block),
-                None => block(),
+                None => block().0,
             };
             left -= n;
         }

@@ -3,6 +3,11 @@
 //! each has [`TRIALS`] timings, then the pool with the lower median time
 //! per step ([`ALL_CORES_BELOW`]) takes every block until the next round of trials,
 //! [`RETRIAL_AFTER_S`] of wall time later (the machine's load changes).
+//! A block's time is its steps' alone: frames and checkpoints are left out,
+//! since a frame every 480 steps fell in every all-cores trial block of
+//! 250 (frames at 480, 960, 1440 in blocks 1, 3, 5) and made the all-cores
+//! pool time ~30 % slower than it stepped, so the default cell ran on one
+//! thread where `--threads 2` was 1.27x faster (session 16).
 //! A step's results do not depend on the thread count (fixed blocks, sums
 //! in a fixed order), so switching pools keeps every bit.
 
@@ -115,16 +120,15 @@ impl ThreadTuner {
     }
 
     /// Runs `block` (`steps` steps) on one thread or on the current pool,
-    /// as the rounds choose, and times it.
-    pub fn run_block<R: Send>(&mut self, steps: u64, block: impl FnOnce() -> R + Send) -> R {
+    /// as the rounds choose. The block returns its result and the seconds
+    /// its steps took, leaving out frames and checkpoints: that is its time.
+    pub fn run_block<R: Send>(&mut self, steps: u64, block: impl FnOnce() -> (R, f64) + Send) -> R {
         let k = self.rounds.next(self.start.elapsed().as_secs_f64());
-        let t = Instant::now();
-        let result = if k == 0 {
+        let (result, seconds) = if k == 0 {
             self.single.install(block)
         } else {
             block()
         };
-        let seconds = t.elapsed().as_secs_f64();
         let now = self.start.elapsed().as_secs_f64();
         self.rounds.record(k, seconds / steps.max(1) as f64, now);
         self.steps_on[k] += steps;

@@ -107,3 +107,42 @@ fn steps_switching_between_1_and_2_threads_give_the_1_thread_state() {
         "a run switching threads differs from the 1-thread run"
     );
 }
+
+/// The tuner times a block's steps alone: a frame that takes 0.3 s (here a
+/// sleep in the frame callback; in a recorded run, logging) is not counted.
+/// Frames every 481 steps fall in the 2-thread trial blocks of 250 steps
+/// (steps 481, 962, 1443 in blocks 1, 3, 5), so counting them would add ~1.2 ms a step to that
+/// median, where a step of this 1.8k cell takes tens of µs.
+#[test]
+fn the_thread_tuner_leaves_frames_out_of_a_block_time() {
+    let s = Scenario::load(
+        Path::new("scenarios/couette.toml"),
+        &["seed=7".into(), "packing.growth_steps=500".into()],
+    )
+    .unwrap();
+    let steps = 2 * TRIALS as u64 * BLOCK_STEPS;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    let how = pool.install(|| {
+        let mut r = Runner::new(s, None).unwrap();
+        assert_eq!(r.cadence().0, 481, "frames every 481 steps");
+        r.set_thread_tuner(ThreadTuner::new(2).unwrap());
+        let summary = r
+            .run_steps(steps, |_| {
+                std::thread::sleep(std::time::Duration::from_millis(300))
+            })
+            .unwrap();
+        summary.thread_choice.expect("the tuner reports its choice")
+    });
+    // "chosen while running: 1 thread A us/step, 2 threads B us/step; ..."
+    let us_per_step: Vec<f64> = how
+        .split(" us/step")
+        .filter_map(|part| part.rsplit(' ').next()?.parse().ok())
+        .collect();
+    assert_eq!(us_per_step.len(), 2, "{how}");
+    for us in us_per_step {
+        assert!(us < 600.0, "a block's time counts its frames: {how}");
+    }
+}
