@@ -124,24 +124,18 @@ pub fn drift(
     };
     let (free_ps, wall_ps) = position.split_at_mut(n);
     let (free_vs, wall_vs) = velocity.split_at_mut(n);
-    let groups = free_ps
-        .chunks_mut(g)
-        .zip(free_vs.chunks_mut(g))
-        .zip(angular_velocity[..n].chunks_mut(g))
-        .zip(image[..n].chunks_mut(g))
-        .zip(build_position[..n].chunks(g))
+    let free = ChunkSlices {
+        ps: free_ps,
+        vs: free_vs,
+        ws: &mut angular_velocity[..n],
+        ims: &mut image[..n],
+        p0s: &build_position[..n],
+    };
+    let groups = free
+        .chunks(g)
         .zip(incoming.chunks_mut(per_task))
         .enumerate()
-        .map(|(t, (((((ps, vs), ws), ims), p0s), group))| {
-            let spheres = ChunkSlices {
-                ps,
-                vs,
-                ws,
-                ims,
-                p0s,
-            };
-            (t * per_task, spheres, group)
-        });
+        .map(|(t, (spheres, group))| (t * per_task, spheres, group));
     // The walls move in the same phase, a piece per thread.
     let per_wall_piece = wall_ps.len().div_ceil(team.threads()).max(1);
     let walls = wall_ps
@@ -189,29 +183,11 @@ fn drift_group(
     shared: &DriftShared,
 ) -> IntegrationReport {
     index_group(shared.contacts_partners, first_chunk, incoming);
-    let c = SPHERE_CHUNK;
-    let ChunkSlices {
-        ps,
-        vs,
-        ws,
-        ims,
-        p0s,
-    } = spheres;
-    ps.chunks_mut(c)
-        .zip(vs.chunks_mut(c))
-        .zip(ws.chunks_mut(c))
-        .zip(ims.chunks_mut(c))
-        .zip(p0s.chunks(c))
+    spheres
+        .chunks(SPHERE_CHUNK)
         .zip(incoming.iter())
         .enumerate()
-        .map(|(q, (((((ps, vs), ws), ims), p0s), from_partners))| {
-            let chunk = ChunkSlices {
-                ps,
-                vs,
-                ws,
-                ims,
-                p0s,
-            };
+        .map(|(q, (chunk, from_partners))| {
             drift_chunk(first_chunk + q, chunk, from_partners, shared)
         })
         .fold(IntegrationReport::default(), IntegrationReport::merge)
@@ -250,6 +226,29 @@ struct ChunkSlices<'a> {
     ws: &'a mut [Vec3],
     ims: &'a mut [[i32; 3]],
     p0s: &'a [Vec3],
+}
+
+impl<'a> ChunkSlices<'a> {
+    /// The arrays cut into runs of `size` spheres (the last may be shorter).
+    fn chunks(self, size: usize) -> impl Iterator<Item = ChunkSlices<'a>> {
+        let Self {
+            ps,
+            vs,
+            ws,
+            ims,
+            p0s,
+        } = self;
+        let runs = ps.chunks_mut(size).zip(vs.chunks_mut(size));
+        let runs = runs.zip(ws.chunks_mut(size)).zip(ims.chunks_mut(size));
+        runs.zip(p0s.chunks(size))
+            .map(|((((ps, vs), ws), ims), p0s)| Self {
+                ps,
+                vs,
+                ws,
+                ims,
+                p0s,
+            })
+    }
 }
 
 /// [`drift`] of chunk `chunk` (spheres `chunk * SPHERE_CHUNK ..`).
