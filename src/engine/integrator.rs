@@ -22,18 +22,30 @@ fn move_walls(ps: &mut [Vec3], vs: &[Vec3], domain: &Domain, dt: f64) -> f64 {
         hi[a] = domain.lo[a] + domain.lengths[a];
     }
     let no_wrap = BoxLanes::new(&lo, &hi);
-    let mut fastest: f64 = 0.0;
-    for (p, v) in ps.iter_mut().zip(vs) {
-        fastest = fastest.max(v.norm_squared());
+    // Branch-free with four running maxima, as `advance_spheres` (one
+    // `f64::max` chain cost ~12 cycles a wall sphere); the rare wrap in a
+    // second pass.
+    let mut fastest = [0.0f64; 4];
+    let mut all_in = BoxLanes::ALL;
+    for (k, (p, v)) in ps.iter_mut().zip(vs).enumerate() {
+        let v2 = v.norm_squared();
+        let m = &mut fastest[k % 4];
+        *m = if v2 > *m { v2 } else { *m };
         *p += v * dt;
-        if !BoxLanes::all(no_wrap.inside(p, 0.0)) {
-            let mut image = [0; 3];
-            // Walls are not sheared through y: the imposed velocity stays.
-            let mut v_image = *v;
-            domain.wrap(p, &mut v_image, &mut image);
+        all_in &= no_wrap.inside(p, 0.0);
+    }
+    if !BoxLanes::all(all_in) {
+        for (p, v) in ps.iter_mut().zip(vs) {
+            if !BoxLanes::all(no_wrap.inside(p, 0.0)) {
+                let mut image = [0; 3];
+                // Walls are not sheared through y: the imposed velocity stays.
+                let mut v_image = *v;
+                domain.wrap(p, &mut v_image, &mut image);
+            }
         }
     }
-    fastest
+    let [a, b, c, d] = fastest;
+    a.max(b).max(c.max(d))
 }
 
 /// Spheres per drift chunk: the force blocks, so that chunk c receives the
