@@ -1,5 +1,5 @@
 //! The thread count of a run chosen while it runs (issue 14): blocks of
-//! steps go alternately to a 1-thread pool and to the all-cores pool until
+//! steps go alternately to one thread and to the all-cores team until
 //! each has [`TRIALS`] timings, then the pool with the lower median time
 //! per step ([`ALL_CORES_BELOW`]) takes every block until the next round of trials,
 //! [`RETRIAL_AFTER_S`] of wall time later (the machine's load changes).
@@ -93,9 +93,8 @@ fn median(v: &[f64]) -> f64 {
     }
 }
 
-/// The choice between a 1-thread pool and the all-cores pool the run is in.
+/// The choice between one thread and the all-cores pool the run is in.
 pub struct ThreadTuner {
-    single: rayon::ThreadPool,
     /// Threads of the pool the run is in.
     cores: usize,
     rounds: TrialRounds,
@@ -106,26 +105,30 @@ pub struct ThreadTuner {
 
 impl ThreadTuner {
     /// A tuner for a run inside a pool of `cores` threads (`cores` >= 2).
-    /// The all-cores blocks run in that pool itself: a block sent to a
-    /// second all-cores pool left the first pool's thread waiting beside
-    /// its workers, and timed ~1.6x slower than `--threads 2`.
-    pub fn new(cores: usize) -> Result<Self, rayon::ThreadPoolBuildError> {
-        Ok(Self {
-            single: rayon::ThreadPoolBuilder::new().num_threads(1).build()?,
+    /// Both widths run on the calling thread: the all-cores blocks with its
+    /// team, the 1-thread blocks with the team of one
+    /// ([`crate::engine::team::one_thread`]). A block sent to another pool
+    /// left this pool's thread waiting beside it (rayon's cross-pool
+    /// `install`): as a second all-cores pool it timed ~1.6x slower than
+    /// `--threads 2`; as a 1-thread pool it spun on the second core, and a
+    /// recorded default run that chose one thread took 1.1-1.2x the wall
+    /// time of `--threads 1` (session 16).
+    pub fn new(cores: usize) -> Self {
+        Self {
             cores,
             rounds: TrialRounds::default(),
             start: Instant::now(),
             steps_on: [0, 0],
-        })
+        }
     }
 
-    /// Runs `block` (`steps` steps) on one thread or on the current pool,
-    /// as the rounds choose. The block returns its result and the seconds
-    /// its steps took, leaving out frames and checkpoints: that is its time.
+    /// Runs `block` (`steps` steps) on one thread or on all cores, as the
+    /// rounds choose. The block returns its result and the seconds its
+    /// steps took, leaving out frames and checkpoints: that is its time.
     pub fn run_block<R: Send>(&mut self, steps: u64, block: impl FnOnce() -> (R, f64) + Send) -> R {
         let k = self.rounds.next(self.start.elapsed().as_secs_f64());
         let (result, seconds) = if k == 0 {
-            self.single.install(block)
+            crate::engine::team::one_thread(block)
         } else {
             block()
         };

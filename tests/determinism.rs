@@ -91,7 +91,7 @@ fn steps_switching_between_1_and_2_threads_give_the_1_thread_state() {
     });
     let switched = pool(2).install(|| {
         let mut r = Runner::new(s.clone(), None).unwrap();
-        r.set_thread_tuner(ThreadTuner::new(2).unwrap());
+        r.set_thread_tuner(ThreadTuner::new(2));
         let summary = r.run_steps(steps, |_| {}).unwrap();
         let how = summary.thread_choice.expect("the tuner reports its choice");
         assert!(
@@ -128,7 +128,7 @@ fn the_thread_tuner_leaves_frames_out_of_a_block_time() {
     let how = pool.install(|| {
         let mut r = Runner::new(s, None).unwrap();
         assert_eq!(r.cadence().0, 481, "frames every 481 steps");
-        r.set_thread_tuner(ThreadTuner::new(2).unwrap());
+        r.set_thread_tuner(ThreadTuner::new(2));
         let summary = r
             .run_steps(steps, |_| {
                 std::thread::sleep(std::time::Duration::from_millis(300))

@@ -485,8 +485,7 @@ fn thread_choice(threads: Option<usize>) -> Result<(Option<usize>, Option<Thread
         eprintln!("granular: 1 worker thread (1 core; --threads to choose)");
         return Ok((Some(1), None));
     }
-    let tuner = ThreadTuner::new(cores)
-        .map_err(|e| CliError::BadArgument(format!("worker threads ({cores} cores): {e}")))?;
+    let tuner = ThreadTuner::new(cores);
     eprintln!(
         "granular: steps on 1 or {cores} threads, whichever steps faster, timed while \
          running (--threads to choose)"

@@ -294,12 +294,20 @@ fn next_epoch(s: &Shared, seen: u64) -> u64 {
 
 thread_local! {
     static TEAM: RefCell<Option<Team>> = const { RefCell::new(None) };
+    /// This thread's team of one (no helpers), for [`one_thread`].
+    static SOLO: Team = Team::new(1);
+    /// Whether [`with_team`] gives the team of one ([`one_thread`]).
+    static ALONE: Cell<bool> = const { Cell::new(false) };
 }
 
 /// Runs `f` with this thread's team for the current rayon pool's width
-/// (at most the machine's cores), made on first use.
+/// (at most the machine's cores), made on first use; inside
+/// [`one_thread`], the team of one.
 pub fn with_team<R>(f: impl FnOnce(&Team) -> R) -> R {
     static CORES: OnceLock<usize> = OnceLock::new();
+    if ALONE.get() {
+        return SOLO.with(f);
+    }
     let cores = *CORES.get_or_init(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let threads = rayon::current_num_threads().min(cores).max(1);
     TEAM.with(|cell| {
@@ -318,6 +326,20 @@ pub fn with_team<R>(f: impl FnOnce(&Team) -> R) -> R {
             None => f(&Team::new(1)),
         }
     })
+}
+
+/// Runs `f` on this thread alone: every [`with_team`] inside it gets the
+/// team of one, and this thread's wider team (if any) stays parked. Unlike
+/// a 1-thread rayon pool's `install`, no other thread waits (or spins) for it.
+pub fn one_thread<R>(f: impl FnOnce() -> R) -> R {
+    struct Restore(bool);
+    impl Drop for Restore {
+        fn drop(&mut self) {
+            ALONE.set(self.0);
+        }
+    }
+    let _restore = Restore(ALONE.replace(true));
+    f()
 }
 
 #[cfg(test)]
