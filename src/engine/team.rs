@@ -402,4 +402,33 @@ mod tests {
         std::thread::sleep(Duration::from_micros(2 * YIELD_US + 2000));
         assert_eq!(team.map(vec![3, 4], |x| 2 * x), vec![6, 8]);
     }
+
+    /// Inside `one_thread` every `with_team` (nested too) is the team of
+    /// one, on the calling thread; after it, the pool's width again.
+    #[test]
+    fn one_thread_gives_the_team_of_one_then_the_pool_width() {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        pool.install(|| {
+            let wide = with_team(|t| t.threads());
+            assert_eq!(wide, 2.min(cores));
+            let caller = std::thread::current().id();
+            let inside = one_thread(|| {
+                let ids = with_team(|t| t.map(vec![0, 1, 2], |_| std::thread::current().id()));
+                assert!(
+                    ids.iter().all(|&id| id == caller),
+                    "a piece left the thread"
+                );
+                (
+                    with_team(|t| t.threads()),
+                    one_thread(|| with_team(|t| t.threads())),
+                )
+            });
+            assert_eq!(inside, (1, 1));
+            assert_eq!(with_team(|t| t.threads()), wide);
+        });
+    }
 }
