@@ -3,11 +3,11 @@
 //! each has [`TRIALS`] timings, then the pool with the lower median time
 //! per step ([`ALL_CORES_BELOW`]) takes every block until the next round of trials,
 //! [`RETRIAL_AFTER_S`] of wall time later (the machine's load changes).
-//! A block's time is its steps' alone: frames and checkpoints are left out,
-//! since a frame every 480 steps fell in every all-cores trial block of
-//! 250 (frames at 480, 960, 1440 in blocks 1, 3, 5) and made the all-cores
-//! pool time ~30 % slower than it stepped, so the default cell ran on one
-//! thread where `--threads 2` was 1.27x faster (session 16).
+//! A block's time is its steps' alone: frames and checkpoints are left out.
+//! The default cell records a frame every 481 steps, which fell in every
+//! all-cores trial block of 250 (steps 481, 962, 1443 in blocks 1, 3, 5)
+//! and made all cores time ~30 % slower than they stepped, so the cell ran
+//! on one thread where `--threads 2` was ~1.25x faster (session 16).
 //! A step's results do not depend on the thread count (fixed blocks, sums
 //! in a fixed order), so switching pools keeps every bit.
 
