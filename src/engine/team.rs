@@ -164,12 +164,9 @@ impl Team {
         let pieces: Vec<Mutex<Option<P>>> =
             pieces.into_iter().map(|p| Mutex::new(Some(p))).collect();
         let results: Vec<Mutex<Option<R>>> = (0..n).map(|_| Mutex::new(None)).collect();
-        let claimed: Vec<AtomicBool> = (0..n).map(|_| AtomicBool::new(false)).collect();
         let threads = self.threads();
+        // A piece is claimed by taking it: a later taker finds `None`.
         let piece = |k: usize| {
-            if claimed[k].swap(true, Ordering::AcqRel) {
-                return;
-            }
             let p = pieces[k].lock().unwrap_or_else(|e| e.into_inner()).take();
             if let Some(p) = p {
                 let r = f(p);
