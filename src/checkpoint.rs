@@ -27,6 +27,9 @@ pub const MAGIC: &[u8; 8] = b"GRANCKPT";
 /// 6: history pools per block of [`FORCE_BLOCK`] (128) free spheres; format 5
 /// (the same structs, blocks of 256) is read and regrouped.
 pub const FORMAT_VERSION: u32 = 6;
+/// The older version still read: its pools are regrouped from blocks of
+/// [`FORCE_BLOCK_OF_FORMAT_5`].
+const FORMAT_REGROUPED: u32 = 5;
 
 /// Why a checkpoint could not be written or read.
 #[derive(Debug, thiserror::Error)]
@@ -148,7 +151,7 @@ pub fn decode(path: &Path, bytes: &[u8]) -> Result<CheckpointState, CheckpointEr
     let found = r.u32("format version")?;
     let writer_len = r.u32("crate version length")? as usize;
     let writer = String::from_utf8_lossy(r.take(writer_len, "crate version")?).into_owned();
-    if found != FORMAT_VERSION && found != 5 {
+    if found != FORMAT_VERSION && found != FORMAT_REGROUPED {
         return Err(CheckpointError::Version {
             path: path.to_owned(),
             found,
@@ -177,7 +180,7 @@ pub fn decode(path: &Path, bytes: &[u8]) -> Result<CheckpointState, CheckpointEr
             path: path.to_owned(),
             message: e.to_string(),
         })?;
-    if found == 5 {
+    if found == FORMAT_REGROUPED {
         let list = &mut state.sim.neighbours;
         list.regroup(FORCE_BLOCK_OF_FORMAT_5, FORCE_BLOCK);
     }

@@ -7,17 +7,25 @@ use granular::scenarios::build;
 use granular::thread_tuner::{BLOCK_STEPS, TRIALS, ThreadTuner};
 use std::path::Path;
 
-fn short_couette(seed: u64, threads: usize) -> Simulation {
-    let s = Scenario::load(
+/// The default Couette cell with `seed` and a short packing.
+fn couette(seed: u64) -> Scenario {
+    Scenario::load(
         Path::new("scenarios/couette.toml"),
         &[format!("seed={seed}"), "packing.growth_steps=500".into()],
     )
-    .unwrap();
-    let pool = rayon::ThreadPoolBuilder::new()
+    .unwrap()
+}
+
+fn pool(threads: usize) -> rayon::ThreadPool {
+    rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
-        .unwrap();
-    pool.install(|| {
+        .unwrap()
+}
+
+fn short_couette(seed: u64, threads: usize) -> Simulation {
+    let s = couette(seed);
+    pool(threads).install(|| {
         let mut sim = build(&s).unwrap().simulation;
         sim.run_for(0.1).unwrap();
         sim
@@ -72,18 +80,8 @@ fn same_seed_twice_is_identical_and_seeds_differ() {
 /// 1-thread run, bit for bit.
 #[test]
 fn steps_switching_between_1_and_2_threads_give_the_1_thread_state() {
-    let s = Scenario::load(
-        Path::new("scenarios/couette.toml"),
-        &["seed=7".into(), "packing.growth_steps=500".into()],
-    )
-    .unwrap();
+    let s = couette(7);
     let steps = (2 * TRIALS as u64 + 2) * BLOCK_STEPS;
-    let pool = |n| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build()
-            .unwrap()
-    };
     let one = pool(1).install(|| {
         let mut r = Runner::new(s.clone(), None).unwrap();
         r.run_steps(steps, |_| {}).unwrap();
@@ -115,17 +113,9 @@ fn steps_switching_between_1_and_2_threads_give_the_1_thread_state() {
 /// median, where a step of this 1.8k cell takes tens of µs.
 #[test]
 fn the_thread_tuner_leaves_frames_out_of_a_block_time() {
-    let s = Scenario::load(
-        Path::new("scenarios/couette.toml"),
-        &["seed=7".into(), "packing.growth_steps=500".into()],
-    )
-    .unwrap();
+    let s = couette(7);
     let steps = 2 * TRIALS as u64 * BLOCK_STEPS;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(2)
-        .build()
-        .unwrap();
-    let how = pool.install(|| {
+    let how = pool(2).install(|| {
         let mut r = Runner::new(s, None).unwrap();
         assert_eq!(r.cadence().0, 481, "frames every 481 steps");
         r.set_thread_tuner(ThreadTuner::new(2));
