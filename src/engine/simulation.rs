@@ -194,15 +194,19 @@ impl Simulation {
         self.needs_rebuild = false;
     }
 
-    /// Renumbers the free spheres in cell order (z slowest, then y, then x,
-    /// cells of edge `2 R_max + skin`) so that spheres close in space are close
-    /// in memory; wall spheres keep their indices. Shear mixes x quickly but
-    /// y and z only by diffusion, so the order stays local for long; with z
-    /// slowest the neighbours of a sphere lie within three z-layers of the
-    /// thin gap (`3 ny nx` cells), not three y-layers of the wide x-z plane. The
-    /// permutation depends only on the positions (not on the thread count);
-    /// intruder indices are remapped. Contact histories are cleared: call it
-    /// when they are empty (after packing).
+    /// Renumbers the free spheres in cell order (cells of edge
+    /// `2 R_max + skin`) so that spheres close in space are close in memory;
+    /// wall spheres keep their indices. x, the flow direction, is fastest:
+    /// shear mixes x quickly but y and z only by diffusion, so the order
+    /// stays local for long. The slowest axis is the longer of the box's y
+    /// (wall-sphere centres included) and z (z on a tie): a sphere's neighbours then lie within three layers of the
+    /// fewest cells, and a split of the order into threads' runs cuts the
+    /// cell across its longest axis. Couette 1k (16 d gap, 8 d depth), y
+    /// slowest against z: 1.16x on 2 threads, 1.09x CPU on 1; 30k (32 d
+    /// depth), y against z: 0.65x on 2 threads. The permutation depends only
+    /// on the positions and the box (not on the thread count); intruder
+    /// indices are remapped. Contact histories are cleared: call it when
+    /// they are empty (after packing).
     pub fn sort_free_spheres_by_cell(&mut self) {
         let n = self.n_dynamic();
         let b = &self.bodies;
@@ -215,9 +219,14 @@ impl Simulation {
             if k <= 0.0 { 0 } else { (k as usize).min(m - 1) }
         };
         let ny = cells(1);
+        let (slow, middle) = if domain.lengths[1] > domain.lengths[2] {
+            ((1, ny), (2, nz))
+        } else {
+            ((2, nz), (1, ny))
+        };
         let key = |i: usize| {
             let p = &b.position[i];
-            (cell(p, 2, nz) * ny + cell(p, 1, ny)) * nx + cell(p, 0, nx)
+            (cell(p, slow.0, slow.1) * middle.1 + cell(p, middle.0, middle.1)) * nx + cell(p, 0, nx)
         };
         let mut order: Vec<usize> = (0..n).collect();
         order.sort_by_key(|&i| key(i)); // stable: ties keep their order
