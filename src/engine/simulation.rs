@@ -199,14 +199,15 @@ impl Simulation {
     /// wall spheres keep their indices. x, the flow direction, is fastest:
     /// shear mixes x quickly but y and z only by diffusion, so the order
     /// stays local for long. The slowest axis is the longer of the box's y
-    /// (wall-sphere centres included) and z (z on a tie): a sphere's neighbours then lie within three layers of the
-    /// fewest cells, and a split of the order into threads' runs cuts the
-    /// cell across its longest axis. Couette 1k (16 d gap, 8 d depth), y
-    /// slowest against z: 1.16x on 2 threads, 1.09x CPU on 1; 30k (32 d
-    /// depth), y against z: 0.65x on 2 threads. The permutation depends only
-    /// on the positions and the box (not on the thread count); intruder
-    /// indices are remapped. Contact histories are cleared: call it when
-    /// they are empty (after packing).
+    /// (wall-sphere centres included) and z, z on a tie: a sphere's
+    /// neighbours then lie within three layers of the fewest cells, and a
+    /// split of the order into threads' runs cuts the cell across its
+    /// longest axis. Couette 1k (16 d gap, 8 d depth), y slowest against z:
+    /// 1.16x on 2 threads, 1.09x CPU on 1; 30k (32 d depth), y against z:
+    /// 0.65x on 2 threads. The permutation depends only on the positions and
+    /// the box (not on the thread count); intruder indices are remapped.
+    /// Contact histories are cleared: call it when they are empty (after
+    /// packing).
     pub fn sort_free_spheres_by_cell(&mut self) {
         let n = self.n_dynamic();
         let b = &self.bodies;
