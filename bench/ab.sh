@@ -4,7 +4,9 @@
 # medians of particle_steps_per_s (the machine is shared: alternate, repeat).
 # With METRIC=cpu, the figure per CPU second of the stepping thread
 # (meaningful for --threads 1; ignores time lost to other processes).
-# Usage: [METRIC=cpu] bench/ab.sh BIN_A BIN_B REPS ARGS...
+# With METRIC=quiet, the rate of each run's 10th-percentile run of steps
+# (the quiet_steps_per_s line: a shared host's bursts left out, any thread count).
+# Usage: [METRIC=cpu|quiet] bench/ab.sh BIN_A BIN_B REPS ARGS...
 set -euo pipefail
 a=$1; b=$2; reps=$3; shift 3
 ra=(); rb=()
@@ -14,6 +16,8 @@ for ((k = 0; k < reps; k++)); do
     out=$("$bin" bench "$@")
     if [[ ${METRIC:-wall} == cpu ]]; then
       r=$(awk '/^thread_cpu_s/ {print $6}' <<<"$out" | tr -d ')')
+    elif [[ ${METRIC:-wall} == quiet ]]; then
+      r=$(awk '/^quiet_steps_per_s/ {print $2}' <<<"$out")
     else
       r=$(awk '/^particle_steps_per_s/ {print $2}' <<<"$out")
     fi

@@ -74,6 +74,33 @@ pub struct BenchReport {
     pub bed_height: Option<f64>,
     /// Seconds of the timed steps per phase.
     pub phases: crate::engine::counters::StepCounters,
+    /// Particle-steps per second of the quietest runs of steps: the timed
+    /// steps cut into [`QUIET_WINDOWS`] equal runs, the 10th-percentile run's
+    /// rate (a shared host's bursts left out; rebuilds stay in each run).
+    pub quiet_particle_steps_per_second: f64,
+}
+
+/// Runs of steps in [`BenchReport::quiet_particle_steps_per_second`].
+pub const QUIET_WINDOWS: usize = 20;
+
+/// (particles x steps) per second of the 10th-percentile run of `step_seconds`
+/// cut into `windows` equal runs (the last steps, fewer than a run, left out).
+fn quiet_rate(step_seconds: &[f64], particles: usize, windows: usize) -> f64 {
+    let per = (step_seconds.len() / windows.max(1)).max(1);
+    let mut runs: Vec<f64> = step_seconds
+        .chunks_exact(per)
+        .map(|c| c.iter().sum())
+        .collect();
+    if runs.is_empty() {
+        return 0.0;
+    }
+    runs.sort_by(f64::total_cmp);
+    let t = runs[runs.len() / 10];
+    if t > 0.0 {
+        (particles * per) as f64 / t
+    } else {
+        0.0
+    }
 }
 
 impl std::fmt::Display for BenchReport {
@@ -87,6 +114,11 @@ impl std::fmt::Display for BenchReport {
             f,
             "particle_steps_per_s {:.4e}",
             self.particle_steps_per_second
+        )?;
+        writeln!(
+            f,
+            "quiet_steps_per_s    {:.4e}  (particle-steps/s, 10th-percentile run of {QUIET_WINDOWS})",
+            self.quiet_particle_steps_per_second
         )?;
         writeln!(
             f,
@@ -142,11 +174,14 @@ pub fn run(s: &Scenario, opt: &BenchOptions) -> Result<BenchReport, BenchError> 
     let rebuilds0 = sim.neighbours.rebuilds;
     sim.counters.reset();
     let mut seconds = 0.0;
+    let mut step_seconds = Vec::with_capacity(opt.steps as usize);
     let cpu0 = thread_cpu_seconds();
     for k in 1..=opt.steps {
         let t0 = Instant::now();
         timed_step(&mut sim)?;
-        seconds += t0.elapsed().as_secs_f64();
+        let dt = t0.elapsed().as_secs_f64();
+        seconds += dt;
+        step_seconds.push(dt);
         if let Some(z) = &mut sampler
             && k > opt.profile_skip_steps
             && (k - opt.profile_skip_steps).is_multiple_of(opt.sample_every.max(1))
@@ -177,6 +212,7 @@ pub fn run(s: &Scenario, opt: &BenchOptions) -> Result<BenchReport, BenchError> 
         } else {
             0.0
         },
+        quiet_particle_steps_per_second: quiet_rate(&step_seconds, all, QUIET_WINDOWS),
         thread_cpu_seconds: cpu,
         peak_rss_kib: peak_rss_kib(),
         state_hash: state_hash(&sim),
@@ -456,5 +492,29 @@ impl ZoneSampler {
         }
         self.count.iter_mut().for_each(|c| *c = 0.0);
         self.sums.iter_mut().for_each(|s| *s = [0.0; 6]);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::quiet_rate;
+
+    #[test]
+    fn the_quiet_rate_leaves_the_bursts_out_and_keeps_each_runs_steps() {
+        // 40 steps of 1 ms, two of them 1 s (a burst); 20 runs of 2 steps.
+        let mut steps = vec![1e-3; 40];
+        steps[7] = 1.0;
+        steps[30] = 1.0;
+        let rate = quiet_rate(&steps, 10, 20);
+        assert!((rate - 10.0 * 2.0 / 2e-3).abs() < 1e-6, "{rate}");
+        // A slow step inside every run counts in each: 10 runs of 4, one 5 ms step each.
+        let steps: Vec<f64> = (0..40)
+            .map(|k| if k % 4 == 0 { 5e-3 } else { 1e-3 })
+            .collect();
+        let rate = quiet_rate(&steps, 10, 10);
+        assert!((rate - 10.0 * 4.0 / 8e-3).abs() < 1e-6, "{rate}");
+        // Fewer steps than runs: one step a run, the 10th percentile of 5 is the fastest.
+        assert!((quiet_rate(&[3e-3, 1e-3, 2e-3, 4e-3, 5e-3], 1, 20) - 1e3).abs() < 1e-9);
+        assert_eq!(quiet_rate(&[], 1, 20), 0.0);
     }
 }
