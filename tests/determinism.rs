@@ -136,3 +136,29 @@ fn the_thread_tuner_leaves_frames_out_of_a_block_time() {
         assert!(us < 600.0, "a block's time counts its frames: {how}");
     }
 }
+
+/// The dense annulus bed: its few force blocks hold uneven work (the bottom
+/// ones most contacts), so on 2 and 3 threads they are handed out one by one
+/// and taken from the ends of the runs; the state stays the 1-thread one.
+#[test]
+fn the_dense_annulus_gives_the_same_state_on_1_2_and_3_threads() {
+    let s = Scenario::load(
+        Path::new("scenarios/annulus.toml"),
+        &[
+            "packing.growth_steps=300".into(),
+            "packing.relax_steps=300".into(),
+        ],
+    )
+    .unwrap();
+    let run = |threads: usize| {
+        pool(threads).install(|| {
+            let mut sim = build(&s).unwrap().simulation;
+            sim.run_for(0.05).unwrap();
+            assert!(sim.neighbours.contacts().count() > sim.n_dynamic());
+            state_bits(&sim)
+        })
+    };
+    let one = run(1);
+    assert_eq!(one, run(2), "1-thread and 2-thread annulus runs differ");
+    assert_eq!(one, run(3), "1-thread and 3-thread annulus runs differ");
+}

@@ -221,8 +221,19 @@ pub fn compute_contact_forces<L: ContactLaw>(
         contacts: contact_blocks,
         partners: contact_partners,
     };
-    let pieces = cut_pieces(&shared, slices, team.threads());
-    let reports = team.map(pieces, |b| run_blocks(&shared, b));
+    if team.threads() == 1 {
+        return run_blocks(&shared, slices);
+    }
+    let (starts, balanced) = cut_runs(&shared, slices.contacts, team.threads());
+    let reports = if balanced {
+        let runs = runs_at(&shared, slices, &starts);
+        team.map(runs, |b| run_blocks(&shared, b))
+    } else {
+        // One piece a block: each thread owns its run and then takes blocks
+        // left at the end of the others' runs.
+        let blocks = single_blocks(&shared, slices);
+        team.map_runs(blocks, |t| starts[t], |b| one_block(&shared, b))
+    };
     reports
         .into_iter()
         .fold(ForceReport::default(), ForceReport::merge)
@@ -267,27 +278,36 @@ fn split_at_block<'a, L>(s: &Shared<L>, b: BlockSlices<'a>, mid: usize) -> [Bloc
 /// distance test (law, kinematics and record: ~250 instructions against ~35).
 const CONTACT_WORK: usize = 8;
 
-/// The blocks cut into `pieces` runs of consecutive blocks with about the
-/// same work each: listed pairs, spheres, and the contacts the blocks had at
-/// the last evaluation (a dense bed's bottom blocks hold most of them).
-/// Which thread runs a piece does not change what it computes.
-fn cut_pieces<'a, L>(s: &Shared<L>, b: BlockSlices<'a>, pieces: usize) -> Vec<BlockSlices<'a>> {
-    let n_blocks = b.contacts.len();
+/// A run of blocks cut at block boundaries holds at most this share more
+/// than its even share of the work, or the blocks are handed out one by one.
+/// Dense annulus, 706 spheres in 4 blocks: the nearest cut leaves 5402 of
+/// 8659 to one thread (+25 %); stealing single blocks gave 1.04x (6 of 6
+/// pairs faster), while single blocks in the balanced Couette 1k cost ~0.92x.
+const RUN_EXCESS: f64 = 0.1;
+
+/// Where `threads` runs of consecutive blocks with about the same work each
+/// begin: block indices, rising from 0 to the block count (`threads + 1` of
+/// them), and whether every run is within [`RUN_EXCESS`] of its even share.
+/// Work is listed pairs, spheres, and the contacts the blocks had at the
+/// last evaluation (a dense bed's bottom blocks hold most of them). Which
+/// thread runs a block does not change what it computes.
+fn cut_runs<L>(s: &Shared<L>, contacts: &[Vec<Contact>], threads: usize) -> (Vec<usize>, bool) {
+    let n_blocks = contacts.len();
     let n = s.bodies.n_dynamic;
     // Work before block c.
     let mut before = Vec::with_capacity(n_blocks + 1);
     before.push(0);
-    for (c, contacts) in b.contacts.iter().enumerate() {
+    for (c, contacts) in contacts.iter().enumerate() {
         let (lo, hi) = ((c * FORCE_BLOCK).min(n), ((c + 1) * FORCE_BLOCK).min(n));
         let pairs = (s.row_start[hi] - s.row_start[lo]) as usize;
         before.push(before[c] + pairs + (hi - lo) + CONTACT_WORK * contacts.len());
     }
     let total = before[n_blocks];
-    let mut out = Vec::with_capacity(pieces);
-    let mut rest = b;
-    for k in 1..pieces.min(n_blocks) {
-        let target = total * k / pieces;
-        let start = rest.block;
+    let mut starts = Vec::with_capacity(threads + 1);
+    starts.push(0);
+    for k in 1..threads {
+        let target = total * k / threads;
+        let start = *starts.last().unwrap_or(&0);
         // The block boundary nearest the target, at least one block on.
         let past = (start + 1..n_blocks)
             .find(|&c| before[c] >= target)
@@ -297,12 +317,40 @@ fn cut_pieces<'a, L>(s: &Shared<L>, b: BlockSlices<'a>, pieces: usize) -> Vec<Bl
         } else {
             past
         };
-        if cut >= n_blocks {
-            break;
+        starts.push(cut.min(n_blocks));
+    }
+    starts.push(n_blocks);
+    let most = starts.windows(2).map(|w| before[w[1]] - before[w[0]]).max();
+    let even = total as f64 / threads as f64;
+    let balanced = most.unwrap_or(0) as f64 <= (1.0 + RUN_EXCESS) * even;
+    (starts, balanced)
+}
+
+/// The run of blocks `b` cut into runs at the block indices `starts`.
+fn runs_at<'a, L>(s: &Shared<L>, b: BlockSlices<'a>, starts: &[usize]) -> Vec<BlockSlices<'a>> {
+    let mut out = Vec::with_capacity(starts.len());
+    let mut rest = b;
+    let n_blocks = rest.block + rest.contacts.len();
+    for &cut in &starts[1..starts.len() - 1] {
+        if cut > rest.block && cut < n_blocks {
+            let mid = cut - rest.block;
+            let [run, others] = split_at_block(s, rest, mid);
+            out.push(run);
+            rest = others;
         }
-        let [lower, upper] = split_at_block(s, rest, cut - start);
-        out.push(lower);
-        rest = upper;
+    }
+    out.push(rest);
+    out
+}
+
+/// The run of blocks `b` cut into its single blocks.
+fn single_blocks<'a, L>(s: &Shared<L>, b: BlockSlices<'a>) -> Vec<BlockSlices<'a>> {
+    let mut out = Vec::with_capacity(b.contacts.len());
+    let mut rest = b;
+    while rest.contacts.len() > 1 {
+        let [one, others] = split_at_block(s, rest, 1);
+        out.push(one);
+        rest = others;
     }
     out.push(rest);
     out

@@ -153,29 +153,56 @@ impl Team {
     }
 
     /// `f` of each piece, in piece order. Thread `t` owns the `t`-th of
-    /// `threads` runs of consecutive pieces and does them first, in order;
-    /// then it claims those left, from the last (a helper the host has not
-    /// run yet, or a slower one, leaves its pieces to the others).
+    /// `threads` runs of consecutive pieces, of about equal counts (see
+    /// [`Team::map_runs`]).
     pub fn map<P: Send, R: Send>(&self, pieces: Vec<P>, f: impl Fn(P) -> R + Sync) -> Vec<R> {
+        let (n, threads) = (pieces.len(), self.threads());
+        self.map_runs(pieces, |t| t * n / threads, f)
+    }
+
+    /// `f` of each piece, in piece order. Thread `t` owns the pieces
+    /// `run_start(t)..run_start(t + 1)` (`run_start` rising from 0 at
+    /// `t = 0` to the piece count at `t = threads`) and does them first, in
+    /// order; then it claims those left at the ends of the other runs, from
+    /// the last run's last piece back, each run until a piece already taken
+    /// (a helper the host has not run yet, or a slower one, leaves its
+    /// pieces to the others; a thread done early takes the tail of a longer
+    /// run). An owner takes its run from the front, so a taken piece met
+    /// from the back ends what is left to claim there (with more thieves it
+    /// may end it early: the owner does the rest).
+    pub fn map_runs<P: Send, R: Send>(
+        &self,
+        pieces: Vec<P>,
+        run_start: impl Fn(usize) -> usize + Sync,
+        f: impl Fn(P) -> R + Sync,
+    ) -> Vec<R> {
         if self.threads() == 1 || pieces.len() <= 1 {
             return pieces.into_iter().map(f).collect();
         }
-        let n = pieces.len();
+        let (n, threads) = (pieces.len(), self.threads());
         let pieces: Vec<Mutex<Option<P>>> =
             pieces.into_iter().map(|p| Mutex::new(Some(p))).collect();
         let results: Vec<Mutex<Option<R>>> = (0..n).map(|_| Mutex::new(None)).collect();
-        let threads = self.threads();
         // A piece is claimed by taking it: a later taker finds `None`.
         let piece = |k: usize| {
             let p = pieces[k].lock().unwrap_or_else(|e| e.into_inner()).take();
-            if let Some(p) = p {
+            p.map(|p| {
                 let r = f(p);
                 *results[k].lock().unwrap_or_else(|e| e.into_inner()) = Some(r);
-            }
+            })
         };
+        let run = |t: usize| run_start(t).min(n)..run_start(t + 1).min(n);
         self.run(&|t| {
-            (t * n / threads..(t + 1) * n / threads).for_each(piece);
-            (0..n).rev().for_each(piece);
+            run(t).for_each(|k| {
+                piece(k);
+            });
+            for other in (0..threads).rev().filter(|&r| r != t) {
+                for k in run(other).rev() {
+                    if piece(k).is_none() {
+                        break;
+                    }
+                }
+            }
         });
         results
             .into_iter()
@@ -352,6 +379,33 @@ mod tests {
                 assert_eq!(out, (0..n).map(|k| k * k).collect::<Vec<_>>());
             }
         }
+    }
+
+    /// Uneven runs: every piece once, in order; a thread done with its own
+    /// short run takes the tail of the long one.
+    #[test]
+    fn a_thread_done_early_takes_the_tail_of_a_longer_run() {
+        let team = Team::new(2);
+        let starts = [0, 1, 5];
+        let out = team.map_runs((0..5).collect(), |t| starts[t], |k: usize| k + 10);
+        assert_eq!(out, vec![10, 11, 12, 13, 14]);
+        let caller = std::thread::current().id();
+        let shared_tail = (0..20).any(|_| {
+            let ran = team.map_runs(
+                (0..5).collect(),
+                |t| starts[t],
+                |k: usize| {
+                    if k > 0 {
+                        std::thread::sleep(Duration::from_millis(2));
+                    }
+                    std::thread::current().id()
+                },
+            );
+            // The helper began its run (piece 1); the caller, done with
+            // piece 0 at once, claimed the last.
+            ran[1] != caller && ran[4] == caller
+        });
+        assert!(shared_tail || std::thread::available_parallelism().map_or(1, |n| n.get()) < 2);
     }
 
     #[test]
