@@ -1,8 +1,14 @@
 //! The thread count of a run chosen while it runs (issue 14): blocks of
 //! steps go alternately to one thread and to the all-cores team until
 //! each has [`TRIALS`] timings, then the pool with the lower median time
-//! per step ([`ALL_CORES_BELOW`]) takes every block until the next round of trials,
-//! [`RETRIAL_AFTER_S`] of wall time later (the machine's load changes).
+//! per step ([`ALL_CORES_BELOW`]) takes every block until the next round of trials
+//! (the machine's load changes): [`FIRST_RETRIAL_AFTER_S`] of wall time
+//! later, the wait doubling each round up to [`RETRIAL_AFTER_S`]. On the
+//! shared 2-vCPU host the second core's speed comes and goes for seconds at a
+//! time, so one round at a run's start (0.14 s in the annulus) could keep a
+//! 10 s run on the width that lost only then (session 17: the dense annulus
+//! timed 2 threads 143 us/step against 91 in its first round, where 2 threads
+//! step 1.4x faster most of the time).
 //! A block's time is its steps' alone: frames and checkpoints are left out.
 //! The default cell records a frame every 481 steps, which fell in every
 //! all-cores trial block of 250 (steps 481, 962, 1443 in blocks 1, 3, 5)
@@ -17,7 +23,9 @@ use std::time::Instant;
 pub const BLOCK_STEPS: u64 = 250;
 /// Timed blocks per pool in a round of trials.
 pub const TRIALS: usize = 3;
-/// Wall-clock seconds between rounds of trials.
+/// Wall-clock seconds between the first round of trials and the second.
+pub const FIRST_RETRIAL_AFTER_S: f64 = 1.0;
+/// Most wall-clock seconds between rounds of trials.
 pub const RETRIAL_AFTER_S: f64 = 10.0;
 /// All cores are chosen only if their median time per step is below this
 /// fraction of one thread's: a near tie goes to one thread, which uses
@@ -36,6 +44,8 @@ pub struct TrialRounds {
     trying: bool,
     /// Wall time [s] at which the next round starts.
     next_round_s: f64,
+    /// Seconds from the end of the next complete round to the one after.
+    interval_s: f64,
     /// Median seconds per step of each width in the last complete round.
     pub last_medians: Option<[f64; 2]>,
 }
@@ -47,6 +57,7 @@ impl Default for TrialRounds {
             chosen: 1,
             trying: true,
             next_round_s: 0.0,
+            interval_s: FIRST_RETRIAL_AFTER_S,
             last_medians: None,
         }
     }
@@ -77,7 +88,8 @@ impl TrialRounds {
             self.chosen = usize::from(medians[1] < ALL_CORES_BELOW * medians[0]);
             self.last_medians = Some(medians);
             self.trying = false;
-            self.next_round_s = now_s + RETRIAL_AFTER_S;
+            self.next_round_s = now_s + self.interval_s;
+            self.interval_s = (2.0 * self.interval_s).min(RETRIAL_AFTER_S);
         }
     }
 }
@@ -165,10 +177,10 @@ impl ThreadTuner {
 
 #[cfg(test)]
 mod tests {
-    use super::{RETRIAL_AFTER_S, TRIALS, TrialRounds};
+    use super::{FIRST_RETRIAL_AFTER_S, RETRIAL_AFTER_S, TRIALS, TrialRounds};
 
     /// Trials alternate 1, N, 1, N, ...; the faster median wins until the
-    /// next round, which starts RETRIAL_AFTER_S later and can change the choice.
+    /// next round, which starts FIRST_RETRIAL_AFTER_S later and can change the choice.
     #[test]
     fn rounds_alternate_then_keep_the_faster_until_the_next_round() {
         let mut r = TrialRounds::default();
@@ -189,10 +201,10 @@ mod tests {
         assert_eq!(order, vec![0, 1, 0, 1, 0, 1]);
         assert_eq!(r.last_medians, Some([40e-6, 30e-6]));
         let t_end = (2 * TRIALS - 1) as f64;
-        assert_eq!(r.next(t_end + 1.0), 1);
-        assert_eq!(r.next(t_end + RETRIAL_AFTER_S - 0.1), 1);
+        assert_eq!(r.next(t_end + 0.5 * FIRST_RETRIAL_AFTER_S), 1);
+        assert_eq!(r.next(t_end + FIRST_RETRIAL_AFTER_S - 0.01), 1);
         // A new round: now one thread is faster (the other core got busy).
-        let start = t_end + RETRIAL_AFTER_S;
+        let start = t_end + FIRST_RETRIAL_AFTER_S;
         for b in 0..2 * TRIALS {
             let now = start + b as f64;
             let k = r.next(now);
@@ -200,6 +212,36 @@ mod tests {
         }
         assert_eq!(r.last_medians, Some([40e-6, 70e-6]));
         assert_eq!(r.next(start + 2.0 * TRIALS as f64), 0);
+    }
+
+    /// The wait between rounds doubles from FIRST_RETRIAL_AFTER_S up to
+    /// RETRIAL_AFTER_S, then stays.
+    #[test]
+    fn the_wait_between_rounds_doubles_up_to_its_most() {
+        let mut r = TrialRounds::default();
+        let mut now = 0.0;
+        let mut waits = Vec::new();
+        for _ in 0..7 {
+            for _ in 0..2 * TRIALS {
+                let k = r.next(now);
+                r.record(k, 1.0, now);
+            }
+            let end = now;
+            // The first time the next block is a trial again.
+            now = (1..10_000)
+                .map(|m| end + 0.01 * m as f64)
+                .find(|&t| {
+                    let mut probe = r.clone();
+                    probe.next(t);
+                    probe.trying
+                })
+                .unwrap();
+            waits.push(((now - end) * 100.0).round() / 100.0);
+        }
+        let first = FIRST_RETRIAL_AFTER_S;
+        let most = RETRIAL_AFTER_S;
+        let expected: Vec<f64> = (0..7).map(|k| (first * 2f64.powi(k)).min(most)).collect();
+        assert_eq!(waits, expected);
     }
 
     /// All cores 4 % faster is a tie: one thread; 6 % faster: all cores.
@@ -211,8 +253,9 @@ mod tests {
                 let k = r.next(b as f64);
                 r.record(k, if k == 0 { 1.0 } else { all_cores }, b as f64);
             }
+            // Before the next round (FIRST_RETRIAL_AFTER_S after the last block).
             assert_eq!(
-                r.next(2.0 * TRIALS as f64),
+                r.next((2 * TRIALS) as f64 - 0.5),
                 chosen,
                 "all cores at {all_cores}"
             );
