@@ -63,18 +63,23 @@ impl WaltonTangential {
             t = Vec3::zeros();
             h.turning_point = 0.0;
         }
-        // Rotate into the current tangent plane, keeping the magnitude.
+        // Rotate into the current tangent plane, keeping the magnitude: |T|
+        // is `t_mag_old` (0 if no in-plane part is left), and whether |T|
+        // grows is the sign of the in-plane part against the push, taken
+        // before the rescaling (a positive factor). Neither waits for the
+        // rescaling's square root and division (session 17: the law's chain
+        // of dependent roots and divisions is what a contact's time is).
         let t_mag_old = t.norm();
         t -= n * t.dot(&n);
         let t_in_plane = t.norm();
-        if t_in_plane > 0.0 {
-            t *= t_mag_old / t_in_plane;
-        }
         // The force on i opposes the displacement of i relative to j.
         let ds_t = ds - n * ds.dot(&n);
         let push = -ds_t;
-        let t_mag = t.norm();
+        let t_mag = if t_in_plane > 0.0 { t_mag_old } else { 0.0 };
         let increasing = t_mag == 0.0 || t.dot(&push) >= 0.0;
+        if t_in_plane > 0.0 {
+            t *= t_mag_old / t_in_plane;
+        }
         if increasing != h.loading {
             // Turning point: T* is the force magnitude at the reversal.
             h.turning_point = t_mag;

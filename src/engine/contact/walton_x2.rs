@@ -86,18 +86,16 @@ impl WaltonLaw {
         let t = Vec3x2::select(had_force, t.scale(scale), zero3);
         let tp = pair(|h| h.turning_point, old);
         let tp = had_force.blend(tp * scale, f64x2::ZERO);
-        // Rotated into the tangent plane, magnitude kept.
+        // Rotated into the tangent plane, magnitude kept; |T| and whether
+        // it grows come before the rescaling.
         let t_mag_old = t.norm();
         let t = t.sub(normal.scale(t.dot(normal)));
         let t_in_plane = t.norm();
-        let t = Vec3x2::select(
-            t_in_plane.cmp_gt(f64x2::ZERO),
-            t.scale(t_mag_old / t_in_plane),
-            t,
-        );
+        let in_plane = t_in_plane.cmp_gt(f64x2::ZERO);
         let push = ds.sub(normal.scale(ds.dot(normal))).neg();
-        let t_mag = t.norm();
+        let t_mag = in_plane.blend(t_mag_old, f64x2::ZERO);
         let increasing = t_mag.cmp_eq(f64x2::ZERO) | t.dot(push).cmp_ge(f64x2::ZERO);
+        let t = Vec3x2::select(in_plane, t.scale(t_mag_old / t_in_plane), t);
         let was_loading = mask([old[0].loading, old[1].loading]);
         let tp = (increasing ^ was_loading).blend(t_mag, tp);
         let num = increasing.blend(t_mag - tp, tp - t_mag);
