@@ -17,7 +17,7 @@ use super::contact::lanes::KinematicsX2;
 use super::contact::{ContactForce, ContactHistory, ContactKinematics, ContactLaw};
 use super::neighbours::{Contact, FLOOR, FORCE_BLOCK, HistoryPool, NO_HISTORY, NeighbourList};
 use super::particles::{Bodies, Vec3};
-use super::team::Team;
+use super::team::{Team, even_runs};
 
 /// Kinematics of two touching spheres; `None` when they do not touch.
 /// `d` is the minimum-image vector from i to j. Returns the kinematics and
@@ -303,23 +303,7 @@ fn cut_runs<L>(s: &Shared<L>, contacts: &[Vec<Contact>], threads: usize) -> (Vec
         before.push(before[c] + pairs + (hi - lo) + CONTACT_WORK * contacts.len());
     }
     let total = before[n_blocks];
-    let mut starts = Vec::with_capacity(threads + 1);
-    starts.push(0);
-    for k in 1..threads {
-        let target = total * k / threads;
-        let start = *starts.last().unwrap_or(&0);
-        // The block boundary nearest the target, at least one block on.
-        let past = (start + 1..n_blocks)
-            .find(|&c| before[c] >= target)
-            .unwrap_or(n_blocks);
-        let cut = if past > start + 1 && target - before[past - 1] < before[past] - target {
-            past - 1
-        } else {
-            past
-        };
-        starts.push(cut.min(n_blocks));
-    }
-    starts.push(n_blocks);
+    let starts = even_runs(&before, threads);
     let most = starts.windows(2).map(|w| before[w[1]] - before[w[0]]).max();
     let even = total as f64 / threads as f64;
     let balanced = most.unwrap_or(0) as f64 <= (1.0 + RUN_EXCESS) * even;

@@ -229,6 +229,31 @@ impl Drop for Team {
     }
 }
 
+/// Where `threads` runs of consecutive pieces with about the same work each
+/// begin, from `before[k]`, the work of the pieces before piece `k` (rising,
+/// one more entry than pieces): piece indices rising from 0 to the piece
+/// count, `threads + 1` of them; each cut is the piece boundary nearest its
+/// even share, at least one piece after the previous cut.
+pub fn even_runs(before: &[usize], threads: usize) -> Vec<usize> {
+    let n = before.len().saturating_sub(1);
+    let total = before.last().copied().unwrap_or(0);
+    let mut starts = Vec::with_capacity(threads + 1);
+    starts.push(0);
+    for k in 1..threads {
+        let target = total * k / threads;
+        let start = *starts.last().unwrap_or(&0);
+        let past = (start + 1..n).find(|&c| before[c] >= target).unwrap_or(n);
+        let cut = if past > start + 1 && target - before[past - 1] < before[past] - target {
+            past - 1
+        } else {
+            past
+        };
+        starts.push(cut.min(n));
+    }
+    starts.push(n);
+    starts
+}
+
 /// Spins, then yields, until `done()`.
 fn wait_until(done: impl Fn() -> bool) {
     let start = Instant::now();
@@ -406,6 +431,19 @@ mod tests {
             ran[1] != caller && ran[4] == caller
         });
         assert!(shared_tail || std::thread::available_parallelism().map_or(1, |n| n.get()) < 2);
+    }
+
+    /// Cuts at the boundary nearest each even share, one piece on at least.
+    #[test]
+    fn even_runs_cut_at_the_nearest_boundary_of_each_share() {
+        // The annulus 706 force blocks: 3257, 2498, 2137, 767.
+        let before = [0, 3257, 5755, 7892, 8659];
+        assert_eq!(even_runs(&before, 2), vec![0, 1, 4]);
+        assert_eq!(even_runs(&before, 3), vec![0, 1, 2, 4]);
+        assert_eq!(even_runs(&[0, 10, 20, 30, 40], 2), vec![0, 2, 4]);
+        // More threads than pieces: empty runs at the end.
+        assert_eq!(even_runs(&[0, 5], 3), vec![0, 1, 1, 1]);
+        assert_eq!(even_runs(&[0], 2), vec![0, 0, 0]);
     }
 
     #[test]
