@@ -35,6 +35,8 @@ pub struct BenchOptions {
     pub samples_per_block: u64,
     /// Timed steps before the first profile sample.
     pub profile_skip_steps: u64,
+    /// Contacts per SIMD evaluation of the law.
+    pub lanes: crate::engine::contact::lanes::LaneWidth,
 }
 
 /// Why a benchmark stopped.
@@ -152,9 +154,11 @@ impl std::fmt::Display for BenchReport {
 pub fn run(s: &Scenario, opt: &BenchOptions) -> Result<BenchReport, BenchError> {
     let derived = Derived::new(s);
     let mut sim = build(s)?.simulation;
+    sim.lane_width = opt.lanes;
     sim.run_for(opt.warmup)?;
     if opt.replicate != [1, 1] {
         sim = replicate(&sim, opt.replicate);
+        sim.lane_width = opt.lanes;
         for _ in 0..opt.settle_steps {
             sim.step()?;
         }

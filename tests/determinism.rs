@@ -2,6 +2,7 @@
 
 use granular::config::Scenario;
 use granular::engine::Simulation;
+use granular::engine::contact::lanes::LaneWidth;
 use granular::runner::Runner;
 use granular::scenarios::build;
 use granular::thread_tuner::{BLOCK_STEPS, TRIALS, ThreadTuner};
@@ -161,4 +162,41 @@ fn the_dense_annulus_gives_the_same_state_on_1_2_and_3_threads() {
     let one = run(1);
     assert_eq!(one, run(2), "1-thread and 2-thread annulus runs differ");
     assert_eq!(one, run(3), "1-thread and 3-thread annulus runs differ");
+}
+
+/// The contact laws in SSE2's two lanes and in AVX's four give the same
+/// states, Walton–Braun and linear, in the dense annulus (floor contacts
+/// in mixed groups, groups cut short at each block's end). Where the CPU
+/// lacks AVX there is one width and nothing to compare.
+#[test]
+fn two_and_four_lanes_give_the_same_state() {
+    let Ok(four) = LaneWidth::new(4) else {
+        eprintln!("no AVX on this CPU: only 2 lanes run");
+        return;
+    };
+    for model in ["\"walton_braun\"", "\"linear\""] {
+        let s = Scenario::load(
+            Path::new("scenarios/annulus.toml"),
+            &[
+                "packing.growth_steps=300".into(),
+                "packing.relax_steps=300".into(),
+                format!("contact.model={model}"),
+            ],
+        )
+        .unwrap();
+        let run = |lanes: LaneWidth| {
+            pool(1).install(|| {
+                let mut sim = build(&s).unwrap().simulation;
+                sim.lane_width = lanes;
+                sim.run_for(0.05).unwrap();
+                assert!(sim.neighbours.contacts().count() > sim.n_dynamic());
+                state_bits(&sim)
+            })
+        };
+        assert_eq!(
+            run(LaneWidth::TWO),
+            run(four),
+            "{model}: 2 and 4 lanes differ"
+        );
+    }
 }

@@ -7,6 +7,7 @@ mod theory;
 
 use crate::checkpoint::CheckpointError;
 use crate::config::{ConfigError, Derived, Scenario};
+use crate::engine::contact::lanes::LaneWidth;
 use crate::record::RecordError;
 use crate::record::reader::{ReadError, Recording};
 use crate::runner::{RunError, RunOptions, Runner};
@@ -199,6 +200,10 @@ pub struct BenchArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Contacts per SIMD evaluation of the law: 2 (SSE2) or 4 (AVX); the
+    /// bits are the same (default: the widest this CPU runs).
+    #[arg(long)]
+    pub lanes: Option<usize>,
     /// Simulated seconds of untimed warm-up after packing.
     #[arg(long, default_value_t = 0.2)]
     pub warmup: f64,
@@ -769,6 +774,10 @@ fn bench(a: BenchArgs) -> Result<(), CliError> {
         return Err(bad());
     }
     let pool = thread_pool(a.threads)?;
+    let lanes = match a.lanes {
+        None => LaneWidth::fastest(),
+        Some(n) => LaneWidth::new(n).map_err(|e| CliError::BadArgument(format!("--lanes: {e}")))?,
+    };
     let opt = crate::bench::BenchOptions {
         warmup: a.warmup,
         replicate: [reps[0], reps[1]],
@@ -779,13 +788,15 @@ fn bench(a: BenchArgs) -> Result<(), CliError> {
         sample_every: a.sample_every,
         samples_per_block: a.samples_per_block,
         profile_skip_steps: a.profile_skip_steps,
+        lanes,
     };
     let report = pool.install(|| crate::bench::run(&s, &opt))?;
     println!(
-        "bench {} model {:?} threads {}",
+        "bench {} model {:?} threads {} lanes {}",
         s.name,
         s.contact.model,
-        pool.current_num_threads()
+        pool.current_num_threads(),
+        lanes.lanes()
     );
     println!("{report}");
     Ok(())

@@ -4,17 +4,18 @@
 //! evaluates its spheres' listed pairs (and floor contacts), updates their
 //! histories in its own pool and collects its touching contacts in pair
 //! order. Touching contacts are queued in batches of `BATCH`; the contact
-//! law runs on two of them at a time (one per SIMD lane, the scalar law's
-//! bits). What a block computes does not depend on the number of threads.
+//! law runs on two (SSE2) or four (AVX) of them at a time, one per SIMD
+//! lane, with the scalar law's bits. What a block computes depends neither
+//! on the number of threads nor on the lane width.
 
 use std::mem::MaybeUninit;
 
 use wide::f64x2;
 
 use super::boundary::Domain;
-use super::contact::kinematics_x2::{PairState, sphere_kinematics_x2};
-use super::contact::lanes::KinematicsX2;
-use super::contact::{ContactForce, ContactHistory, ContactKinematics, ContactLaw};
+use super::contact::kinematics_lanes::{LanePairs, PairState, sphere_kinematics_lanes};
+use super::contact::lanes::{Lane, LaneKinematics, LaneVec3, LaneWidth};
+use super::contact::{ContactHistory, ContactKinematics, ContactLaw};
 use super::neighbours::{Contact, FLOOR, FORCE_BLOCK, HistoryPool, NO_HISTORY, NeighbourList};
 use super::particles::{Bodies, Vec3};
 use super::team::{Team, even_runs};
@@ -80,25 +81,6 @@ fn kinematics(normal: Vec3, overlap: f64, v_rel: Vec3, dt: f64) -> ContactKinema
     }
 }
 
-/// The contact record of a law's result: force and `n x F_t` on i.
-#[inline]
-pub fn contact_record(
-    (i, j, pair): (u32, u32, u32),
-    k: &ContactKinematics,
-    f: &ContactForce,
-    lever: [f64; 2],
-) -> Contact {
-    Contact {
-        i,
-        j,
-        pair,
-        force: f.tangential - k.normal * f.normal,
-        moment: k.normal.cross(&f.tangential),
-        overlap: k.overlap,
-        lever,
-    }
-}
-
 /// Largest overlaps found by a force evaluation [m], and the collisions begun.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ForceReport {
@@ -141,6 +123,7 @@ struct Shared<'a, L> {
     inv_span: f64,
     /// Rounding margin of a row's gap [m].
     gap_margin: f64,
+    lanes: LaneWidth,
 }
 
 /// The slices one run of consecutive blocks writes.
@@ -162,7 +145,8 @@ struct BlockSlices<'a> {
 /// Evaluates every listed pair and floor contact: updates the histories and
 /// fills `list.contact_blocks`. `floor` is the floor's height and its
 /// histories, one per free sphere. The blocks are cut into one run
-/// per thread of `team`.
+/// per thread of `team`; the laws run `lanes` contacts at once.
+#[allow(clippy::too_many_arguments)]
 pub fn compute_contact_forces<L: ContactLaw>(
     law: &L,
     bodies: &Bodies,
@@ -171,6 +155,7 @@ pub fn compute_contact_forces<L: ContactLaw>(
     floor: Option<(f64, &mut [ContactHistory])>,
     dt: f64,
     team: &Team,
+    lanes: LaneWidth,
 ) -> ForceReport {
     let (floor_z, floor_history) = match floor {
         Some((z, history)) => (Some(z), history),
@@ -208,6 +193,7 @@ pub fn compute_contact_forces<L: ContactLaw>(
         reach: (*closure_bound as f32).next_up(),
         inv_span: 1.0 / (*pair_span + 2.0 * *closure_bound),
         gap_margin: 1e-9 * *pair_span,
+        lanes,
     };
     if contact_blocks.is_empty() {
         return ForceReport::default();
@@ -419,18 +405,18 @@ impl BlockOut<'_> {
         }
     }
 
+    #[inline(always)]
+    fn history_at(&self, at: HistoryAt) -> ContactHistory {
+        match at {
+            HistoryAt::Pool(k) => self.pool.slots[k as usize],
+            HistoryAt::Floor(k) => self.floor_history[k],
+        }
+    }
+
     /// Index in `contacts` the next touching contact will have.
     #[inline(always)]
     fn next_index(&self) -> u32 {
         (self.contacts.len() + self.queued) as u32
-    }
-
-    /// Queued entry `k`, which `add` wrote since the last flush (`k < queued`).
-    #[inline(always)]
-    fn queued_at(&self, k: usize) -> Waiting {
-        // SAFETY: `flush` reads only entries `k < queued`, each written by
-        // `add` (as `MaybeUninit::new`) since the last flush.
-        unsafe { self.batch[k].assume_init() }
     }
 
     /// Queues a touching contact; evaluates the batch once it is full.
@@ -443,48 +429,91 @@ impl BlockOut<'_> {
         }
     }
 
-    /// Evaluates the queued contacts, two at a time, in order. Out of line:
-    /// the pair loop keeps its registers (inlined, the law cost the dilute
-    /// Couette cell's loop +12 % instructions per step).
+    /// Evaluates the queued contacts in order, [`LaneWidth`] at a time.
+    /// Out of line (each width its own function): the pair loop keeps its
+    /// registers (inlined, the law cost the dilute Couette cell's loop +12 %
+    /// instructions per step).
     #[inline(never)]
     fn flush<L: ContactLaw>(&mut self, s: &Shared<L>) {
-        let n = std::mem::take(&mut self.queued).min(BATCH);
-        for k in (0..n / 2).map(|k| 2 * k) {
-            let (w, c) = (self.queued_at(k), self.queued_at(k + 1));
-            self.evaluate_two(s, &w, &c);
+        #[cfg(target_arch = "x86_64")]
+        if s.lanes.lanes() == 4 {
+            // SAFETY: a width of 4 is made only where the CPU has AVX
+            // (`LaneWidth::new`).
+            return unsafe { self.flush_avx(s) };
         }
-        if n % 2 == 1 {
-            let w = self.queued_at(n - 1);
-            let (kin, lever) = s.kinematics(&w);
-            let f = s.law.contact_force(&kin, self.history(w.history));
-            self.record(&w, &kin, &f, lever);
+        self.flush_two(s);
+    }
+
+    /// [`Self::flush_lanes`] in SSE2's two lanes.
+    #[inline(always)]
+    fn flush_two<L: ContactLaw>(&mut self, s: &Shared<L>) {
+        self.flush_lanes::<L, f64x2>(s);
+    }
+
+    /// [`Self::flush_lanes`] in AVX's four lanes, compiled for AVX.
+    ///
+    /// # Safety
+    /// The CPU has AVX.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    #[inline(never)]
+    unsafe fn flush_avx<L: ContactLaw>(&mut self, s: &Shared<L>) {
+        self.flush_lanes::<L, super::contact::lanes_avx::F64x4>(s);
+    }
+
+    /// The queued contacts, `T::N` at a time; a last group with fewer
+    /// fills its other lanes with its last contact, whose copies' results
+    /// are dropped.
+    #[inline(always)]
+    fn flush_lanes<L: ContactLaw, T: Lane>(&mut self, s: &Shared<L>) {
+        let n = std::mem::take(&mut self.queued).min(BATCH);
+        // A copy: read in place by the groups while the outputs are written.
+        let batch = self.batch;
+        // SAFETY: the first `n` entries were written by `add` since the
+        // last flush (`MaybeUninit<T>` has `T`'s layout).
+        let queued =
+            unsafe { &*(&batch[..n] as *const [MaybeUninit<Waiting>] as *const [Waiting]) };
+        let mut groups = queued.chunks_exact(T::N);
+        for w in &mut groups {
+            self.evaluate_lanes::<L, T>(s, w, T::N);
+        }
+        let rest = groups.remainder();
+        if let Some(&last) = rest.last() {
+            let w = T::array_from_fn(|l| *rest.get(l).unwrap_or(&last));
+            self.evaluate_lanes::<L, T>(s, w.as_ref(), rest.len());
         }
     }
 
-    /// The kinematics, laws and records of two contacts in SIMD lanes.
+    /// The kinematics, laws and records of the contacts `w` (`T::N` of
+    /// them), one per lane; the first `count` are kept.
     #[inline(always)]
-    fn evaluate_two<L: ContactLaw>(&mut self, s: &Shared<L>, w: &Waiting, c: &Waiting) {
-        let (kin, [li, lj]) = match (w.geometry, c.geometry) {
-            (Geometry::Pair(a), Geometry::Pair(b)) => {
-                let (a, b) = (s.pair_state(w.ids, a), s.pair_state(c.ids, b));
-                sphere_kinematics_x2([&a, &b], s.dt)
+    fn evaluate_lanes<L: ContactLaw, T: Lane>(
+        &mut self,
+        s: &Shared<L>,
+        w: &[Waiting],
+        count: usize,
+    ) {
+        let w = &w[..T::N];
+        let (kin, [li, lj]) = s.lane_kinematics::<T>(w);
+        let old = T::array_from_fn(|l| self.history_at(w[l].history));
+        // Written straight to the slots (a copy out of a buffer the law had
+        // just written field by field stalls on store forwarding).
+        let f = s.law.contact_forces_lanes::<T>(&kin, old.as_ref(), |l, h| {
+            if l < count {
+                *self.history(w[l].history) = h;
             }
-            _ => {
-                let [(k0, l0), (k1, l1)] = [s.kinematics(w), s.kinematics(c)];
-                let lever = |m: usize| f64x2::new([l0[m], l1[m]]);
-                (KinematicsX2::gather([&k0, &k1]), [lever(0), lever(1)])
+        });
+        // The contact record in lanes: force `T - N n` and `n x T` on i.
+        let [fx, fy, fz] = f.tangential.sub(kin.normal.scale(f.normal)).to_lanes();
+        let [mx, my, mz] = kin.normal.cross(f.tangential).to_lanes();
+        let (alpha, li, lj) = (kin.overlap.to_lanes(), li.to_lanes(), lj.to_lanes());
+        let (fx, fy, fz) = (fx.as_ref(), fy.as_ref(), fz.as_ref());
+        let (mx, my, mz) = (mx.as_ref(), my.as_ref(), mz.as_ref());
+        let (alpha, li, lj) = (alpha.as_ref(), li.as_ref(), lj.as_ref());
+        for (l, q) in w.iter().enumerate() {
+            if l >= count {
+                break;
             }
-        };
-        let mut h = [*self.history(w.history), *self.history(c.history)];
-        let [h0, h1] = &mut h;
-        let f = s.law.contact_forces_lanes(&kin, [h0, h1]);
-        *self.history(w.history) = h[0];
-        *self.history(c.history) = h[1];
-        // [`contact_record`] in lanes.
-        let force = f.tangential.sub(kin.normal.scale(f.normal)).lanes();
-        let moment = kin.normal.cross(f.tangential).lanes();
-        let (alpha, li, lj) = (kin.overlap.to_array(), li.to_array(), lj.to_array());
-        for (l, q) in [w, c].into_iter().enumerate() {
             if let Geometry::Pair(_) = q.geometry {
                 self.max_pair_overlap = self.max_pair_overlap.max(alpha[l]);
             }
@@ -493,29 +522,33 @@ impl BlockOut<'_> {
                 i,
                 j,
                 pair,
-                force: force[l],
-                moment: moment[l],
+                force: Vec3::new(fx[l], fy[l], fz[l]),
+                moment: Vec3::new(mx[l], my[l], mz[l]),
                 overlap: alpha[l],
                 lever: [li[l], lj[l]],
             });
         }
     }
-
-    #[inline(always)]
-    fn record(&mut self, w: &Waiting, k: &ContactKinematics, f: &ContactForce, lever: [f64; 2]) {
-        if let Geometry::Pair(_) = w.geometry {
-            self.max_pair_overlap = self.max_pair_overlap.max(k.overlap);
-        }
-        self.contacts.push(contact_record(w.ids, k, f, lever));
-    }
 }
 
 impl<L> Shared<'_, L> {
-    /// The state of touching pair `(i, j)` with image vector `d`; j's
-    /// velocity is its sliding image's (through y, `+-gamma_dot L_y` more along x).
+    /// The state of touching pair `(i, j)` with image vector `d`.
     #[inline(always)]
     fn pair_state(&self, (i, j, _): (u32, u32, u32), d: Vec3) -> PairState {
         let (i, j) = (i as usize, j as usize);
+        let b = self.bodies;
+        PairState {
+            d,
+            radius: [b.radius[i], b.radius[j]],
+            velocity: [b.velocity[i], self.velocity_j(i, j)],
+            angular_velocity: [b.angular_velocity[i], b.angular_velocity[j]],
+        }
+    }
+
+    /// The velocity of partner j as i sees it: its sliding image's (through
+    /// y, `+-gamma_dot L_y` more along x).
+    #[inline(always)]
+    fn velocity_j(&self, i: usize, j: usize) -> Vec3 {
         let b = self.bodies;
         let mut vj = b.velocity[j];
         if self.domain.sliding.is_active() {
@@ -525,12 +558,53 @@ impl<L> Shared<'_, L> {
                 vj.x += image_vx;
             }
         }
-        PairState {
-            d,
-            radius: [b.radius[i], b.radius[j]],
-            velocity: [b.velocity[i], vj],
-            angular_velocity: [b.angular_velocity[i], b.angular_velocity[j]],
+        vj
+    }
+
+    /// [`Self::pair_state`] of the contacts `w` (sphere pairs), one per
+    /// lane, gathered field by field.
+    #[inline(always)]
+    fn lane_pairs<T: Lane>(&self, w: &[Waiting]) -> LanePairs<T> {
+        let b = self.bodies;
+        let i = |l: usize| w[l].ids.0 as usize;
+        let j = |l: usize| w[l].ids.1 as usize;
+        const NO_IMAGE: Vec3 = Vec3::new(0.0, 0.0, 0.0);
+        // j's velocity read in place unless a sliding image shifts it.
+        let vj = if self.domain.sliding.is_active() {
+            LaneVec3::from_fn(|l| self.velocity_j(i(l), j(l)))
+        } else {
+            LaneVec3::gather(|l| &b.velocity[j(l)])
+        };
+        LanePairs {
+            d: LaneVec3::gather(|l| match &w[l].geometry {
+                Geometry::Pair(d) => d,
+                Geometry::Floor(_) => &NO_IMAGE,
+            }),
+            radius: [
+                T::from_fn(|l| b.radius[i(l)]),
+                T::from_fn(|l| b.radius[j(l)]),
+            ],
+            velocity: [LaneVec3::gather(|l| &b.velocity[i(l)]), vj],
+            angular_velocity: [
+                LaneVec3::gather(|l| &b.angular_velocity[i(l)]),
+                LaneVec3::gather(|l| &b.angular_velocity[j(l)]),
+            ],
         }
+    }
+
+    /// Kinematics and lever arms of the contacts `w` (`T::N`), one per
+    /// lane: all in lanes when all are sphere pairs, else one by one.
+    #[inline(always)]
+    fn lane_kinematics<T: Lane>(&self, w: &[Waiting]) -> (LaneKinematics<T>, [T; 2]) {
+        let w = &w[..T::N];
+        if w.iter().all(|q| matches!(q.geometry, Geometry::Pair(_))) {
+            return sphere_kinematics_lanes(&self.lane_pairs(w), self.dt);
+        }
+        let k = T::array_from_fn(|l| self.kinematics(&w[l]));
+        let k = k.as_ref();
+        let lever = |m: usize| T::from_fn(|l| k[l].1[m]);
+        let kin = T::array_from_fn(|l| k[l].0);
+        (LaneKinematics::gather(kin.as_ref()), [lever(0), lever(1)])
     }
 
     /// Kinematics and lever arms of one queued contact.

@@ -2,6 +2,7 @@
 //! leapfrog integration, moving walls, stability checks.
 
 use super::boundary::Boundaries;
+use super::contact::lanes::LaneWidth;
 use super::contact::{ContactHistory, ContactLaw, ContactModel};
 use super::counters::{Laps, StepCounters};
 use super::forces::{ForceReport, compute_contact_forces};
@@ -47,6 +48,10 @@ pub struct Simulation {
     /// Time spent per stage since the start (or a reset).
     #[serde(skip)]
     pub counters: StepCounters,
+    /// Contacts per SIMD evaluation of the law (the widest this CPU runs;
+    /// the bits do not depend on it).
+    #[serde(skip)]
+    pub lane_width: LaneWidth,
     /// Free sphere positions at the last neighbour build.
     build_position: Vec<Vec3>,
     /// Upper bound on the displacement of any free sphere since the last
@@ -94,6 +99,7 @@ impl Simulation {
             growth_since_build: 0.0,
             collisions: 0,
             counters: StepCounters::default(),
+            lane_width: LaneWidth::fastest(),
             build_position: Vec::new(),
             free_reach: 0.0,
             incoming: Vec::new(),
@@ -341,6 +347,7 @@ impl Simulation {
             floor,
             self.params.dt,
             team,
+            self.lane_width,
         );
         laps.lap(&mut self.counters.pairs);
         self.advance_sliding_images();

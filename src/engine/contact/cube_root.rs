@@ -1,5 +1,5 @@
 //! The cube root of Walton's stiffness factor `(1 - x)^(1/3)` (SPEC 3.2),
-//! one value or two SSE2 lanes with the same bits.
+//! one value or the lanes of a SIMD register with the same bits.
 //!
 //! `a^(1/3)` for `a` in [2^-700, 2^700] (Halley's `y (y^3 + 2a)` must
 //! neither underflow nor overflow; Walton's argument lies in [2^-53, 1]):
@@ -10,13 +10,13 @@
 //! `f64::cbrt` below; at most ~53 ulp).
 //! `f64::cbrt` is correctly rounded but a scalar call of ~150 instructions
 //! whose chain is as long as one contact's law (BENCHMARKS.md, sessions 6
-//! and 11); this one is ~15 instructions a lane and runs in both lanes at
+//! and 11); this one is ~15 instructions a lane and runs in every lane at
 //! once. 2e-14 in the tangential stiffness is far below every tolerance of
 //! the contact tests (SPEC §8) and below the time-step error.
 
 use std::ops::{Add, Div, Mul};
 
-use wide::f64x2;
+use super::lanes::Lane;
 
 /// `K` of the seed: 682 · 2^52 less a shift that minimises the largest
 /// relative error of the seed over a binade (3.35 %).
@@ -45,11 +45,10 @@ pub fn cube_root(a: f64) -> f64 {
     halley(halley(seed(a), a), a)
 }
 
-/// [`cube_root`] of two lanes: its operations lane by lane, so its bits.
+/// [`cube_root`] lane by lane: its operations per lane, so its bits.
 #[inline(always)]
-pub fn cube_root_x2(a: f64x2) -> f64x2 {
-    let [a0, a1] = a.to_array();
-    halley(halley(f64x2::new([seed(a0), seed(a1)]), a), a)
+pub fn cube_root_lanes<T: Lane>(a: T) -> T {
+    halley(halley(T::from_fn(|l| seed(a.lane(l))), a), a)
 }
 
 #[cfg(test)]
@@ -103,16 +102,32 @@ mod tests {
         }
     }
 
-    #[test]
-    fn two_lanes_give_the_scalar_bits() {
+    fn lanes_give_the_scalar_bits<T: Lane>() {
         let mut rng = rng(9);
         for _ in 0..100_000 {
-            let a = [
-                1.0 - rng.r#gen::<f64>(),
-                10f64.powf(rng.gen_range(-16.0..0.0)),
-            ];
-            let lanes = cube_root_x2(f64x2::new(a)).to_array();
-            assert_eq!(lanes.map(f64::to_bits), a.map(|a| cube_root(a).to_bits()));
+            let a: Vec<f64> = (0..T::N)
+                .map(|l| match l % 2 {
+                    0 => 1.0 - rng.r#gen::<f64>(),
+                    _ => 10f64.powf(rng.gen_range(-16.0..0.0)),
+                })
+                .collect();
+            let lanes = cube_root_lanes(T::from_fn(|l| a[l]));
+            for (l, &a) in a.iter().enumerate() {
+                assert_eq!(lanes.lane(l).to_bits(), cube_root(a).to_bits(), "{a}");
+            }
+        }
+    }
+
+    #[test]
+    fn two_lanes_give_the_scalar_bits() {
+        lanes_give_the_scalar_bits::<wide::f64x2>();
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn four_lanes_give_the_scalar_bits() {
+        if crate::engine::contact::lanes_avx::available() {
+            lanes_give_the_scalar_bits::<crate::engine::contact::lanes_avx::F64x4>();
         }
     }
 }

@@ -1,59 +1,230 @@
-//! Two contacts in the two lanes of an SSE2 register (`wide::f64x2`), for
-//! the laws' `contact_forces_lanes`. Each operation is the scalar one per lane,
-//! in nalgebra's order, so a lane gives the scalar code's bits.
+//! Contacts in the lanes of a SIMD register, for the laws'
+//! `contact_forces_lanes`: two in SSE2's `wide::f64x2` (baseline x86-64),
+//! four in AVX's [`F64x4`](super::lanes_avx::F64x4) where the CPU has it.
+//! Each operation is the scalar one per lane, in nalgebra's order, so a lane
+//! gives the scalar code's bits whatever the width.
 
-use wide::f64x2;
+use std::ops::{Add, BitAnd, BitOr, BitXor, Div, Mul, Sub};
+
+use wide::{CmpEq, CmpGe, CmpGt, CmpLe, CmpLt, f64x2};
 
 use super::{ContactForce, ContactHistory, ContactKinematics};
 use crate::engine::particles::Vec3;
 
-/// Two 3-vectors, one per lane.
+/// How many contacts the force pass's laws evaluate at once: 2 (SSE2, any
+/// x86-64) or 4 (AVX, where this CPU has it). Every width gives the same
+/// bits; only the speed differs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct LaneWidth(usize);
+
+impl LaneWidth {
+    /// Two lanes (SSE2).
+    pub const TWO: Self = Self(2);
+
+    /// The widest this CPU runs.
+    pub fn fastest() -> Self {
+        Self::new(4).unwrap_or(Self::TWO)
+    }
+
+    /// `lanes` contacts at once, if this CPU runs that width.
+    pub fn new(lanes: usize) -> Result<Self, String> {
+        match lanes {
+            2 => Ok(Self::TWO),
+            4 if super::lanes_avx::available() => Ok(Self(4)),
+            4 => Err("4 lanes need AVX, which this CPU lacks; allowed: 2".into()),
+            _ => Err(format!(
+                "{lanes} lanes: allowed are 2 and 4 (4 where the CPU has AVX)"
+            )),
+        }
+    }
+
+    /// Contacts at once.
+    pub fn lanes(self) -> usize {
+        self.0
+    }
+}
+
+impl Default for LaneWidth {
+    fn default() -> Self {
+        Self::fastest()
+    }
+}
+
+/// One contact quantity in each of `N` lanes. Compares give all-ones or
+/// all-zero lanes, and `blend` takes a lane of `t` where the mask is set.
+pub trait Lane:
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + BitAnd<Output = Self>
+    + BitOr<Output = Self>
+    + BitXor<Output = Self>
+{
+    /// Contacts per register.
+    const N: usize;
+    const ZERO: Self;
+    const ONE: Self;
+    fn splat(x: f64) -> Self;
+    /// Lane `l` is `f(l)`, called for `l = 0, 1, ..` in order.
+    fn from_fn(f: impl FnMut(usize) -> f64) -> Self;
+    /// Lane `l` (`l < N`).
+    fn lane(self, l: usize) -> f64;
+    /// One `U` per lane.
+    type Array<U: Copy>: Copy + AsRef<[U]> + AsMut<[U]>;
+    /// `[u; N]`.
+    fn array<U: Copy>(u: U) -> Self::Array<U>;
+    /// The lanes (one store: read lanes by a runtime index from it, not
+    /// with [`Self::lane`]).
+    fn to_lanes(self) -> Self::Array<f64>;
+    fn sqrt(self) -> Self;
+    fn abs(self) -> Self;
+    fn cmp_ge(self, o: Self) -> Self;
+    fn cmp_gt(self, o: Self) -> Self;
+    fn cmp_lt(self, o: Self) -> Self;
+    fn cmp_le(self, o: Self) -> Self;
+    fn cmp_eq(self, o: Self) -> Self;
+    /// Per lane: `t` where `self` (a mask) is set, else `f`.
+    fn blend(self, t: Self, f: Self) -> Self;
+    /// Bit `l` set where lane `l`'s sign bit is (a mask's set lanes).
+    fn mask_bits(self) -> u32;
+
+    /// `[f(0), f(1), ..]`, called in lane order.
+    #[inline(always)]
+    fn array_from_fn<U: Copy>(f: impl Fn(usize) -> U) -> Self::Array<U> {
+        let mut a = Self::array(f(0));
+        for (l, u) in a.as_mut().iter_mut().enumerate().skip(1) {
+            *u = f(l);
+        }
+        a
+    }
+}
+
+impl Lane for f64x2 {
+    const N: usize = 2;
+    const ZERO: Self = f64x2::ZERO;
+    const ONE: Self = f64x2::ONE;
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        f64x2::splat(x)
+    }
+    #[inline(always)]
+    fn from_fn(mut f: impl FnMut(usize) -> f64) -> Self {
+        let a = f(0);
+        f64x2::new([a, f(1)])
+    }
+    #[inline(always)]
+    fn lane(self, l: usize) -> f64 {
+        self.to_array()[l]
+    }
+    type Array<U: Copy> = [U; 2];
+    #[inline(always)]
+    fn array<U: Copy>(u: U) -> [U; 2] {
+        [u; 2]
+    }
+    #[inline(always)]
+    fn to_lanes(self) -> [f64; 2] {
+        self.to_array()
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f64x2::sqrt(self)
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        f64x2::abs(self)
+    }
+    #[inline(always)]
+    fn cmp_ge(self, o: Self) -> Self {
+        CmpGe::cmp_ge(self, o)
+    }
+    #[inline(always)]
+    fn cmp_gt(self, o: Self) -> Self {
+        CmpGt::cmp_gt(self, o)
+    }
+    #[inline(always)]
+    fn cmp_lt(self, o: Self) -> Self {
+        CmpLt::cmp_lt(self, o)
+    }
+    #[inline(always)]
+    fn cmp_le(self, o: Self) -> Self {
+        CmpLe::cmp_le(self, o)
+    }
+    #[inline(always)]
+    fn cmp_eq(self, o: Self) -> Self {
+        CmpEq::cmp_eq(self, o)
+    }
+    #[inline(always)]
+    fn blend(self, t: Self, f: Self) -> Self {
+        f64x2::blend(self, t, f)
+    }
+    #[inline(always)]
+    fn mask_bits(self) -> u32 {
+        self.move_mask() as u32
+    }
+}
+
+/// Three-vectors, one per lane.
 #[derive(Clone, Copy)]
-pub struct Vec3x2 {
-    pub x: f64x2,
-    pub y: f64x2,
-    pub z: f64x2,
+pub struct LaneVec3<T> {
+    pub x: T,
+    pub y: T,
+    pub z: T,
 }
 
 // Named methods, not operator traits: each is one lane-wise operation in
 // nalgebra's order, and the law files read as the scalar code.
 #[allow(clippy::should_implement_trait)]
-impl Vec3x2 {
+impl<T: Lane> LaneVec3<T> {
+    /// Lane `l` is `f(l)`, called once per lane.
     #[inline(always)]
-    pub fn gather(a: &Vec3, b: &Vec3) -> Self {
+    pub fn from_fn(f: impl Fn(usize) -> Vec3) -> Self {
+        let v = T::array_from_fn(f);
+        Self::gather(|l| &v.as_ref()[l])
+    }
+
+    /// Lane `l` is `*f(l)`, read in place (`f` an address: no copy).
+    #[inline(always)]
+    pub fn gather<'a>(f: impl Fn(usize) -> &'a Vec3) -> Self {
         Self {
-            x: f64x2::new([a.x, b.x]),
-            y: f64x2::new([a.y, b.y]),
-            z: f64x2::new([a.z, b.z]),
+            x: T::from_fn(|l| f(l).x),
+            y: T::from_fn(|l| f(l).y),
+            z: T::from_fn(|l| f(l).z),
         }
     }
 
     pub const ZERO: Self = Self {
-        x: f64x2::ZERO,
-        y: f64x2::ZERO,
-        z: f64x2::ZERO,
+        x: T::ZERO,
+        y: T::ZERO,
+        z: T::ZERO,
     };
 
     #[inline(always)]
-    pub fn lanes(self) -> [Vec3; 2] {
-        let (x, y, z) = (self.x.to_array(), self.y.to_array(), self.z.to_array());
-        [Vec3::new(x[0], y[0], z[0]), Vec3::new(x[1], y[1], z[1])]
+    pub fn lane(self, l: usize) -> Vec3 {
+        Vec3::new(self.x.lane(l), self.y.lane(l), self.z.lane(l))
+    }
+
+    /// [`Lane::to_lanes`] of each component: lane `l` is `Vec3(x[l], y[l], z[l])`.
+    #[inline(always)]
+    pub fn to_lanes(self) -> [T::Array<f64>; 3] {
+        [self.x.to_lanes(), self.y.to_lanes(), self.z.to_lanes()]
     }
 
     /// `(a_x b_x + a_y b_y) + a_z b_z`, nalgebra's order for `Vector3::dot`.
     #[inline(always)]
-    pub fn dot(self, o: Self) -> f64x2 {
+    pub fn dot(self, o: Self) -> T {
         self.x * o.x + self.y * o.y + self.z * o.z
     }
 
     /// `sqrt(dot(self, self))` (nalgebra adds it to +0, which keeps a sum of squares).
     #[inline(always)]
-    pub fn norm(self) -> f64x2 {
+    pub fn norm(self) -> T {
         self.dot(self).sqrt()
     }
 
     #[inline(always)]
-    pub fn scale(self, s: f64x2) -> Self {
+    pub fn scale(self, s: T) -> Self {
         Self {
             x: self.x * s,
             y: self.y * s,
@@ -81,7 +252,7 @@ impl Vec3x2 {
 
     /// `v / s` per component (nalgebra divides, it does not multiply by 1/s).
     #[inline(always)]
-    pub fn div(self, s: f64x2) -> Self {
+    pub fn div(self, s: T) -> Self {
         Self {
             x: self.x / s,
             y: self.y / s,
@@ -102,7 +273,7 @@ impl Vec3x2 {
     /// `-v`: the sign bits flipped (as scalar negation, `-0` included).
     #[inline(always)]
     pub fn neg(self) -> Self {
-        let sign = f64x2::splat(-0.0);
+        let sign = T::splat(-0.0);
         Self {
             x: self.x ^ sign,
             y: self.y ^ sign,
@@ -112,7 +283,7 @@ impl Vec3x2 {
 
     /// Per lane: `a` where `mask` is set, else `b`.
     #[inline(always)]
-    pub fn select(mask: f64x2, a: Self, b: Self) -> Self {
+    pub fn select(mask: T, a: Self, b: Self) -> Self {
         Self {
             x: mask.blend(a.x, b.x),
             y: mask.blend(a.y, b.y),
@@ -121,99 +292,83 @@ impl Vec3x2 {
     }
 }
 
-/// [`ContactKinematics`] of two contacts, one per lane.
+/// [`ContactKinematics`], one contact per lane.
 #[derive(Clone, Copy)]
-pub struct KinematicsX2 {
-    pub normal: Vec3x2,
-    pub overlap: f64x2,
-    pub overlap_rate: f64x2,
-    pub tangential_velocity: Vec3x2,
-    pub dt: f64x2,
+pub struct LaneKinematics<T> {
+    pub normal: LaneVec3<T>,
+    pub overlap: T,
+    pub overlap_rate: T,
+    pub tangential_velocity: LaneVec3<T>,
+    pub dt: T,
 }
 
-impl KinematicsX2 {
+impl<T: Lane> LaneKinematics<T> {
+    /// Lane `l` is `k[l]` (`k.len() >= N`).
     #[inline(always)]
-    pub fn gather(k: [&ContactKinematics; 2]) -> Self {
-        let lanes = |f: fn(&ContactKinematics) -> f64| f64x2::new([f(k[0]), f(k[1])]);
+    pub fn gather(k: &[ContactKinematics]) -> Self {
+        let k = &k[..T::N];
         Self {
-            normal: Vec3x2::gather(&k[0].normal, &k[1].normal),
-            overlap: lanes(|k| k.overlap),
-            overlap_rate: lanes(|k| k.overlap_rate),
-            tangential_velocity: Vec3x2::gather(
-                &k[0].tangential_velocity,
-                &k[1].tangential_velocity,
-            ),
-            dt: lanes(|k| k.dt),
+            normal: LaneVec3::gather(|l| &k[l].normal),
+            overlap: T::from_fn(|l| k[l].overlap),
+            overlap_rate: T::from_fn(|l| k[l].overlap_rate),
+            tangential_velocity: LaneVec3::gather(|l| &k[l].tangential_velocity),
+            dt: T::from_fn(|l| k[l].dt),
         }
     }
 
     #[inline(always)]
-    pub fn lanes(&self) -> [ContactKinematics; 2] {
-        let (n, t) = (self.normal.lanes(), self.tangential_velocity.lanes());
-        let (alpha, rate, dt) = (
-            self.overlap.to_array(),
-            self.overlap_rate.to_array(),
-            self.dt.to_array(),
-        );
-        [0, 1].map(|l| ContactKinematics {
-            normal: n[l],
-            overlap: alpha[l],
-            overlap_rate: rate[l],
-            tangential_velocity: t[l],
-            dt: dt[l],
-        })
-    }
-}
-
-/// [`ContactForce`] of two contacts, one per lane.
-#[derive(Clone, Copy)]
-pub struct ForceX2 {
-    pub normal: f64x2,
-    pub tangential: Vec3x2,
-}
-
-impl ForceX2 {
-    #[inline(always)]
-    pub fn gather(f: [ContactForce; 2]) -> Self {
-        Self {
-            normal: f64x2::new([f[0].normal, f[1].normal]),
-            tangential: Vec3x2::gather(&f[0].tangential, &f[1].tangential),
+    pub fn lane(&self, l: usize) -> ContactKinematics {
+        ContactKinematics {
+            normal: self.normal.lane(l),
+            overlap: self.overlap.lane(l),
+            overlap_rate: self.overlap_rate.lane(l),
+            tangential_velocity: self.tangential_velocity.lane(l),
+            dt: self.dt.lane(l),
         }
     }
+}
 
+/// [`ContactForce`], one contact per lane.
+#[derive(Clone, Copy)]
+pub struct LaneForce<T> {
+    pub normal: T,
+    pub tangential: LaneVec3<T>,
+}
+
+impl<T: Lane> LaneForce<T> {
     #[inline(always)]
-    pub fn lanes(&self) -> [ContactForce; 2] {
-        let (n, t) = (self.normal.to_array(), self.tangential.lanes());
-        [0, 1].map(|l| ContactForce {
-            normal: n[l],
-            tangential: t[l],
-        })
+    pub fn lane(&self, l: usize) -> ContactForce {
+        ContactForce {
+            normal: self.normal.lane(l),
+            tangential: self.tangential.lane(l),
+        }
     }
 }
 
+/// Lane `l` is `f(h[l])`.
 #[inline(always)]
-pub(super) fn pair(f: impl Fn(&ContactHistory) -> f64, h: [&ContactHistory; 2]) -> f64x2 {
-    f64x2::new([f(h[0]), f(h[1])])
+pub(super) fn per_contact<T: Lane>(f: impl Fn(&ContactHistory) -> f64, h: &[ContactHistory]) -> T {
+    T::from_fn(|l| f(&h[l]))
 }
 
-/// All-ones lanes where `b` holds.
+/// All-ones lanes where `b(l)` holds.
 #[inline(always)]
-pub(super) fn mask(b: [bool; 2]) -> f64x2 {
+pub(super) fn mask<T: Lane>(b: impl Fn(usize) -> bool) -> T {
     let on = f64::from_bits(u64::MAX);
-    f64x2::new([if b[0] { on } else { 0.0 }, if b[1] { on } else { 0.0 }])
+    T::from_fn(|l| if b(l) { on } else { 0.0 })
 }
 
+/// Whether lane `l` of mask `m` is set.
 #[inline(always)]
-pub(super) fn lane_bools(m: f64x2) -> [bool; 2] {
-    let bits = m.move_mask();
-    [bits & 1 != 0, bits & 2 != 0]
+pub(super) fn lane_set<T: Lane>(m: T, l: usize) -> bool {
+    m.mask_bits() & (1 << l) != 0
 }
 
 /// Checks that a law's `contact_forces_lanes` gives the bits of two scalar calls.
 #[cfg(test)]
 pub(super) mod check {
     use super::super::{ContactForce, ContactHistory, ContactKinematics, ContactLaw};
-    use super::KinematicsX2;
+    use super::{Lane, LaneKinematics};
     use crate::engine::particles::Vec3;
     use rand::{Rng, SeedableRng};
 
@@ -247,26 +402,45 @@ pub(super) mod check {
         out
     }
 
-    /// `pairs` pairs of contacts from `case`, each stepped 3 times (so that
-    /// the histories evolve) both ways; asserts equal bits at every step.
-    pub fn lanes_match_scalar<L: ContactLaw, R: Rng>(
+    /// `groups` groups of `T::N` contacts from `case`, each stepped 3 times
+    /// (so that the histories evolve) both ways; asserts equal bits at
+    /// every step.
+    pub fn lanes_match_scalar<T: Lane, L: ContactLaw, R: Rng>(
+        law: &L,
+        rng: &mut R,
+        case: &impl Fn(&mut R) -> (ContactKinematics, ContactHistory),
+        groups: usize,
+    ) {
+        for _ in 0..groups {
+            let cases: Vec<_> = (0..T::N).map(|_| case(rng)).collect();
+            let k: Vec<ContactKinematics> = cases.iter().map(|c| c.0).collect();
+            let mut scalar: Vec<ContactHistory> = cases.iter().map(|c| c.1).collect();
+            let mut lanes = scalar.clone();
+            for _ in 0..3 {
+                let f: Vec<ContactForce> = (k.iter().zip(&mut scalar))
+                    .map(|(k, h)| law.contact_force(k, h))
+                    .collect();
+                let old = lanes.clone();
+                let new = |l: usize, h: ContactHistory| lanes[l] = h;
+                let g = law.contact_forces_lanes::<T>(&LaneKinematics::gather(&k), &old, new);
+                for (l, (k, h)) in cases.iter().enumerate() {
+                    let (f, g) = (bits(&f[l], &scalar[l]), bits(&g.lane(l), &lanes[l]));
+                    assert_eq!(f, g, "lane {l} of {}: {k:?} {h:?}", T::N);
+                }
+            }
+        }
+    }
+
+    /// [`lanes_match_scalar`] at two lanes, and at four where the CPU has AVX.
+    pub fn every_width_matches_scalar<L: ContactLaw, R: Rng>(
         law: &L,
         rng: &mut R,
         case: impl Fn(&mut R) -> (ContactKinematics, ContactHistory),
-        pairs: usize,
+        groups: usize,
     ) {
-        for _ in 0..pairs {
-            let (k0, h0) = case(rng);
-            let (k1, h1) = case(rng);
-            let (mut s0, mut s1, mut v0, mut v1) = (h0, h1, h0, h1);
-            for _ in 0..3 {
-                let f0 = law.contact_force(&k0, &mut s0);
-                let f1 = law.contact_force(&k1, &mut s1);
-                let k = KinematicsX2::gather([&k0, &k1]);
-                let [g0, g1] = law.contact_forces_lanes(&k, [&mut v0, &mut v1]).lanes();
-                assert_eq!(bits(&f0, &s0), bits(&g0, &v0), "lane 0: {k0:?} {h0:?}");
-                assert_eq!(bits(&f1, &s1), bits(&g1, &v1), "lane 1: {k1:?} {h1:?}");
-            }
+        lanes_match_scalar::<wide::f64x2, _, _>(law, rng, &case, groups);
+        if super::super::lanes_avx::available() {
+            lanes_match_scalar::<super::super::lanes_avx::F64x4, _, _>(law, rng, &case, groups);
         }
     }
 

@@ -5,16 +5,17 @@
 //! static dispatch (generic force loop), never through a trait object.
 
 pub mod cube_root;
-pub mod kinematics_x2;
+pub mod kinematics_lanes;
 pub mod lanes;
+pub mod lanes_avx;
 pub mod linear;
-mod linear_x2;
+mod linear_lanes;
 pub mod walton_braun;
+mod walton_lanes;
 pub mod walton_tangential;
-mod walton_x2;
 
 use super::particles::Vec3;
-use lanes::{ForceX2, KinematicsX2};
+use lanes::{Lane, LaneForce, LaneKinematics};
 pub use linear::{LinearHistory, LinearSpringDashpot};
 pub use walton_braun::WaltonBraun;
 pub use walton_tangential::WaltonTangential;
@@ -72,15 +73,16 @@ pub trait ContactLaw: Sync + Send {
     /// Forces of a touching contact (`k.overlap > 0`); updates the history.
     fn contact_force(&self, k: &ContactKinematics, h: &mut ContactHistory) -> ContactForce;
 
-    /// Two touching contacts at once, one per SIMD lane: the same bits as
-    /// two calls of [`Self::contact_force`] (a law may overlap their
-    /// computations).
-    #[inline(always)]
-    fn contact_forces_lanes(&self, k: &KinematicsX2, h: [&mut ContactHistory; 2]) -> ForceX2 {
-        let [h0, h1] = h;
-        let [k0, k1] = k.lanes();
-        ForceX2::gather([self.contact_force(&k0, h0), self.contact_force(&k1, h1)])
-    }
+    /// `T::N` touching contacts at once, one per SIMD lane, with histories
+    /// `old[..T::N]`; `new(l, h)` receives lane `l`'s updated history. The
+    /// same bits as calls of [`Self::contact_force`] (their computations
+    /// overlap).
+    fn contact_forces_lanes<T: Lane>(
+        &self,
+        k: &LaneKinematics<T>,
+        old: &[ContactHistory],
+        new: impl FnMut(usize, ContactHistory),
+    ) -> LaneForce<T>;
 }
 
 /// Walton–Braun normal spring with Walton's tangential model (SPEC 3.1 + 3.2).
@@ -105,8 +107,13 @@ impl ContactLaw for WaltonLaw {
     }
 
     #[inline(always)]
-    fn contact_forces_lanes(&self, k: &KinematicsX2, h: [&mut ContactHistory; 2]) -> ForceX2 {
-        self.forces_x2(k, h)
+    fn contact_forces_lanes<T: Lane>(
+        &self,
+        k: &LaneKinematics<T>,
+        old: &[ContactHistory],
+        new: impl FnMut(usize, ContactHistory),
+    ) -> LaneForce<T> {
+        self.forces_lanes(k, old, new)
     }
 }
 
@@ -134,8 +141,13 @@ impl ContactLaw for LinearLaw {
     }
 
     #[inline(always)]
-    fn contact_forces_lanes(&self, k: &KinematicsX2, h: [&mut ContactHistory; 2]) -> ForceX2 {
-        self.forces_x2(k, h)
+    fn contact_forces_lanes<T: Lane>(
+        &self,
+        k: &LaneKinematics<T>,
+        old: &[ContactHistory],
+        new: impl FnMut(usize, ContactHistory),
+    ) -> LaneForce<T> {
+        self.forces_lanes(k, old, new)
     }
 }
 

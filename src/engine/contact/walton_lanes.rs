@@ -1,42 +1,45 @@
-//! Walton–Braun + Walton (SPEC 3.1 + 3.2) on two contacts at once, one per
-//! SSE2 lane of `wide::f64x2`.
+//! Walton–Braun + Walton (SPEC 3.1 + 3.2) on the contacts of a SIMD
+//! register's lanes ([`Lane`]: two in SSE2, four in AVX).
 //!
 //! The operations and their order are those of the scalar
 //! [`WaltonBraun::normal_force`] and [`WaltonTangential::update`]. Each branch
-//! becomes a per-lane select, so both lanes give the scalar law's bits (tested
-//! below). The two contacts' chains of square roots, divisions and cube
+//! becomes a per-lane select, so every lane gives the scalar law's bits
+//! (tested below). The contacts' chains of square roots, divisions and cube
 //! roots then overlap, where one contact's chain alone is latency-bound.
 
-use wide::{CmpEq, CmpGe, CmpGt, CmpLe, CmpLt, f64x2};
-
-use super::cube_root::cube_root_x2;
-use super::lanes::{ForceX2, KinematicsX2, Vec3x2, lane_bools, mask, pair};
+use super::cube_root::cube_root_lanes;
+use super::lanes::{Lane, LaneForce, LaneKinematics, LaneVec3, lane_set, mask, per_contact};
 use super::{ContactHistory, WaltonLaw};
 
 impl WaltonLaw {
-    /// [`ContactLaw::contact_force`](super::ContactLaw::contact_force) of two
-    /// touching contacts, lane by lane; the same bits as two scalar calls.
+    /// [`ContactLaw::contact_force`](super::ContactLaw::contact_force) of
+    /// `T::N` touching contacts (histories `old[..T::N]`, the new ones
+    /// given to `new`), lane by lane; the same bits as scalar calls.
     #[inline(always)]
-    pub(super) fn forces_x2(&self, k: &KinematicsX2, h: [&mut ContactHistory; 2]) -> ForceX2 {
-        let [h0, h1] = h;
-        let old = [&*h0, &*h1];
-        let alpha_max = pair(|h| h.alpha_max, old);
-        let (n, alpha_max) = self.normal_x2(k.overlap, alpha_max);
+    pub(super) fn forces_lanes<T: Lane>(
+        &self,
+        k: &LaneKinematics<T>,
+        old: &[ContactHistory],
+        mut new: impl FnMut(usize, ContactHistory),
+    ) -> LaneForce<T> {
+        let old = &old[..T::N];
+        let alpha_max = per_contact(|h| h.alpha_max, old);
+        let (n, alpha_max) = self.normal_lanes(k.overlap, alpha_max);
         let ds = k.tangential_velocity.scale(k.dt);
-        let (t, turning_point, loading) = self.tangential_x2(old, n, k.normal, ds);
-        let (n_l, alpha_max, turning_point) =
-            (n.to_array(), alpha_max.to_array(), turning_point.to_array());
-        let t_l = t.lanes();
-        for (l, h) in [h0, h1].into_iter().enumerate() {
-            *h = ContactHistory {
-                alpha_max: alpha_max[l],
-                normal_force: n_l[l],
-                tangential: t_l[l],
-                turning_point: turning_point[l],
-                loading: loading[l],
-            };
+        let (t, turning_point, loading) = self.tangential_lanes(old, n, k.normal, ds);
+        for l in 0..T::N {
+            new(
+                l,
+                ContactHistory {
+                    alpha_max: alpha_max.lane(l),
+                    normal_force: n.lane(l),
+                    tangential: t.lane(l),
+                    turning_point: turning_point.lane(l),
+                    loading: lane_set(loading, l),
+                },
+            );
         }
-        ForceX2 {
+        LaneForce {
             normal: n,
             tangential: t,
         }
@@ -45,19 +48,19 @@ impl WaltonLaw {
     /// [`WaltonBraun::normal_force`](super::WaltonBraun::normal_force) per
     /// lane: N and the new `alpha_max`.
     #[inline(always)]
-    fn normal_x2(&self, alpha: f64x2, alpha_max: f64x2) -> (f64x2, f64x2) {
+    fn normal_lanes<T: Lane>(&self, alpha: T, alpha_max: T) -> (T, T) {
         let w = &self.normal;
-        let k1 = f64x2::splat(w.k1);
+        let k1 = T::splat(w.k1);
         let loading = alpha.cmp_ge(alpha_max);
         let k2 = if w.slope > 0.0 {
-            k1 + f64x2::splat(w.slope * w.k1) * alpha_max
+            k1 + T::splat(w.slope * w.k1) * alpha_max
         } else {
-            f64x2::splat(w.k2)
+            T::splat(w.k2)
         };
-        let alpha0 = alpha_max * (f64x2::ONE - k1 / k2);
+        let alpha0 = alpha_max * (T::ONE - k1 / k2);
         let unloading = k2 * (alpha - alpha0);
         // `f64::max(unloading, 0)`, NaN included.
-        let unloading = unloading.cmp_gt(f64x2::ZERO).blend(unloading, f64x2::ZERO);
+        let unloading = unloading.cmp_gt(T::ZERO).blend(unloading, T::ZERO);
         (
             loading.blend(k1 * alpha, unloading),
             loading.blend(alpha, alpha_max),
@@ -65,58 +68,58 @@ impl WaltonLaw {
     }
 
     /// [`WaltonTangential::update`](super::WaltonTangential::update) per
-    /// lane: T on i, T* and the loading flag.
+    /// lane: T on i, T* and the loading flags (a mask).
     #[inline(always)]
-    fn tangential_x2(
+    fn tangential_lanes<T: Lane>(
         &self,
-        old: [&ContactHistory; 2],
-        n: f64x2,
-        normal: Vec3x2,
-        ds: Vec3x2,
-    ) -> (Vec3x2, f64x2, [bool; 2]) {
-        let zero3 = Vec3x2::ZERO;
-        let mu_n = f64x2::splat(self.tangential.friction) * n;
-        let reset = mu_n.cmp_le(f64x2::ZERO);
+        old: &[ContactHistory],
+        n: T,
+        normal: LaneVec3<T>,
+        ds: LaneVec3<T>,
+    ) -> (LaneVec3<T>, T, T) {
+        let zero3 = LaneVec3::ZERO;
+        let mu_n = T::splat(self.tangential.friction) * n;
+        let reset = mu_n.cmp_le(T::ZERO);
         // T and T* scaled with min(N/N_old, 1), or 0 for a fresh contact.
-        let n_old = pair(|h| h.normal_force, old);
-        let had_force = n_old.cmp_gt(f64x2::ZERO);
+        let n_old: T = per_contact(|h| h.normal_force, old);
+        let had_force = n_old.cmp_gt(T::ZERO);
         let scale = n / n_old;
-        let scale = scale.cmp_lt(f64x2::ONE).blend(scale, f64x2::ONE);
-        let t = Vec3x2::gather(&old[0].tangential, &old[1].tangential);
-        let t = Vec3x2::select(had_force, t.scale(scale), zero3);
-        let tp = pair(|h| h.turning_point, old);
-        let tp = had_force.blend(tp * scale, f64x2::ZERO);
+        let scale = scale.cmp_lt(T::ONE).blend(scale, T::ONE);
+        let t = LaneVec3::gather(|l| &old[l].tangential);
+        let t = LaneVec3::select(had_force, t.scale(scale), zero3);
+        let tp: T = per_contact(|h| h.turning_point, old);
+        let tp = had_force.blend(tp * scale, T::ZERO);
         // Rotated into the tangent plane, magnitude kept; |T| and whether
         // it grows come before the rescaling.
         let t_mag_old = t.norm();
         let t = t.sub(normal.scale(t.dot(normal)));
         let t_in_plane = t.norm();
-        let in_plane = t_in_plane.cmp_gt(f64x2::ZERO);
+        let in_plane = t_in_plane.cmp_gt(T::ZERO);
         let push = ds.sub(normal.scale(ds.dot(normal))).neg();
-        let t_mag = in_plane.blend(t_mag_old, f64x2::ZERO);
-        let increasing = t_mag.cmp_eq(f64x2::ZERO) | t.dot(push).cmp_ge(f64x2::ZERO);
-        let t = Vec3x2::select(in_plane, t.scale(t_mag_old / t_in_plane), t);
-        let was_loading = mask([old[0].loading, old[1].loading]);
+        let t_mag = in_plane.blend(t_mag_old, T::ZERO);
+        let increasing = t_mag.cmp_eq(T::ZERO) | t.dot(push).cmp_ge(T::ZERO);
+        let t = LaneVec3::select(in_plane, t.scale(t_mag_old / t_in_plane), t);
+        let was_loading = mask(|l| old[l].loading);
         let tp = (increasing ^ was_loading).blend(t_mag, tp);
         let num = increasing.blend(t_mag - tp, tp - t_mag);
         let span = increasing.blend(mu_n - tp, mu_n + tp);
-        let x = span.cmp_gt(f64x2::ZERO).blend(num / span, f64x2::ONE);
+        let x = span.cmp_gt(T::ZERO).blend(num / span, T::ONE);
         // `WaltonTangential::softening` per lane (the root of every lane
         // taken, the clamped ones then replaced).
-        let soft = cube_root_x2(f64x2::ONE - x);
-        let soft = x.cmp_le(f64x2::ZERO).blend(f64x2::ONE, soft);
-        let soft = x.cmp_ge(f64x2::ONE).blend(f64x2::ZERO, soft);
-        let kt = f64x2::splat(self.tangential.kt0) * soft;
+        let soft = cube_root_lanes(T::ONE - x);
+        let soft = x.cmp_le(T::ZERO).blend(T::ONE, soft);
+        let soft = x.cmp_ge(T::ONE).blend(T::ZERO, soft);
+        let kt = T::splat(self.tangential.kt0) * soft;
         let t_new = t.add(push.scale(kt));
-        let flip = t_mag.cmp_gt(f64x2::ZERO) & t_new.dot(t).cmp_lt(f64x2::ZERO);
-        let tp = flip.blend(tp ^ f64x2::splat(-0.0), tp);
+        let flip = t_mag.cmp_gt(T::ZERO) & t_new.dot(t).cmp_lt(T::ZERO);
+        let tp = flip.blend(tp ^ T::splat(-0.0), tp);
         let loading = increasing | flip | reset;
         let t_new_mag = t_new.norm();
-        let t_new = Vec3x2::select(t_new_mag.cmp_gt(mu_n), t_new.scale(mu_n / t_new_mag), t_new);
+        let t_new = LaneVec3::select(t_new_mag.cmp_gt(mu_n), t_new.scale(mu_n / t_new_mag), t_new);
         (
-            Vec3x2::select(reset, zero3, t_new),
-            reset.blend(f64x2::ZERO, tp),
-            lane_bools(loading),
+            LaneVec3::select(reset, zero3, t_new),
+            reset.blend(T::ZERO, tp),
+            loading,
         )
     }
 }
@@ -124,7 +127,7 @@ impl WaltonLaw {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::engine::contact::lanes::check::{lanes_match_scalar, rng, unit};
+    use crate::engine::contact::lanes::check::{every_width_matches_scalar, rng, unit};
     use crate::engine::contact::{ContactKinematics, ContactModel};
     use crate::engine::particles::Vec3;
     use rand::Rng;
@@ -175,11 +178,11 @@ mod tests {
     }
 
     #[test]
-    fn two_lanes_give_the_scalar_laws_bits() {
+    fn every_lane_gives_the_scalar_laws_bits() {
         let mut rng = rng(17);
         for (friction, slope) in [(0.2, 0.0), (0.6, 0.0), (0.0, 0.0), (0.3, 2.0e3)] {
             let law = law(friction, slope);
-            lanes_match_scalar(&law, &mut rng, case, 20000);
+            every_width_matches_scalar(&law, &mut rng, case, 10000);
         }
     }
 }

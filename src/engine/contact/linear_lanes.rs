@@ -1,52 +1,61 @@
 //! The linear spring–dashpot with linear tangential history (SPEC 3.3) on
-//! two contacts at once, one per SSE2 lane: the operations of the scalar
-//! [`LinearLaw`] in its order, branches as per-lane selects, so each lane
-//! gives its bits (tested below).
+//! the contacts of a SIMD register's lanes ([`Lane`]): the operations of
+//! the scalar [`LinearLaw`] in its order, branches as per-lane selects, so
+//! each lane gives its bits (tested below).
 
-use wide::{CmpGt, f64x2};
-
-use super::lanes::{ForceX2, KinematicsX2, Vec3x2};
+use super::lanes::{Lane, LaneForce, LaneKinematics, LaneVec3};
 use super::{ContactHistory, LinearLaw};
 
 impl LinearLaw {
-    /// [`ContactLaw::contact_force`](super::ContactLaw::contact_force) of two
-    /// touching contacts, lane by lane; the same bits as two scalar calls.
+    /// [`ContactLaw::contact_force`](super::ContactLaw::contact_force) of
+    /// `T::N` touching contacts (histories `old[..T::N]`, the new ones
+    /// given to `new`), lane by lane; the same bits as scalar calls.
     #[inline(always)]
-    pub(super) fn forces_x2(&self, k: &KinematicsX2, h: [&mut ContactHistory; 2]) -> ForceX2 {
-        let [h0, h1] = h;
+    pub(super) fn forces_lanes<T: Lane>(
+        &self,
+        k: &LaneKinematics<T>,
+        old: &[ContactHistory],
+        mut new: impl FnMut(usize, ContactHistory),
+    ) -> LaneForce<T> {
+        let h = &old[..T::N];
         let (sd, th) = (&self.normal, &self.tangential);
         let (alpha, rate) = (k.overlap, k.overlap_rate);
-        let n = f64x2::splat(sd.kn) * alpha + f64x2::splat(sd.eta_n) * rate;
+        let n = T::splat(sd.kn) * alpha + T::splat(sd.eta_n) * rate;
         // `f64::max(n, 0)`, NaN included.
         let n = if sd.limit_damping {
-            n.cmp_gt(f64x2::ZERO).blend(n, f64x2::ZERO)
+            n.cmp_gt(T::ZERO).blend(n, T::ZERO)
         } else {
             n
         };
         let normal = k.normal;
         // The spring rotated into the tangent plane, magnitude kept.
-        let xi = Vec3x2::gather(&h0.tangential, &h1.tangential);
+        let xi = LaneVec3::gather(|l| &h[l].tangential);
         let mag = xi.norm();
         let xi = xi.sub(normal.scale(xi.dot(normal)));
         let in_plane = xi.norm();
-        let xi = Vec3x2::select(in_plane.cmp_gt(f64x2::ZERO), xi.scale(mag / in_plane), xi);
+        let xi = LaneVec3::select(in_plane.cmp_gt(T::ZERO), xi.scale(mag / in_plane), xi);
         let xi = xi.add(k.tangential_velocity.scale(k.dt));
-        let minus_kt = f64x2::splat(-th.kt);
+        let minus_kt = T::splat(-th.kt);
         let force = xi.scale(minus_kt);
-        let limit = f64x2::splat(th.friction) * n.abs();
+        let limit = T::splat(th.friction) * n.abs();
         let f = force.norm();
         let sliding = f.cmp_gt(limit);
-        let ratio = f.cmp_gt(f64x2::ZERO).blend(limit / f, f64x2::ZERO);
+        let ratio = f.cmp_gt(T::ZERO).blend(limit / f, T::ZERO);
         let capped = force.scale(ratio);
-        let force = Vec3x2::select(sliding, capped, force);
-        let xi = Vec3x2::select(sliding, capped.div(minus_kt), xi);
-        let (n_l, xi, alpha) = (n.to_array(), xi.lanes(), alpha.to_array());
-        for (l, h) in [h0, h1].into_iter().enumerate() {
-            h.alpha_max = h.alpha_max.max(alpha[l]);
-            h.tangential = xi[l];
-            h.normal_force = n_l[l];
+        let force = LaneVec3::select(sliding, capped, force);
+        let xi = LaneVec3::select(sliding, capped.div(minus_kt), xi);
+        for (l, h) in h.iter().enumerate() {
+            new(
+                l,
+                ContactHistory {
+                    alpha_max: h.alpha_max.max(alpha.lane(l)),
+                    tangential: xi.lane(l),
+                    normal_force: n.lane(l),
+                    ..*h
+                },
+            );
         }
-        ForceX2 {
+        LaneForce {
             normal: n,
             tangential: force,
         }
@@ -56,7 +65,7 @@ impl LinearLaw {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::engine::contact::lanes::check::{lanes_match_scalar, rng, unit};
+    use crate::engine::contact::lanes::check::{every_width_matches_scalar, rng, unit};
     use crate::engine::contact::{ContactKinematics, ContactModel};
     use rand::Rng;
 
@@ -85,7 +94,7 @@ mod tests {
     }
 
     #[test]
-    fn two_lanes_give_the_scalar_laws_bits() {
+    fn every_lane_gives_the_scalar_laws_bits() {
         let mut rng = rng(3);
         for (friction, limit) in [(0.2, true), (0.5, false), (0.0, true)] {
             let ContactModel::Linear(law) =
@@ -93,7 +102,7 @@ mod tests {
             else {
                 unreachable!()
             };
-            lanes_match_scalar(&law, &mut rng, case, 20000);
+            every_width_matches_scalar(&law, &mut rng, case, 10000);
         }
     }
 }

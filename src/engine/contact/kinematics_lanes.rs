@@ -1,12 +1,10 @@
-//! The kinematics of two touching sphere pairs at once, one per SSE2 lane:
-//! the operations of the scalar `forces::sphere_kinematics` in its order
+//! The kinematics of touching sphere pairs, one per SIMD lane: the
+//! operations of the scalar `forces::sphere_kinematics` in its order
 //! (SPEC §3: `n = d/|d|`, `alpha = R_i + R_j - |d|`, lever arms
 //! `R - alpha/2`, contact-point velocity `v_i + w_i x (n l_i) - (v_j - w_j x
 //! (n l_j))`), so each lane gives its bits (tested in `forces.rs`).
 
-use wide::f64x2;
-
-use super::lanes::{KinematicsX2, Vec3x2};
+use super::lanes::{Lane, LaneKinematics, LaneVec3};
 use crate::engine::particles::Vec3;
 
 /// One touching pair: `d` the minimum image from i to j, the radii, the
@@ -19,35 +17,54 @@ pub struct PairState {
     pub angular_velocity: [Vec3; 2],
 }
 
-/// The kinematics and lever arms `[l_i, l_j]` of two touching pairs
+/// [`PairState`]s, one per lane.
+#[derive(Clone, Copy)]
+pub struct LanePairs<T> {
+    pub d: LaneVec3<T>,
+    pub radius: [T; 2],
+    pub velocity: [LaneVec3<T>; 2],
+    pub angular_velocity: [LaneVec3<T>; 2],
+}
+
+impl<T: Lane> LanePairs<T> {
+    /// Lane `l` is `p[l]` (`p.len() >= T::N`).
+    #[inline(always)]
+    pub fn gather(p: &[PairState]) -> Self {
+        let p = &p[..T::N];
+        Self {
+            d: LaneVec3::gather(|l| &p[l].d),
+            radius: [0, 1].map(|m| T::from_fn(|l| p[l].radius[m])),
+            velocity: [0, 1].map(|m| LaneVec3::gather(|l| &p[l].velocity[m])),
+            angular_velocity: [0, 1].map(|m| LaneVec3::gather(|l| &p[l].angular_velocity[m])),
+        }
+    }
+}
+
+/// The kinematics and lever arms `[l_i, l_j]` of `T::N` touching pairs
 /// (`0 < |d| < R_i + R_j`), one per lane.
 #[inline(always)]
-pub fn sphere_kinematics_x2(p: [&PairState; 2], dt: f64) -> (KinematicsX2, [f64x2; 2]) {
-    let lanes = |f: fn(&PairState) -> f64| f64x2::new([f(p[0]), f(p[1])]);
-    let vec = |f: fn(&PairState) -> &Vec3| Vec3x2::gather(f(p[0]), f(p[1]));
-    let (ri, rj) = (lanes(|s| s.radius[0]), lanes(|s| s.radius[1]));
-    let d = vec(|s| &s.d);
+pub fn sphere_kinematics_lanes<T: Lane>(p: &LanePairs<T>, dt: f64) -> (LaneKinematics<T>, [T; 2]) {
+    let [ri, rj] = p.radius;
+    let d = p.d;
     let rsum = ri + rj;
     let dist = d.dot(d).sqrt();
     let n = d.div(dist);
     let alpha = rsum - dist;
-    let half = f64x2::splat(0.5);
+    let half = T::splat(0.5);
     let li = ri - half * alpha;
     let lj = rj - half * alpha;
-    let vi = vec(|s| &s.velocity[0]);
-    let vj = vec(|s| &s.velocity[1]);
-    let wi = vec(|s| &s.angular_velocity[0]);
-    let wj = vec(|s| &s.angular_velocity[1]);
+    let [vi, vj] = p.velocity;
+    let [wi, wj] = p.angular_velocity;
     let v_rel = vi
         .add(wi.cross(n.scale(li)))
         .sub(vj.sub(wj.cross(n.scale(lj))));
     let vn = v_rel.dot(n);
-    let kin = KinematicsX2 {
+    let kin = LaneKinematics {
         normal: n,
         overlap: alpha,
         overlap_rate: vn,
         tangential_velocity: v_rel.sub(n.scale(vn)),
-        dt: f64x2::splat(dt),
+        dt: T::splat(dt),
     };
     (kin, [li, lj])
 }
@@ -99,21 +116,33 @@ mod tests {
         }
     }
 
-    #[test]
-    fn two_lanes_give_the_scalar_kinematics_bits() {
+    fn lanes_give_the_scalar_kinematics_bits<T: Lane>() {
         let mut rng = rng(11);
         let dt = 2.5e-6;
         for _ in 0..50000 {
-            let p = [pair(&mut rng), pair(&mut rng)];
-            let (kin, [li, lj]) = sphere_kinematics_x2([&p[0], &p[1]], dt);
-            let (li, lj) = (li.to_array(), lj.to_array());
-            for (l, (q, kin)) in p.iter().zip(kin.lanes()).enumerate() {
+            let p: Vec<PairState> = (0..T::N).map(|_| pair(&mut rng)).collect();
+            let (kin, [li, lj]) = sphere_kinematics_lanes::<T>(&LanePairs::gather(&p), dt);
+            for (l, q) in p.iter().enumerate() {
                 let [vi, vj] = q.velocity;
                 let [wi, wj] = q.angular_velocity;
                 let (k, lever) =
                     sphere_kinematics(q.d, q.radius[0], q.radius[1], vi, vj, wi, wj, dt).unwrap();
-                assert_eq!(bits(&kin, &[li[l], lj[l]]), bits(&k, &lever), "{q:?}");
+                let lanes = [li.lane(l), lj.lane(l)];
+                assert_eq!(bits(&kin.lane(l), &lanes), bits(&k, &lever), "{q:?}");
             }
+        }
+    }
+
+    #[test]
+    fn two_lanes_give_the_scalar_kinematics_bits() {
+        lanes_give_the_scalar_kinematics_bits::<wide::f64x2>();
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn four_lanes_give_the_scalar_kinematics_bits() {
+        if crate::engine::contact::lanes_avx::available() {
+            lanes_give_the_scalar_kinematics_bits::<crate::engine::contact::lanes_avx::F64x4>();
         }
     }
 }
