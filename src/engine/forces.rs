@@ -467,8 +467,10 @@ impl BlockOut<'_> {
     #[inline(always)]
     fn flush_lanes<L: ContactLaw, T: Lane>(&mut self, s: &Shared<L>) {
         let n = std::mem::take(&mut self.queued).min(BATCH);
-        // A copy: read in place by the groups while the outputs are written.
-        let batch = self.batch;
+        // A copy of the queued entries only (a dilute cell flushes a few per
+        // block), read in place by the groups while the outputs are written.
+        let mut batch = [const { MaybeUninit::<Waiting>::uninit() }; BATCH];
+        batch[..n].copy_from_slice(&self.batch[..n]);
         // SAFETY: the first `n` entries were written by `add` since the
         // last flush (`MaybeUninit<T>` has `T`'s layout).
         let queued =
