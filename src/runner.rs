@@ -397,7 +397,7 @@ impl Runner {
     pub fn run_for(
         &mut self,
         duration: f64,
-        on_frame: impl FnMut(&Simulation) + Send,
+        on_frame: impl FnMut(&Simulation),
     ) -> Result<RunSummary, RunError> {
         let steps = (duration / self.derived.dt).round() as u64;
         self.run_steps(steps, on_frame)
@@ -408,7 +408,7 @@ impl Runner {
     pub fn run_steps(
         &mut self,
         steps: u64,
-        mut on_frame: impl FnMut(&Simulation) + Send,
+        mut on_frame: impl FnMut(&Simulation),
     ) -> Result<RunSummary, RunError> {
         let checkpoint = self.options.checkpoint_every.as_ref().map(|(every, path)| {
             (

@@ -137,7 +137,7 @@ impl ThreadTuner {
     /// Runs `block` (`steps` steps) on one thread or on all cores, as the
     /// rounds choose. The block returns its result and the seconds its
     /// steps took, leaving out frames and checkpoints: that is its time.
-    pub fn run_block<R: Send>(&mut self, steps: u64, block: impl FnOnce() -> (R, f64) + Send) -> R {
+    pub fn run_block<R>(&mut self, steps: u64, block: impl FnOnce() -> (R, f64)) -> R {
         let k = self.rounds.next(self.start.elapsed().as_secs_f64());
         let (result, seconds) = if k == 0 {
             crate::engine::team::one_thread(block)
