@@ -441,12 +441,6 @@ impl BlockOut<'_> {
             // (`LaneWidth::new`).
             return unsafe { self.flush_avx(s) };
         }
-        self.flush_two(s);
-    }
-
-    /// [`Self::flush_lanes`] in SSE2's two lanes.
-    #[inline(always)]
-    fn flush_two<L: ContactLaw>(&mut self, s: &Shared<L>) {
         self.flush_lanes::<L, f64x2>(s);
     }
 
@@ -512,10 +506,7 @@ impl BlockOut<'_> {
         let (fx, fy, fz) = (fx.as_ref(), fy.as_ref(), fz.as_ref());
         let (mx, my, mz) = (mx.as_ref(), my.as_ref(), mz.as_ref());
         let (alpha, li, lj) = (alpha.as_ref(), li.as_ref(), lj.as_ref());
-        for (l, q) in w.iter().enumerate() {
-            if l >= count {
-                break;
-            }
+        for (l, q) in w[..count].iter().enumerate() {
             if let Geometry::Pair(_) = q.geometry {
                 self.max_pair_overlap = self.max_pair_overlap.max(alpha[l]);
             }
@@ -605,8 +596,7 @@ impl<L> Shared<'_, L> {
         let k = T::array_from_fn(|l| self.kinematics(&w[l]));
         let k = k.as_ref();
         let lever = |m: usize| T::from_fn(|l| k[l].1[m]);
-        let kin = T::array_from_fn(|l| k[l].0);
-        (LaneKinematics::gather(kin.as_ref()), [lever(0), lever(1)])
+        (LaneKinematics::gather(|l| &k[l].0), [lever(0), lever(1)])
     }
 
     /// Kinematics and lever arms of one queued contact.

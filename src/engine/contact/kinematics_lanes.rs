@@ -26,9 +26,10 @@ pub struct LanePairs<T> {
     pub angular_velocity: [LaneVec3<T>; 2],
 }
 
+#[cfg(test)]
 impl<T: Lane> LanePairs<T> {
-    /// Lane `l` is `p[l]` (`p.len() >= T::N`).
-    #[inline(always)]
+    /// Lane `l` is `p[l]` (`p.len() >= T::N`; the force pass gathers
+    /// from the bodies field by field instead).
     pub fn gather(p: &[PairState]) -> Self {
         let p = &p[..T::N];
         Self {

@@ -8,7 +8,7 @@ use std::ops::{Add, BitAnd, BitOr, BitXor, Div, Mul, Sub};
 
 use wide::{CmpEq, CmpGe, CmpGt, CmpLe, CmpLt, f64x2};
 
-use super::{ContactForce, ContactHistory, ContactKinematics};
+use super::{ContactHistory, ContactKinematics};
 use crate::engine::particles::Vec3;
 
 /// How many contacts the force pass's laws evaluate at once: 2 (SSE2, any
@@ -303,20 +303,19 @@ pub struct LaneKinematics<T> {
 }
 
 impl<T: Lane> LaneKinematics<T> {
-    /// Lane `l` is `k[l]` (`k.len() >= N`).
+    /// Lane `l` is `*k(l)`, read in place.
     #[inline(always)]
-    pub fn gather(k: &[ContactKinematics]) -> Self {
-        let k = &k[..T::N];
+    pub fn gather<'a>(k: impl Fn(usize) -> &'a ContactKinematics) -> Self {
         Self {
-            normal: LaneVec3::gather(|l| &k[l].normal),
-            overlap: T::from_fn(|l| k[l].overlap),
-            overlap_rate: T::from_fn(|l| k[l].overlap_rate),
-            tangential_velocity: LaneVec3::gather(|l| &k[l].tangential_velocity),
-            dt: T::from_fn(|l| k[l].dt),
+            normal: LaneVec3::gather(|l| &k(l).normal),
+            overlap: T::from_fn(|l| k(l).overlap),
+            overlap_rate: T::from_fn(|l| k(l).overlap_rate),
+            tangential_velocity: LaneVec3::gather(|l| &k(l).tangential_velocity),
+            dt: T::from_fn(|l| k(l).dt),
         }
     }
 
-    #[inline(always)]
+    #[cfg(test)]
     pub fn lane(&self, l: usize) -> ContactKinematics {
         ContactKinematics {
             normal: self.normal.lane(l),
@@ -328,17 +327,17 @@ impl<T: Lane> LaneKinematics<T> {
     }
 }
 
-/// [`ContactForce`], one contact per lane.
+/// [`ContactForce`](super::ContactForce), one contact per lane.
 #[derive(Clone, Copy)]
 pub struct LaneForce<T> {
     pub normal: T,
     pub tangential: LaneVec3<T>,
 }
 
+#[cfg(test)]
 impl<T: Lane> LaneForce<T> {
-    #[inline(always)]
-    pub fn lane(&self, l: usize) -> ContactForce {
-        ContactForce {
+    pub fn lane(&self, l: usize) -> super::ContactForce {
+        super::ContactForce {
             normal: self.normal.lane(l),
             tangential: self.tangential.lane(l),
         }
@@ -422,7 +421,8 @@ pub(super) mod check {
                     .collect();
                 let old = lanes.clone();
                 let new = |l: usize, h: ContactHistory| lanes[l] = h;
-                let g = law.contact_forces_lanes::<T>(&LaneKinematics::gather(&k), &old, new);
+                let g =
+                    law.contact_forces_lanes::<T>(&LaneKinematics::gather(|l| &k[l]), &old, new);
                 for (l, (k, h)) in cases.iter().enumerate() {
                     let (f, g) = (bits(&f[l], &scalar[l]), bits(&g.lane(l), &lanes[l]));
                     assert_eq!(f, g, "lane {l} of {}: {k:?} {h:?}", T::N);
