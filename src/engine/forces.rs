@@ -559,6 +559,9 @@ impl<L> Shared<'_, L> {
     #[inline(always)]
     fn lane_pairs<T: Lane>(&self, w: &[Waiting]) -> LanePairs<T> {
         let b = self.bodies;
+        // Equal lengths: one bounds check per index covers the three arrays.
+        let n = b.radius.len();
+        let (radius, velocity, spin) = (&b.radius[..n], &b.velocity[..n], &b.angular_velocity[..n]);
         let i = |l: usize| w[l].ids.0 as usize;
         let j = |l: usize| w[l].ids.1 as usize;
         const NO_IMAGE: Vec3 = Vec3::new(0.0, 0.0, 0.0);
@@ -566,21 +569,18 @@ impl<L> Shared<'_, L> {
         let vj = if self.domain.sliding.is_active() {
             LaneVec3::from_fn(|l| self.velocity_j(i(l), j(l)))
         } else {
-            LaneVec3::gather(|l| &b.velocity[j(l)])
+            LaneVec3::gather(|l| &velocity[j(l)])
         };
         LanePairs {
             d: LaneVec3::gather(|l| match &w[l].geometry {
                 Geometry::Pair(d) => d,
                 Geometry::Floor(_) => &NO_IMAGE,
             }),
-            radius: [
-                T::from_fn(|l| b.radius[i(l)]),
-                T::from_fn(|l| b.radius[j(l)]),
-            ],
-            velocity: [LaneVec3::gather(|l| &b.velocity[i(l)]), vj],
+            radius: [T::from_fn(|l| radius[i(l)]), T::from_fn(|l| radius[j(l)])],
+            velocity: [LaneVec3::gather(|l| &velocity[i(l)]), vj],
             angular_velocity: [
-                LaneVec3::gather(|l| &b.angular_velocity[i(l)]),
-                LaneVec3::gather(|l| &b.angular_velocity[j(l)]),
+                LaneVec3::gather(|l| &spin[i(l)]),
+                LaneVec3::gather(|l| &spin[j(l)]),
             ],
         }
     }

@@ -346,32 +346,39 @@ fn apply_impulses(
     ws: &mut [Vec3],
     first: usize,
 ) -> Option<usize> {
-    let (inv_mass, inv_inertia, dt) = (imp.inv_mass, imp.inv_inertia, imp.dt);
-    // The run of sphere `i` is `(i, v, w)`.
+    let dt = imp.dt;
+    // The chunk's spheres indexed from `first`, four slices of one length:
+    // one bounds check per index covers them all.
+    let m = vs.len();
+    let ws = &mut ws[..m];
+    let inv_mass = &imp.inv_mass[first..first + m];
+    let inv_inertia = &imp.inv_inertia[first..first + m];
+    let local = |i: u32| (i as usize).wrapping_sub(first);
+    // The run of sphere `i` (local) is `(i, v, w)`.
     let mut run: Option<(usize, Vec3, Vec3)> = None;
     // Whether a spin became non-finite (which one is found after the
     // impulses: a rare case, kept out of the loops).
     let mut spin_bad = false;
     for c in &imp.contacts[imp.chunk] {
-        let i = c.i as usize;
+        let i = local(c.i);
         let (_, v, w) = match run {
             Some(r) if r.0 == i => r,
             _ => {
-                spin_bad |= end_run(vs, ws, first, run);
-                (i, vs[i - first], ws[i - first])
+                spin_bad |= end_run(vs, ws, run);
+                (i, vs[i], ws[i])
             }
         };
         let v = v + c.force * (inv_mass[i] * dt);
         let w = w + (c.moment * c.lever[0]) * (inv_inertia[i] * dt);
         run = Some((i, v, w));
     }
-    spin_bad |= end_run(vs, ws, first, run);
+    spin_bad |= end_run(vs, ws, run);
     for &[b, k] in imp.from_partners {
         let c = &imp.contacts[b as usize][k as usize];
-        let j = c.j as usize;
-        let v = vs[j - first] + (-c.force) * (inv_mass[j] * dt);
-        let w = ws[j - first] + (c.moment * c.lever[1]) * (inv_inertia[j] * dt);
-        spin_bad |= end_run(vs, ws, first, Some((j, v, w)));
+        let j = local(c.j);
+        let v = vs[j] + (-c.force) * (inv_mass[j] * dt);
+        let w = ws[j] + (c.moment * c.lever[1]) * (inv_inertia[j] * dt);
+        spin_bad |= end_run(vs, ws, Some((j, v, w)));
     }
     // It became non-finite in this step (the run stops at the first one).
     spin_bad
@@ -469,21 +476,16 @@ fn wrap_and_check(
     (max_v2, bad)
 }
 
-/// Stores sphere `i`'s velocity and spin after its run of impulses `(i, v,
-/// w)` (the chunk's slices start at sphere `first`); true when the spin is
+/// Stores the velocity and spin of the chunk's `i`-th sphere after its run
+/// of impulses `(i, v, w)`; true when the spin is
 /// non-finite (or overflowed: spins change only through impulses, and a
 /// non-finite spin stays non-finite under more).
 #[inline(always)]
-fn end_run(
-    vs: &mut [Vec3],
-    ws: &mut [Vec3],
-    first: usize,
-    run: Option<(usize, Vec3, Vec3)>,
-) -> bool {
+fn end_run(vs: &mut [Vec3], ws: &mut [Vec3], run: Option<(usize, Vec3, Vec3)>) -> bool {
     let Some((i, v, w)) = run else {
         return false;
     };
-    (vs[i - first], ws[i - first]) = (v, w);
+    (vs[i], ws[i]) = (v, w);
     !w.norm_squared().is_finite()
 }
 
