@@ -381,6 +381,18 @@ pub(super) mod check {
         v / v.norm()
     }
 
+    /// The kinematics of a contact whose relative velocity is `v` (its
+    /// tangential part kept), with `dt` = 1 µs.
+    pub fn contact(normal: Vec3, overlap: f64, overlap_rate: f64, v: Vec3) -> ContactKinematics {
+        ContactKinematics {
+            normal,
+            overlap,
+            overlap_rate,
+            tangential_velocity: v - normal * v.dot(&normal),
+            dt: 1e-6,
+        }
+    }
+
     fn bits(f: &ContactForce, h: &ContactHistory) -> [u64; 11] {
         let (t, s) = (f.tangential, h.tangential);
         let mut out = [

@@ -65,7 +65,7 @@ impl LinearLaw {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::engine::contact::lanes::check::{every_width_matches_scalar, rng, unit};
+    use crate::engine::contact::lanes::check::{contact, every_width_matches_scalar, rng, unit};
     use crate::engine::contact::{ContactKinematics, ContactModel};
     use rand::Rng;
 
@@ -83,14 +83,8 @@ mod tests {
             };
         }
         let vt = unit(rng) * rng.gen_range(-1.0..1.0) * 10f64.powi(rng.gen_range(-5..1));
-        let k = ContactKinematics {
-            normal,
-            overlap: 1e-5 * rng.gen_range(0.01..2.0),
-            overlap_rate: rng.gen_range(-1.0..1.0),
-            tangential_velocity: vt - normal * vt.dot(&normal),
-            dt: 1e-6,
-        };
-        (k, h)
+        let overlap = 1e-5 * rng.gen_range(0.01..2.0);
+        (contact(normal, overlap, rng.gen_range(-1.0..1.0), vt), h)
     }
 
     #[test]

@@ -127,7 +127,7 @@ impl WaltonLaw {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::engine::contact::lanes::check::{every_width_matches_scalar, rng, unit};
+    use crate::engine::contact::lanes::check::{contact, every_width_matches_scalar, rng, unit};
     use crate::engine::contact::{ContactKinematics, ContactModel};
     use crate::engine::particles::Vec3;
     use rand::Rng;
@@ -167,14 +167,7 @@ mod tests {
         } else {
             unit(rng) * v
         };
-        let k = ContactKinematics {
-            normal,
-            overlap,
-            overlap_rate: 0.0,
-            tangential_velocity: vt - normal * vt.dot(&normal),
-            dt: 1e-6,
-        };
-        (k, h)
+        (contact(normal, overlap, 0.0, vt), h)
     }
 
     #[test]
