@@ -508,7 +508,7 @@ impl BlockOut<'_> {
         let (alpha, li, lj) = (alpha.as_ref(), li.as_ref(), lj.as_ref());
         for (l, q) in w[..count].iter().enumerate() {
             if let Geometry::Pair(_) = q.geometry {
-                self.max_pair_overlap = self.max_pair_overlap.max(alpha[l]);
+                self.max_pair_overlap = larger(self.max_pair_overlap, alpha[l]);
             }
             let (i, j, pair) = q.ids;
             self.contacts.push(Contact {
@@ -691,12 +691,19 @@ fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
         }
         if let Some(z0) = s.floor_z {
             let overlap = floor_contact(s, &mut out, i, i - lo, z0);
-            report.max_floor_overlap = report.max_floor_overlap.max(overlap);
+            report.max_floor_overlap = larger(report.max_floor_overlap, overlap);
         }
     }
     out.flush(s);
     report.max_pair_overlap = out.max_pair_overlap;
     report
+}
+
+/// `f64::max(m, x)` for a running maximum `m` that is not NaN (a NaN `x`
+/// leaves it, as `max` does): one compare, not `max`'s NaN handling.
+#[inline(always)]
+fn larger(m: f64, x: f64) -> f64 {
+    if x > m { x } else { m }
 }
 
 /// The [`NeighbourList::apart_until`] of a row whose nearest gap is at least
