@@ -134,6 +134,52 @@ pub struct NeighbourList {
     cell_spheres: Vec<[f64; 4]>,
     #[serde(skip)]
     chunks: Vec<RowChunk>,
+    #[serde(skip)]
+    radius_scratch: Vec<f64>,
+    #[serde(skip)]
+    large: Vec<u32>,
+}
+
+/// At most this many spheres are searched apart from the cell grid
+/// ([`LargeSpheres`]).
+const MAX_LARGE: usize = 16;
+
+/// The few largest spheres (an intruder), searched by a direct test against
+/// every sphere, so that the cells need only fit the others: their edge is
+/// `2 R_small + skin`, not `2 R_max + skin`. One phi = 2 intruder among 1-d
+/// spheres made the annulus's cells 2 d wide, with ~250 candidates per
+/// sphere for ~8 listed pairs.
+#[derive(Clone, Copy)]
+struct LargeSpheres<'a> {
+    /// Largest radius of the others [m] (`R_max` when there are none).
+    r_small: f64,
+    /// Indices of the spheres with a radius above `r_small`, rising.
+    index: &'a [u32],
+}
+
+impl LargeSpheres<'_> {
+    #[inline]
+    fn is_large(&self, radius: f64) -> bool {
+        radius > self.r_small
+    }
+}
+
+/// The radius below which every sphere but at most [`MAX_LARGE`] lies,
+/// when that shrinks the cells' edge `2 R + skin` to at most 0.8 of
+/// `2 R_max + skin` (else `R_max`: no sphere is set apart).
+fn small_radius(radius: &[f64], r_max: f64, skin: f64, scratch: &mut Vec<f64>) -> f64 {
+    if radius.len() <= 2 * MAX_LARGE {
+        return r_max;
+    }
+    scratch.clear();
+    scratch.extend_from_slice(radius);
+    let k = radius.len() - MAX_LARGE - 1;
+    let (_, &mut r, _) = scratch.select_nth_unstable_by(k, f64::total_cmp);
+    if 2.0 * r + skin <= 0.8 * (2.0 * r_max + skin) {
+        r
+    } else {
+        r_max
+    }
 }
 
 /// Free spheres per force-pass block (fixed: the order of contacts, and so
@@ -267,6 +313,50 @@ fn runs(xs: &[usize]) -> impl Iterator<Item = (usize, usize)> + '_ {
     })
 }
 
+/// The spheres `j > i` but the large ones in the cells around free sphere
+/// `i` (at `pi`) that are `near`, pushed to `row`.
+#[inline]
+fn cell_candidates(
+    (cells, large): (&CellIndex, LargeSpheres),
+    domain: &Domain,
+    (i, pi): (usize, &Vec3),
+    near: &impl Fn(Vec3, f64) -> bool,
+    row: &mut Vec<u32>,
+) {
+    let grid = &cells.grid;
+    let c = grid.coord(pi);
+    let (xs, nx) = grid.axis_neighbours(c[0], 0, domain.periodic[0]);
+    let (ys, ny) = grid.axis_neighbours(c[1], 1, domain.periodic[1]);
+    let (zs, nz) = grid.axis_neighbours(c[2], 2, domain.periodic[2]);
+    // Candidates of cells `first..=last` of one row (y, z): consecutive
+    // cells are contiguous in the cell order.
+    let mut scan = |first: usize, last: usize, cy: usize, cz: usize| {
+        let range = cells.start[grid.index([first, cy, cz])] as usize
+            ..cells.start[grid.index([last, cy, cz]) + 1] as usize;
+        for (&j, q) in cells.bodies[range.clone()].iter().zip(&cells.sphere[range]) {
+            if (j as usize) <= i || large.is_large(q[3]) {
+                continue;
+            }
+            if near(Vec3::new(q[0], q[1], q[2]), q[3]) {
+                row.push(j);
+            }
+        }
+    };
+    for &cz in &zs[..nz] {
+        for &cy in &ys[..ny] {
+            if grid.slides_through(domain, c[1], cy) {
+                // The row lies across y in a sliding image: its
+                // neighbours can be in any x cell.
+                scan(0, grid.n[0] - 1, cy, cz);
+            } else {
+                for (first, last) in runs(&xs[..nx]) {
+                    scan(first, last, cy, cz);
+                }
+            }
+        }
+    }
+}
+
 /// The previous list (read-only view for the rebuild tasks).
 struct OldList<'a> {
     partner: &'a [u32],
@@ -283,7 +373,7 @@ impl RowChunk {
         range: std::ops::Range<usize>,
         bodies: &Bodies,
         domain: &Domain,
-        cells: &CellIndex,
+        (cells, large): (&CellIndex, LargeSpheres),
         old: &OldList,
         pool: &mut HistoryPool,
         skin: f64,
@@ -291,44 +381,33 @@ impl RowChunk {
         self.partner.clear();
         self.slot.clear();
         self.row_len.clear();
-        let grid = &cells.grid;
         for i in range {
             let row = &mut self.scratch;
             row.clear();
             let pi = bodies.position[i];
             let ri = bodies.radius[i];
-            let c = grid.coord(&pi);
-            let (xs, nx) = grid.axis_neighbours(c[0], 0, domain.periodic[0]);
-            let (ys, ny) = grid.axis_neighbours(c[1], 1, domain.periodic[1]);
-            let (zs, nz) = grid.axis_neighbours(c[2], 2, domain.periodic[2]);
-            // Candidates j > i of cells `first..=last` of one row (y, z):
-            // consecutive cells are contiguous in the cell order.
-            let mut scan = |first: usize, last: usize, cy: usize, cz: usize| {
-                let range = cells.start[grid.index([first, cy, cz])] as usize
-                    ..cells.start[grid.index([last, cy, cz]) + 1] as usize;
-                for (&j, q) in cells.bodies[range.clone()].iter().zip(&cells.sphere[range]) {
-                    if (j as usize) <= i {
-                        continue;
-                    }
-                    let d = domain.min_image_wrapped(Vec3::new(q[0], q[1], q[2]) - pi);
-                    let reach = ri + q[3] + skin;
-                    if d.norm_squared() < reach * reach {
-                        row.push(j);
-                    }
-                }
+            // `j` within `R_i + R_j + skin` of sphere i.
+            let near = |pj: Vec3, rj: f64| {
+                let d = domain.min_image_wrapped(pj - pi);
+                let reach = ri + rj + skin;
+                d.norm_squared() < reach * reach
             };
-            for &cz in &zs[..nz] {
-                for &cy in &ys[..ny] {
-                    if grid.slides_through(domain, c[1], cy) {
-                        // The row lies across y in a sliding image: its
-                        // neighbours can be in any x cell.
-                        scan(0, grid.n[0] - 1, cy, cz);
-                    } else {
-                        for (first, last) in runs(&xs[..nx]) {
-                            scan(first, last, cy, cz);
-                        }
-                    }
-                }
+            if large.is_large(ri) {
+                // Beyond the cells' reach: every sphere after it.
+                let others = bodies.position.iter().zip(&bodies.radius).enumerate();
+                row.extend(
+                    others
+                        .skip(i + 1)
+                        .filter(|&(_, (&pj, &rj))| near(pj, rj))
+                        .map(|(j, _)| j as u32),
+                );
+            } else {
+                cell_candidates((cells, large), domain, (i, &pi), &near, row);
+                let after = large.index.iter().filter(|&&j| j as usize > i);
+                row.extend(after.filter(|&&j| {
+                    let j = j as usize;
+                    near(bodies.position[j], bodies.radius[j])
+                }));
             }
             row.sort_unstable();
             // Merge with the old row of i (both sorted by j).
@@ -481,7 +560,15 @@ impl NeighbourList {
         let n_dyn = bodies.n_dynamic;
         let n_all = bodies.len();
         let r_max = bodies.max_radius();
-        let grid = Grid::new(domain, 2.0 * r_max + self.skin, 8 * n_all + 64);
+        let r_small = small_radius(&bodies.radius, r_max, self.skin, &mut self.radius_scratch);
+        self.large.clear();
+        self.large
+            .extend((0..n_all as u32).filter(|&j| bodies.radius[j as usize] > r_small));
+        let large = LargeSpheres {
+            r_small,
+            index: &self.large,
+        };
+        let grid = Grid::new(domain, 2.0 * r_small + self.skin, 8 * n_all + 64);
 
         // Counting sort of all spheres into cells.
         self.cell_of.clear();
@@ -551,7 +638,7 @@ impl NeighbourList {
                 team.map(blocks, |(c, (chunk, pool))| {
                     let lo = c * FORCE_BLOCK;
                     let hi = (lo + FORCE_BLOCK).min(n_dyn);
-                    chunk.build(lo..hi, bodies, domain, &cells, &old, pool, skin);
+                    chunk.build(lo..hi, bodies, domain, (&cells, large), &old, pool, skin);
                 })
             });
         }
@@ -598,7 +685,71 @@ impl NeighbourList {
 
 #[cfg(test)]
 mod tests {
-    use super::runs;
+    use super::{NeighbourList, runs, small_radius};
+    use crate::engine::boundary::Domain;
+    use crate::engine::particles::{Bodies, Vec3};
+    use rand::{Rng, SeedableRng};
+
+    /// 600 free spheres of radius 0.5 and three of 1.0, 40 wall spheres of
+    /// 0.5 (one of 1.2), in a 12 x 10 x 12 box periodic in x and z.
+    fn spheres_with_intruders() -> (Bodies, Domain) {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let lengths = Vec3::new(12.0, 10.0, 12.0);
+        let mut at = || Vec3::from_fn(|a, _| rng.gen_range(0.0..lengths[a]));
+        let mut b = Bodies::default();
+        for k in 0..603 {
+            let r = if k % 200 == 7 { 1.0 } else { 0.5 };
+            b.push_dynamic(at(), r, 1.0, 0);
+        }
+        for k in 0..40 {
+            b.push_wall(at(), Vec3::zeros(), if k == 3 { 1.2 } else { 0.5 }, 1.0);
+        }
+        let domain = Domain {
+            lo: Vec3::zeros(),
+            lengths,
+            periodic: [true, false, true],
+            sliding: Default::default(),
+        };
+        (b, domain)
+    }
+
+    /// The few large spheres are searched apart, and the list is every pair
+    /// `j > i` within `R_i + R_j + skin`, as a test of all pairs gives it.
+    #[test]
+    fn large_spheres_apart_list_every_pair_in_reach() {
+        let (b, domain) = spheres_with_intruders();
+        let skin = 0.1;
+        let r_small = small_radius(&b.radius, b.max_radius(), skin, &mut Vec::new());
+        assert_eq!(r_small, 0.5, "the four large spheres are set apart");
+        let mut list = NeighbourList::new(skin);
+        list.rebuild(&b, &domain);
+        let listed: Vec<(u32, u32)> = list.pairs().collect();
+        let mut all = Vec::new();
+        for i in 0..b.n_dynamic {
+            for j in i + 1..b.len() {
+                let d = domain.min_image(b.position[j] - b.position[i]);
+                let reach = b.radius[i] + b.radius[j] + skin;
+                if d.norm_squared() < reach * reach {
+                    all.push((i as u32, j as u32));
+                }
+            }
+        }
+        let large_pairs = all
+            .iter()
+            .filter(|&&(i, j)| b.radius[i as usize] > 0.5 || b.radius[j as usize] > 0.5);
+        assert!(
+            large_pairs.count() > 20,
+            "the test must see large spheres' pairs"
+        );
+        assert_eq!(listed, all);
+    }
+
+    /// Polydisperse radii within 20 %: no sphere is set apart.
+    #[test]
+    fn close_radii_keep_one_grid() {
+        let radius: Vec<f64> = (0..100).map(|k| 0.5 + 0.001 * k as f64).collect();
+        assert_eq!(small_radius(&radius, 0.599, 0.1, &mut Vec::new()), 0.599);
+    }
 
     #[test]
     fn runs_join_consecutive_cells() {
