@@ -477,9 +477,9 @@ fn wrap_and_check(
 }
 
 /// Stores the velocity and spin of the chunk's `i`-th sphere after its run
-/// of impulses `(i, v, w)`; true when the spin is
-/// non-finite (or overflowed: spins change only through impulses, and a
-/// non-finite spin stays non-finite under more).
+/// of impulses `(i, v, w)`; true when the spin is non-finite (or
+/// overflowed: spins change only through impulses, and a non-finite spin
+/// stays non-finite under more).
 #[inline(always)]
 fn end_run(vs: &mut [Vec3], ws: &mut [Vec3], run: Option<(usize, Vec3, Vec3)>) -> bool {
     let Some((i, v, w)) = run else {
