@@ -158,7 +158,6 @@ pub fn run(s: &Scenario, opt: &BenchOptions) -> Result<BenchReport, BenchError> 
     sim.run_for(opt.warmup)?;
     if opt.replicate != [1, 1] {
         sim = replicate(&sim, opt.replicate);
-        sim.lane_width = opt.lanes;
         for _ in 0..opt.settle_steps {
             sim.step()?;
         }
@@ -295,7 +294,8 @@ pub fn state_hash(sim: &Simulation) -> u64 {
 
 /// The cell repeated `n[0]` times along x and `n[1]` times along z (both
 /// periodic): free spheres copy by copy, then each wall's spheres copy by
-/// copy. Contact histories start empty; the neighbour list is rebuilt.
+/// copy; time, step and lane width carry over. Contact histories start
+/// empty; the neighbour list is rebuilt.
 pub fn replicate(sim: &Simulation, n: [usize; 2]) -> Simulation {
     let src = &sim.bodies;
     let l = sim.boundaries.domain.lengths;
@@ -353,6 +353,7 @@ pub fn replicate(sim: &Simulation, n: [usize; 2]) -> Simulation {
     out.sort_free_spheres_by_cell();
     out.time = sim.time;
     out.step = sim.step;
+    out.lane_width = sim.lane_width;
     out
 }
 
