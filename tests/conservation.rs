@@ -100,3 +100,90 @@ fn elastic_frictionless_gas_conserves_energy_and_momentum() {
         "the gas must collide ({collisions} contacts sampled)"
     );
 }
+
+/// One step of the warmed gravity annulus (482 free spheres in 4 force
+/// blocks, friction 0.2, floor, moving wall) changes every free sphere's
+/// velocity and spin by the sum of its contacts' impulses, as the step's
+/// contact records give them, plus gravity (SPEC §4): `dv = sum F dt / m +
+/// g dt` (j gets `-F`), `dw = sum l n x F_t dt / I`, within round-off of the
+/// sum (the force pass sums within a block, the drift across blocks).
+#[test]
+fn a_step_applies_the_sum_of_its_contact_impulses() {
+    use granular::config::Scenario;
+    use granular::engine::neighbours::FLOOR;
+    use granular::runner::Runner;
+    let overrides = [
+        "packing.growth_steps=300".into(),
+        "packing.relax_steps=300".into(),
+    ];
+    let s = Scenario::load(std::path::Path::new("scenarios/annulus.toml"), &overrides).unwrap();
+    let mut runner = Runner::new(s, None).unwrap();
+    runner.run_for(0.05, |_| {}).unwrap();
+    let sim = &mut runner.sim;
+    let n = sim.n_dynamic();
+    assert!(n > 3 * 128, "several force blocks: {n} free spheres");
+    let (v0, w0) = (
+        sim.bodies.velocity.clone(),
+        sim.bodies.angular_velocity.clone(),
+    );
+    sim.step().unwrap();
+    let (dt, g) = (sim.params.dt, sim.params.gravity);
+    let b = &sim.bodies;
+    // Expected impulses per sphere, and the sum of their magnitudes (the
+    // scale of the round-off).
+    let mut dv = vec![g * dt; n];
+    let mut dw = vec![Vec3::zeros(); n];
+    let mut scale_v = vec![(g * dt).norm(); n];
+    let mut scale_w = vec![0.0; n];
+    let (mut cross, mut with_floor) = (0, 0);
+    for c in sim.neighbours.contact_blocks.iter().flatten() {
+        let i = c.i as usize;
+        let (fi, ti) = (
+            c.force * (b.inv_mass[i] * dt),
+            c.moment * c.lever[0] * (b.inv_inertia[i] * dt),
+        );
+        dv[i] += fi;
+        dw[i] += ti;
+        scale_v[i] += fi.norm();
+        scale_w[i] += ti.norm();
+        with_floor += usize::from(c.j == FLOOR);
+        let j = c.j as usize;
+        if j < n {
+            cross += usize::from(i / 128 != j / 128);
+            let (fj, tj) = (
+                -c.force * (b.inv_mass[j] * dt),
+                c.moment * c.lever[1] * (b.inv_inertia[j] * dt),
+            );
+            dv[j] += fj;
+            dw[j] += tj;
+            scale_v[j] += fj.norm();
+            scale_w[j] += tj.norm();
+        }
+    }
+    assert!(
+        cross > 10 && with_floor > 10,
+        "{cross} contacts across blocks, {with_floor} with the floor"
+    );
+    let mut spun = 0;
+    for k in 0..n {
+        let (ev, ew) = (
+            b.velocity[k] - v0[k] - dv[k],
+            b.angular_velocity[k] - w0[k] - dw[k],
+        );
+        // A few ulps of each term summed, and of v itself.
+        let tol_v = 1e-14 * (scale_v[k] + v0[k].norm() + b.velocity[k].norm());
+        let tol_w = 1e-14 * (scale_w[k] + w0[k].norm() + b.angular_velocity[k].norm());
+        assert!(
+            ev.norm() <= tol_v,
+            "sphere {k}: dv off by {} (tolerance {tol_v:e})",
+            ev.norm()
+        );
+        assert!(
+            ew.norm() <= tol_w,
+            "sphere {k}: dw off by {} (tolerance {tol_w:e})",
+            ew.norm()
+        );
+        spun += usize::from(dw[k].norm() > 0.0);
+    }
+    assert!(spun > n / 2, "friction turns most spheres: {spun} of {n}");
+}

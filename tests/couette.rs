@@ -52,10 +52,14 @@ fn default_couette_profiles_in_the_steady_state() {
         lower < -0.1 && upper > 0.1,
         "half-gap means {lower} {upper}"
     );
+    // 0.08: six 8 s windows from the checkpoint (0-8, 8-16 and 16-24 s, with
+    // the force sums rounded as before and after session 20) gave a largest
+    // |u_k + u_{m-1-k}| / U of 0.045, 0.026, 0.028 and 0.059, 0.048, 0.042,
+    // with the whole bed drifting by 0.004-0.016 U; 0.05 was within that noise.
     for k in 0..m / 2 {
         let (a, b) = (lt.velocity[k], lt.velocity[m - 1 - k]);
         assert!(
-            (a + b).abs() < 0.05,
+            (a + b).abs() < 0.08,
             "zone {k}: u/U {a} vs {b} not antisymmetric"
         );
     }

@@ -2,8 +2,9 @@
 //!
 //! The free spheres are split into fixed blocks of [`FORCE_BLOCK`]; each block
 //! evaluates its spheres' listed pairs (and floor contacts), updates their
-//! histories in its own pool and collects its touching contacts in pair
-//! order. Touching contacts are queued in batches of `BATCH`; the contact
+//! histories in its own pool, collects its touching contacts in pair order
+//! and sums their forces and torques on its own spheres (a partner in a
+//! later block gets its share in the drift). Touching contacts are queued in batches of `BATCH`; the contact
 //! law runs on two (SSE2) or four (AVX) of them at a time, one per SIMD
 //! lane, with the scalar law's bits. What a block computes depends neither
 //! on the number of threads nor on the lane width.
@@ -16,7 +17,9 @@ use super::boundary::Domain;
 use super::contact::kinematics_lanes::{LanePairs, PairState, sphere_kinematics_lanes};
 use super::contact::lanes::{Lane, LaneKinematics, LaneVec3, LaneWidth};
 use super::contact::{ContactHistory, ContactKinematics, ContactLaw};
-use super::neighbours::{Contact, FLOOR, FORCE_BLOCK, HistoryPool, NO_HISTORY, NeighbourList};
+use super::neighbours::{
+    Contact, ContactSum, FLOOR, FORCE_BLOCK, HistoryPool, NO_HISTORY, NeighbourList, Touched,
+};
 use super::particles::{Bodies, Vec3};
 use super::team::{Team, even_runs};
 
@@ -134,6 +137,9 @@ struct BlockSlices<'a> {
     slot: &'a mut [u32],
     /// `apart_until` of the blocks' spheres.
     apart: &'a mut [f32],
+    /// Contact sums of the blocks' spheres, and per block which are set.
+    sums: &'a mut [ContactSum],
+    touched: &'a mut [Touched],
     /// The blocks' history pools.
     pools: &'a mut [HistoryPool],
     /// Floor histories of the blocks' spheres (empty without a floor).
@@ -142,8 +148,10 @@ struct BlockSlices<'a> {
     partners: &'a mut [Vec<[u32; 2]>],
 }
 
-/// Evaluates every listed pair and floor contact: updates the histories and
-/// fills `list.contact_blocks`. `floor` is the floor's height and its
+/// Evaluates every listed pair and floor contact: updates the histories,
+/// fills `list.contact_blocks` and sums each sphere's forces and torques from
+/// the contacts within its block (`list.contact_sums`; the drift adds those
+/// with spheres of earlier blocks, `list.contact_partners`). `floor` is the floor's height and its
 /// histories, one per free sphere. The blocks are cut into one run
 /// per thread of `team`; the laws run `lanes` contacts at once.
 #[allow(clippy::too_many_arguments)]
@@ -171,9 +179,13 @@ pub fn compute_contact_forces<L: ContactLaw>(
         pools,
         contact_blocks,
         contact_partners,
+        contact_sums,
+        contact_touched,
         ..
     } = list;
     contact_partners.resize_with(contact_blocks.len(), Vec::new);
+    contact_sums.resize(bodies.n_dynamic, ContactSum::default());
+    contact_touched.resize(contact_blocks.len(), Touched::default());
     if apart_until.len() != bodies.n_dynamic || *pair_span <= 0.0 {
         // Not saved in checkpoints: test every row until the next build.
         apart_until.clear();
@@ -202,6 +214,8 @@ pub fn compute_contact_forces<L: ContactLaw>(
         block: 0,
         slot,
         apart: apart_until,
+        sums: contact_sums,
+        touched: contact_touched,
         pools,
         floor_history,
         contacts: contact_blocks,
@@ -235,7 +249,9 @@ fn split_at_block<'a, L>(s: &Shared<L>, b: BlockSlices<'a>, mid: usize) -> [Bloc
     let floor_split = (mid * FORCE_BLOCK).min(b.floor_history.len());
     let (s0, s1) = b.slot.split_at_mut(pair_split);
     let (a0, a1) = b.apart.split_at_mut((mid * FORCE_BLOCK).min(b.apart.len()));
+    let (m0, m1) = b.sums.split_at_mut((mid * FORCE_BLOCK).min(b.sums.len()));
     let (p0, p1) = b.pools.split_at_mut(mid);
+    let (t0, t1) = b.touched.split_at_mut(mid);
     let (f0, f1) = b.floor_history.split_at_mut(floor_split);
     let (c0, c1) = b.contacts.split_at_mut(mid);
     let (q0, q1) = b.partners.split_at_mut(mid);
@@ -243,6 +259,8 @@ fn split_at_block<'a, L>(s: &Shared<L>, b: BlockSlices<'a>, mid: usize) -> [Bloc
         block: b.block,
         slot: s0,
         apart: a0,
+        sums: m0,
+        touched: t0,
         pools: p0,
         floor_history: f0,
         contacts: c0,
@@ -252,6 +270,8 @@ fn split_at_block<'a, L>(s: &Shared<L>, b: BlockSlices<'a>, mid: usize) -> [Bloc
         block: b.block + mid,
         slot: s1,
         apart: a1,
+        sums: m1,
+        touched: t1,
         pools: p1,
         floor_history: f1,
         contacts: c1,
@@ -385,6 +405,11 @@ const BATCH: usize = 64;
 /// ([`sphere_kinematics_x2`], [`ContactLaw::contact_forces_lanes`]).
 struct BlockOut<'a> {
     pool: &'a mut HistoryPool,
+    /// Contact sums of the block's spheres, from its first, `lo`, and which
+    /// are set.
+    sums: &'a mut [ContactSum],
+    touched: &'a mut Touched,
+    lo: u32,
     floor_history: &'a mut [ContactHistory],
     contacts: &'a mut Vec<Contact>,
     /// Touching contacts not yet evaluated: the first `queued`, in pair
@@ -511,15 +536,33 @@ impl BlockOut<'_> {
                 self.max_pair_overlap = larger(self.max_pair_overlap, alpha[l]);
             }
             let (i, j, pair) = q.ids;
+            let force = Vec3::new(fx[l], fy[l], fz[l]);
+            let moment = Vec3::new(mx[l], my[l], mz[l]);
+            self.add_to_sums(i, j, force, moment, [li[l], lj[l]]);
             self.contacts.push(Contact {
                 i,
                 j,
                 pair,
-                force: Vec3::new(fx[l], fy[l], fz[l]),
-                moment: Vec3::new(mx[l], my[l], mz[l]),
+                force,
+                moment,
                 overlap: alpha[l],
                 lever: [li[l], lj[l]],
             });
+        }
+    }
+
+    /// Adds a contact's force `F` and torques `l n x F_t` to sphere i's sum
+    /// and, when j is a free sphere of this block, `-F` and its torque to
+    /// j's (the floor and walls are not in the block; later blocks' spheres
+    /// get theirs in the drift).
+    #[inline(always)]
+    fn add_to_sums(&mut self, i: u32, j: u32, force: Vec3, moment: Vec3, lever: [f64; 2]) {
+        let (sums, touched) = (&mut *self.sums, &mut *self.touched);
+        let ki = i.wrapping_sub(self.lo) as usize;
+        ContactSum::add(sums, touched, ki, force, moment * lever[0]);
+        let kj = j.wrapping_sub(self.lo) as usize;
+        if kj < sums.len() {
+            ContactSum::add(sums, touched, kj, -force, moment * lever[1]);
         }
     }
 }
@@ -635,11 +678,16 @@ fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
     let base = s.row_start[lo] as usize;
     let contacts = &mut b.contacts[0];
     contacts.clear();
-    let free_partners = &mut b.partners[0];
-    free_partners.clear();
+    let later_partners = &mut b.partners[0];
+    later_partners.clear();
     let n_free = bodies.n_dynamic as u32;
+    let touched = &mut b.touched[0];
+    *touched = Touched::default();
     let mut out = BlockOut {
         pool: &mut b.pools[0],
+        sums: &mut b.sums[..hi - lo],
+        touched,
+        lo: lo as u32,
         floor_history: b.floor_history,
         contacts,
         batch: [const { MaybeUninit::uninit() }; BATCH],
@@ -676,8 +724,9 @@ fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
                     if touches(dist2, rsum) {
                         let begins = *slot == NO_HISTORY;
                         report.collisions_begun += u64::from(begins);
-                        if j < n_free {
-                            free_partners.push([out.next_index(), j]);
+                        // A free partner of a later block (j > i).
+                        if (j >= hi as u32) & (j < n_free) {
+                            later_partners.push([out.next_index(), j]);
                         }
                         pair_contact(s, &mut out, slot, ids, d);
                     } else {

@@ -1,13 +1,14 @@
 //! Leapfrog Verlet integration of translation and rotation (SPEC §4).
 //!
 //! `v(t + dt/2) = v(t - dt/2) + (F(t)/m + g) dt`, `x(t + dt) = x(t) + v(t + dt/2) dt`,
-//! `w(t + dt/2) = w(t - dt/2) + tau(t) / I dt`. Contacts are sparse, so the
-//! forces arrive as a list of impulses per chunk of spheres (in contact
-//! order: the sums do not depend on the thread count); the drift pass applies
-//! them, adds gravity and advances every sphere.
+//! `w(t + dt/2) = w(t - dt/2) + tau(t) / I dt`. The force pass sums each
+//! sphere's contact forces and torques within its block; the drift adds
+//! those from contacts with spheres of earlier blocks (in contact order: the
+//! sums do not depend on the thread count), then gives every sphere its
+//! impulse and gravity and advances it.
 
 use super::boundary::Domain;
-use super::neighbours::{Contact, FORCE_BLOCK, NeighbourList};
+use super::neighbours::{Contact, ContactSum, FORCE_BLOCK, NeighbourList, Touched};
 use super::particles::{Bodies, Vec3};
 use super::team::Team;
 use wide::{CmpGe, CmpLt, f64x2};
@@ -90,22 +91,23 @@ pub struct StepContext<'a> {
     pub bounds: (Vec3, Vec3),
 }
 
-/// Applies each chunk's contact impulses (`v += F dt / m`, `w += tau dt / I`:
-/// first as sphere i, in pair order, then as partner j, in contact order), adds
+/// Completes each chunk's contact sums (`list.contact_sums`, from the force
+/// pass) with the contacts of earlier blocks whose partner j it holds, in
+/// contact order; applies them (`v += F dt / m`, `w += tau dt / I`), adds
 /// gravity and advances each free sphere's position one leapfrog step;
 /// reports the largest speed and, with `measure_displacement`, the largest
 /// distance from `build_position` (minimum image); checks that every sphere
 /// stays finite and inside the allowed region. One parallel region over
 /// groups of chunks (one per thread): each group first indexes, into
-/// `incoming`, the `(block, index)` references of the contacts whose free
-/// partner j it holds (in contact order: the lists do not depend on the
-/// grouping), then drifts its chunks; the walls move (with their imposed
-/// velocity, wrapped on periodic axes) in the same region.
+/// `incoming`, the `(block, index)` references of those contacts (the lists
+/// do not depend on the grouping), then drifts its chunks; the walls move
+/// (with their imposed velocity, wrapped on periodic axes) in the same
+/// region.
 pub fn drift(
     bodies: &mut Bodies,
     build_position: &[Vec3],
     measure_displacement: bool,
-    list: &NeighbourList,
+    list: &mut NeighbourList,
     incoming: &mut Vec<Vec<[u32; 2]>>,
     ctx: &StepContext,
     team: &Team,
@@ -125,11 +127,18 @@ pub fn drift(
         image,
         ..
     } = bodies;
+    let NeighbourList {
+        contact_blocks,
+        contact_partners,
+        contact_sums,
+        contact_touched,
+        ..
+    } = list;
     let shared = DriftShared {
         inv_mass,
         inv_inertia,
-        contacts: &list.contact_blocks,
-        contacts_partners: &list.contact_partners,
+        contacts: contact_blocks,
+        contacts_partners: contact_partners,
         gravity_dt: ctx.gravity * ctx.dt,
         measure_displacement,
         ctx,
@@ -142,6 +151,8 @@ pub fn drift(
         ws: &mut angular_velocity[..n],
         ims: &mut image[..n],
         p0s: &build_position[..n],
+        sums: &mut contact_sums[..n],
+        touched: &mut contact_touched[..n_chunks],
     };
     let groups = free
         .chunks(g)
@@ -187,7 +198,8 @@ fn zip_longest<A, B>(
 }
 
 /// [`drift`] of a group of consecutive chunks from `first_chunk` on: first
-/// the partner-j references of its chunks (`incoming`), then each chunk.
+/// the references of the earlier blocks' contacts with its spheres as
+/// partner j (`incoming`), then each chunk.
 fn drift_group(
     first_chunk: usize,
     spheres: ChunkSlices,
@@ -224,7 +236,8 @@ struct DriftShared<'a> {
     inv_mass: &'a [f64],
     inv_inertia: &'a [f64],
     contacts: &'a [Vec<Contact>],
-    /// Per block, `[index, j]` of its contacts with a free partner j.
+    /// Per block, `[index, j]` of its contacts with a free partner j of a
+    /// later block.
     contacts_partners: &'a [Vec<[u32; 2]>],
     gravity_dt: Vec3,
     measure_displacement: bool,
@@ -238,6 +251,9 @@ struct ChunkSlices<'a> {
     ws: &'a mut [Vec3],
     ims: &'a mut [[i32; 3]],
     p0s: &'a [Vec3],
+    sums: &'a mut [ContactSum],
+    /// Per chunk, which spheres have a contact sum.
+    touched: &'a mut [Touched],
 }
 
 impl<'a> ChunkSlices<'a> {
@@ -249,17 +265,23 @@ impl<'a> ChunkSlices<'a> {
             ws,
             ims,
             p0s,
+            sums,
+            touched,
         } = self;
         let runs = ps.chunks_mut(size).zip(vs.chunks_mut(size));
         let runs = runs.zip(ws.chunks_mut(size)).zip(ims.chunks_mut(size));
-        runs.zip(p0s.chunks(size))
-            .map(|((((ps, vs), ws), ims), p0s)| Self {
-                ps,
-                vs,
-                ws,
-                ims,
-                p0s,
-            })
+        let runs = runs.zip(p0s.chunks(size)).zip(sums.chunks_mut(size));
+        // `size` is a whole number of chunks.
+        let runs = runs.zip(touched.chunks_mut(size / SPHERE_CHUNK));
+        runs.map(|((((((ps, vs), ws), ims), p0s), sums), touched)| Self {
+            ps,
+            vs,
+            ws,
+            ims,
+            p0s,
+            sums,
+            touched,
+        })
     }
 }
 
@@ -272,6 +294,8 @@ fn drift_chunk(
         ws,
         ims,
         p0s,
+        sums,
+        touched,
     }: ChunkSlices,
     from_partners: &[[u32; 2]],
     shared: &DriftShared,
@@ -293,15 +317,16 @@ fn drift_chunk(
         ..*ctx
     };
     let first = chunk * SPHERE_CHUNK;
-    let impulses = ChunkImpulses {
-        contacts,
-        chunk,
-        from_partners,
-        inv_mass,
-        inv_inertia,
-        dt: ctx.dt,
+    let touched = &mut touched[0];
+    add_from_earlier_blocks(contacts, from_partners, sums, touched, first);
+    let m = vs.len();
+    let kick = Kick {
+        sums,
+        touched,
+        inv_mass: &inv_mass[first..first + m],
+        inv_inertia: &inv_inertia[first..first + m],
     };
-    let spin_bad = apply_impulses(&impulses, vs, ws, first);
+    let spin_bad = apply_contact_sums(&kick, vs, ws, ctx.dt);
     let (box_lo, box_hi) = no_wrap_box(&ctx);
     let (max_v2, bad) = if has_gravity {
         advance_spheres::<true>(ps, vs, ims, gravity_dt, &ctx, (&box_lo, &box_hi))
@@ -322,65 +347,56 @@ fn drift_chunk(
     }
 }
 
-/// The contact impulses one drift chunk applies.
-struct ChunkImpulses<'a> {
-    /// Every block's contacts; the chunk's own (as sphere i, in pair order)
-    /// are block `chunk`'s.
-    contacts: &'a [Vec<Contact>],
-    chunk: usize,
-    /// `(block, index)` of the contacts whose partner j is in the chunk.
-    from_partners: &'a [[u32; 2]],
-    inv_mass: &'a [f64],
-    inv_inertia: &'a [f64],
-    dt: f64,
+/// Adds to the contact sums of a chunk (its spheres from `first` on) the
+/// contacts `(block, index)` of earlier blocks whose partner j it holds, in
+/// that order: `-F` and `l_j n x F_t` on j.
+#[inline(always)]
+fn add_from_earlier_blocks(
+    contacts: &[Vec<Contact>],
+    from_partners: &[[u32; 2]],
+    sums: &mut [ContactSum],
+    touched: &mut Touched,
+    first: usize,
+) {
+    for &[b, k] in from_partners {
+        let c = &contacts[b as usize][k as usize];
+        let j = (c.j as usize).wrapping_sub(first);
+        ContactSum::add(sums, touched, j, -c.force, c.moment * c.lever[1]);
+    }
 }
 
-/// `v += F dt / m`, `w += tau dt / I` of a chunk (its slices start at sphere
-/// `first`): first as sphere i (each sphere's run summed in registers, in
-/// pair order), then as partner j, in contact order. Returns the lowest
-/// index in the chunk whose spin became non-finite.
+/// The contact sums of a chunk's spheres, which of them have one, and their
+/// inverse masses and inertias (slices of the chunk's length).
+struct Kick<'a> {
+    sums: &'a [ContactSum],
+    touched: &'a Touched,
+    inv_mass: &'a [f64],
+    inv_inertia: &'a [f64],
+}
+
+/// `v += F dt / m`, `w += tau dt / I` of the chunk's spheres with a contact
+/// sum, in index order. Returns the lowest index in the chunk whose spin
+/// became non-finite (or overflowed: spins change only here, and a
+/// non-finite spin stays non-finite).
 #[inline(always)]
-fn apply_impulses(
-    imp: &ChunkImpulses,
-    vs: &mut [Vec3],
-    ws: &mut [Vec3],
-    first: usize,
-) -> Option<usize> {
-    let dt = imp.dt;
-    // The chunk's spheres indexed from `first`, four slices of one length:
-    // one bounds check per index covers them all.
+fn apply_contact_sums(kick: &Kick, vs: &mut [Vec3], ws: &mut [Vec3], dt: f64) -> Option<usize> {
+    // Four slices of one length: one bounds check per index covers them.
     let m = vs.len();
-    let ws = &mut ws[..m];
-    let inv_mass = &imp.inv_mass[first..first + m];
-    let inv_inertia = &imp.inv_inertia[first..first + m];
-    let local = |i: u32| (i as usize).wrapping_sub(first);
-    // The run of sphere `i` (local) is `(i, v, w)`.
-    let mut run: Option<(usize, Vec3, Vec3)> = None;
-    // Whether a spin became non-finite (which one is found after the
-    // impulses: a rare case, kept out of the loops).
+    let (ws, sums) = (&mut ws[..m], &kick.sums[..m]);
+    let (inv_mass, inv_inertia) = (&kick.inv_mass[..m], &kick.inv_inertia[..m]);
     let mut spin_bad = false;
-    for c in &imp.contacts[imp.chunk] {
-        let i = local(c.i);
-        let (_, v, w) = match run {
-            Some(r) if r.0 == i => r,
-            _ => {
-                spin_bad |= end_run(vs, ws, run);
-                (i, vs[i], ws[i])
-            }
-        };
-        let v = v + c.force * (inv_mass[i] * dt);
-        let w = w + (c.moment * c.lever[0]) * (inv_inertia[i] * dt);
-        run = Some((i, v, w));
+    for (word, &bits) in kick.touched.iter().enumerate() {
+        let mut bits = bits;
+        while bits != 0 {
+            let k = 64 * word + bits.trailing_zeros() as usize;
+            bits &= bits - 1;
+            let s = &sums[k];
+            vs[k] += s.force * (inv_mass[k] * dt);
+            ws[k] += s.torque * (inv_inertia[k] * dt);
+            spin_bad |= !ws[k].norm_squared().is_finite();
+        }
     }
-    spin_bad |= end_run(vs, ws, run);
-    for &[b, k] in imp.from_partners {
-        let c = &imp.contacts[b as usize][k as usize];
-        let j = local(c.j);
-        let v = vs[j] + (-c.force) * (inv_mass[j] * dt);
-        let w = ws[j] + (c.moment * c.lever[1]) * (inv_inertia[j] * dt);
-        spin_bad |= end_run(vs, ws, Some((j, v, w)));
-    }
-    // It became non-finite in this step (the run stops at the first one).
+    // Which one is found after the kicks: a rare case, kept out of the loop.
     spin_bad
         .then(|| ws.iter().position(|w| !w.norm_squared().is_finite()))
         .flatten()
@@ -474,19 +490,6 @@ fn wrap_and_check(
         }
     }
     (max_v2, bad)
-}
-
-/// Stores the velocity and spin of the chunk's `i`-th sphere after its run
-/// of impulses `(i, v, w)`; true when the spin is non-finite (or
-/// overflowed: spins change only through impulses, and a non-finite spin
-/// stays non-finite under more).
-#[inline(always)]
-fn end_run(vs: &mut [Vec3], ws: &mut [Vec3], run: Option<(usize, Vec3, Vec3)>) -> bool {
-    let Some((i, v, w)) = run else {
-        return false;
-    };
-    (vs[i], ws[i]) = (v, w);
-    !w.norm_squared().is_finite()
 }
 
 /// True when the three components are finite.

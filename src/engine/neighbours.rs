@@ -43,6 +43,38 @@ pub struct Contact {
     pub lever: [f64; 2],
 }
 
+/// This step's contact force and torque on a free sphere, summed over its
+/// contacts within its force block in pair order, then (in the drift) over
+/// those from earlier blocks in contact order [N, N m]. Torques are
+/// `l n x F_t` with the lever `l = R - alpha/2` (SPEC §4).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ContactSum {
+    pub force: Vec3,
+    pub torque: Vec3,
+}
+
+/// Which spheres of a force block have a [`ContactSum`] this step (bit k:
+/// the block's k-th sphere); the others' sums are stale.
+pub type Touched = [u64; FORCE_BLOCK / 64];
+
+impl ContactSum {
+    /// Adds `force` and `torque` to the sum of the block's `k`-th sphere
+    /// (`k < sums.len()`), which they start if `touched` lacks bit k (then
+    /// set).
+    #[inline(always)]
+    pub fn add(sums: &mut [Self], touched: &mut Touched, k: usize, force: Vec3, torque: Vec3) {
+        let s = &mut sums[k];
+        let (word, bit) = (k / 64, 1u64 << (k % 64));
+        if touched[word] & bit == 0 {
+            touched[word] |= bit;
+            *s = Self { force, torque };
+        } else {
+            s.force += force;
+            s.torque += torque;
+        }
+    }
+}
+
 /// The contact histories of one block of free spheres.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct HistoryPool {
@@ -118,9 +150,18 @@ pub struct NeighbourList {
     /// each sphere's pairs).
     pub contact_blocks: Vec<Vec<Contact>>,
     /// Per block, `[index in the block, j]` of its contacts whose partner j
-    /// is a free sphere (scratch of the force pass, read by the drift).
+    /// is a free sphere of a later block (scratch of the force pass, read by
+    /// the drift).
     #[serde(skip)]
     pub contact_partners: Vec<Vec<[u32; 2]>>,
+    /// Per free sphere, its [`ContactSum`] (scratch: filled by the force
+    /// pass, completed and applied by the drift; valid where
+    /// `contact_touched` says).
+    #[serde(skip)]
+    pub contact_sums: Vec<ContactSum>,
+    /// Per block, which spheres have a contact sum (scratch, as the sums).
+    #[serde(skip)]
+    pub contact_touched: Vec<Touched>,
     /// Number of rebuilds so far.
     pub rebuilds: u64,
     // Scratch buffers reused between rebuilds (not saved in checkpoints).

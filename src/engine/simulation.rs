@@ -58,8 +58,8 @@ pub struct Simulation {
     /// build [m]: measured every [`EXACT_REACH_EVERY`] steps, else grown by
     /// `max |v| dt` per step.
     free_reach: f64,
-    /// Per drift chunk, the contacts of the current step whose partner j
-    /// lies in it (scratch).
+    /// Per drift chunk, the contacts of the current step from earlier
+    /// blocks whose partner j lies in it (scratch).
     #[serde(skip)]
     incoming: Vec<Vec<[u32; 2]>>,
     wall_shift_since_build: f64,
@@ -363,7 +363,7 @@ impl Simulation {
             &mut self.bodies,
             &self.build_position,
             measure,
-            &self.neighbours,
+            &mut self.neighbours,
             &mut self.incoming,
             &ctx,
             team,
