@@ -4,7 +4,8 @@
 //! evaluates its spheres' listed pairs (and floor contacts), updates their
 //! histories in its own pool, collects its touching contacts in pair order
 //! and sums their forces and torques on its own spheres (a partner in a
-//! later block gets its share in the drift). Touching contacts are queued in batches of `BATCH`; the contact
+//! later block gets its share in the drift). Touching contacts are queued
+//! in batches of `BATCH`; the contact
 //! law runs on two (SSE2) or four (AVX) of them at a time, one per SIMD
 //! lane, with the scalar law's bits. What a block computes depends neither
 //! on the number of threads nor on the lane width.
@@ -151,7 +152,8 @@ struct BlockSlices<'a> {
 /// Evaluates every listed pair and floor contact: updates the histories,
 /// fills `list.contact_blocks` and sums each sphere's forces and torques from
 /// the contacts within its block (`list.contact_sums`; the drift adds those
-/// with spheres of earlier blocks, `list.contact_partners`). `floor` is the floor's height and its
+/// with spheres of earlier blocks, `list.contact_partners`). `floor` is the
+/// floor's height and its
 /// histories, one per free sphere. The blocks are cut into one run
 /// per thread of `team`; the laws run `lanes` contacts at once.
 #[allow(clippy::too_many_arguments)]

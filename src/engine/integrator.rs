@@ -4,8 +4,8 @@
 //! `w(t + dt/2) = w(t - dt/2) + tau(t) / I dt`. The force pass sums each
 //! sphere's contact forces and torques within its block; the drift adds
 //! those from contacts with spheres of earlier blocks (in contact order: the
-//! sums do not depend on the thread count), then gives every sphere its
-//! impulse and gravity and advances it.
+//! sums do not depend on the thread count), then kicks the spheres with a
+//! sum, adds gravity and advances every sphere.
 
 use super::boundary::Domain;
 use super::neighbours::{Contact, ContactSum, FORCE_BLOCK, NeighbourList, Touched};
