@@ -366,9 +366,33 @@ impl Runner {
     /// One time step; records a frame when one is due. An instability is
     /// logged to `/log` and flushed before it is returned.
     pub fn step(&mut self) -> Result<(), RunError> {
+        self.step_recording(false)
+    }
+
+    /// Steps between checkpoints (`RunOptions::checkpoint_every`).
+    fn checkpoint_steps(&self) -> Option<u64> {
+        let every = self.options.checkpoint_every.as_ref()?.0;
+        Some(((every / self.derived.dt).round() as u64).max(1))
+    }
+
+    /// [`Self::step`], with the contact records when a frame or a
+    /// checkpoint follows it, or `always` (the run stops after it); the
+    /// other steps skip them (no one reads them).
+    fn step_recording(&mut self, always: bool) -> Result<(), RunError> {
+        let next = self.sim.step + 1;
+        let records = always
+            || self.diagnostics.reads_contacts_every_step()
+            || next.is_multiple_of(self.steps_per_frame)
+            || self
+                .checkpoint_steps()
+                .is_some_and(|e| next.is_multiple_of(e));
         let start = Instant::now();
         self.family.before_step(&mut self.sim);
-        let result = self.sim.step();
+        let result = if records {
+            self.sim.step()
+        } else {
+            self.sim.step_without_contact_records()
+        };
         self.family.after_step(&mut self.sim);
         self.wall_time += start.elapsed().as_secs_f64();
         self.steps_run += 1;
@@ -410,11 +434,9 @@ impl Runner {
         steps: u64,
         mut on_frame: impl FnMut(&Simulation),
     ) -> Result<RunSummary, RunError> {
-        let checkpoint = self.options.checkpoint_every.as_ref().map(|(every, path)| {
-            (
-                ((every / self.derived.dt).round() as u64).max(1),
-                path.clone(),
-            )
+        let checkpoint = self.options.checkpoint_every.as_ref().map(|(_, path)| {
+            let every = self.checkpoint_steps().unwrap_or(1);
+            (every, path.clone())
         });
         let mut tuner = self.tuner.take();
         let mut left = steps;
@@ -423,7 +445,8 @@ impl Runner {
             let n = left.min(BLOCK_STEPS);
             let mut block = || {
                 let stepping_s = self.wall_time;
-                let result = self.step_block(n, steps, &mut on_frame, checkpoint.as_ref());
+                let last = left == n;
+                let result = self.step_block((n, last), steps, &mut on_frame, checkpoint.as_ref());
                 (result, self.wall_time - stepping_s)
             };
             result = match &mut tuner {
@@ -444,17 +467,24 @@ impl Runner {
         Ok(summary)
     }
 
-    /// Up to `n` steps of a run of `requested`, each followed by its frame,
-    /// checkpoint and stop checks; false once the run stops early.
+    /// Up to `n` steps of a run of `requested` (`last`: the run's last
+    /// block), each followed by its frame, checkpoint and stop checks; false
+    /// once the run stops early. The stop flag is read before a step, which
+    /// then writes its contact records for the checkpoint saved on a stop.
     fn step_block(
         &mut self,
-        n: u64,
+        (n, last): (u64, bool),
         requested: u64,
         on_frame: &mut impl FnMut(&Simulation),
         checkpoint: Option<&(u64, std::path::PathBuf)>,
     ) -> Result<bool, RunError> {
-        for _ in 0..n {
-            self.step()?;
+        for k in 0..n {
+            let stopping = self
+                .options
+                .stop
+                .as_ref()
+                .is_some_and(|f| f.load(Ordering::Relaxed));
+            self.step_recording(stopping || (last && k + 1 == n))?;
             if self.sim.step.is_multiple_of(self.steps_per_frame) {
                 on_frame(&self.sim);
             }
@@ -463,12 +493,7 @@ impl Runner {
             {
                 self.save_checkpoint(path)?;
             }
-            if self
-                .options
-                .stop
-                .as_ref()
-                .is_some_and(|f| f.load(Ordering::Relaxed))
-            {
+            if stopping {
                 let summary = self.summary();
                 self.log_stop(
                     "WARN",

@@ -164,6 +164,54 @@ fn the_dense_annulus_gives_the_same_state_on_1_2_and_3_threads() {
     assert_eq!(one, run(3), "1-thread and 3-thread annulus runs differ");
 }
 
+/// Steps without contact records move the spheres as recorded steps do, to
+/// the bit, on 1 and 2 threads, and the next recorded step writes the same
+/// records; in between, reading them panics (no stale or empty records).
+#[test]
+fn steps_without_contact_records_give_the_same_state() {
+    let s = Scenario::load(
+        Path::new("scenarios/annulus.toml"),
+        &[
+            "packing.growth_steps=300".into(),
+            "packing.relax_steps=300".into(),
+        ],
+    )
+    .unwrap();
+    let run = |threads: usize, records: bool| {
+        pool(threads).install(|| {
+            let mut sim = build(&s).unwrap().simulation;
+            sim.run_for(0.04).unwrap();
+            for _ in 0..200 {
+                if records {
+                    sim.step().unwrap();
+                } else {
+                    sim.step_without_contact_records().unwrap();
+                }
+            }
+            let read = std::panic::AssertUnwindSafe(|| sim.neighbours.contacts().count());
+            let unreadable = std::panic::catch_unwind(read).is_err();
+            sim.step().unwrap();
+            let contacts: Vec<_> = sim.neighbours.contacts().copied().collect();
+            (state_bits(&sim), contacts, unreadable, sim.n_dynamic())
+        })
+    };
+    let (bits, contacts, unreadable, free) = run(1, true);
+    assert!(!unreadable, "records unreadable after recorded steps");
+    assert!(contacts.len() > free, "{} contacts", contacts.len());
+    for threads in [1, 2] {
+        let without = run(threads, false);
+        assert!(
+            without.2,
+            "{threads} threads: records read after steps without"
+        );
+        assert!(without.0 == bits, "{threads} threads: the states differ");
+        assert!(
+            without.1 == contacts,
+            "{threads} threads: the records differ"
+        );
+    }
+}
+
 /// The contact laws in SSE2's two lanes and in AVX's four give the same
 /// states, Walton–Braun and linear, in the dense annulus (floor contacts
 /// in mixed groups, groups cut short at each block's end). Where the CPU

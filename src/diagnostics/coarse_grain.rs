@@ -397,7 +397,7 @@ pub fn add_state(sim: &Simulation, kernel: &Kernel, grid: &CgGrid, out: &mut [Cg
 /// wall-sphere and floor contacts.
 fn add_contacts(sim: &Simulation, kernel: &Kernel, grid: &CgGrid, out: &mut [CgBin]) {
     let b = &sim.bodies;
-    for contact in sim.neighbours.contact_blocks.iter().flatten() {
+    for contact in sim.neighbours.contact_records().iter().flatten() {
         let i = contact.i as usize;
         let ri = b.position[i];
         let (branch, boundary_y) = if contact.j == FLOOR {

@@ -368,7 +368,7 @@ impl PartnerFinder {
 /// member (its block's contacts are in pair order, so sorted by i).
 fn contacts_as_first(nl: &NeighbourList, i: usize) -> impl Iterator<Item = &Contact> + '_ {
     let block = nl
-        .contact_blocks
+        .contact_records()
         .get(i / FORCE_BLOCK)
         .map_or(&[][..], Vec::as_slice);
     let start = block.partition_point(|c| (c.i as usize) < i);

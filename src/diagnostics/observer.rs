@@ -31,6 +31,11 @@ pub trait Observer {
     /// Counts what happens between frames, after every step (cheap and
     /// allocation-free in steady state; most observers do nothing).
     fn after_step(&mut self, _sim: &Simulation, _ctx: &DiagnosticsContext) {}
+    /// Whether [`Self::after_step`] reads the step's contact records (the
+    /// runner then writes them at every step, not only at frames).
+    fn reads_contacts_every_step(&self) -> bool {
+        false
+    }
     /// Diagnoses the state at a frame into its part of `frame`.
     fn observe(&mut self, sim: &Simulation, ctx: &DiagnosticsContext, frame: &mut FrameReport);
     /// Adds the frame to the long-term averages (frames from `run.average_from` on).
@@ -115,6 +120,11 @@ impl Diagnostics {
             ctx,
             observers,
         }
+    }
+
+    /// Whether an observer reads the contact records after every step.
+    pub fn reads_contacts_every_step(&self) -> bool {
+        self.observers.iter().any(|o| o.reads_contacts_every_step())
     }
 
     /// Lets every observer count the step just taken (call after every step).

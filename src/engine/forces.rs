@@ -19,7 +19,8 @@ use super::contact::kinematics_lanes::{LanePairs, PairState, sphere_kinematics_l
 use super::contact::lanes::{Lane, LaneKinematics, LaneVec3, LaneWidth};
 use super::contact::{ContactHistory, ContactKinematics, ContactLaw};
 use super::neighbours::{
-    Contact, ContactSum, FLOOR, FORCE_BLOCK, HistoryPool, NO_HISTORY, NeighbourList, Touched,
+    Contact, ContactSum, FLOOR, FORCE_BLOCK, HistoryPool, LaterContact, NO_HISTORY, NeighbourList,
+    Touched,
 };
 use super::particles::{Bodies, Vec3};
 use super::team::{Team, even_runs};
@@ -128,6 +129,8 @@ struct Shared<'a, L> {
     /// Rounding margin of a row's gap [m].
     gap_margin: f64,
     lanes: LaneWidth,
+    /// Whether the contact records are written.
+    records: bool,
 }
 
 /// The slices one run of consecutive blocks writes.
@@ -146,16 +149,16 @@ struct BlockSlices<'a> {
     /// Floor histories of the blocks' spheres (empty without a floor).
     floor_history: &'a mut [ContactHistory],
     contacts: &'a mut [Vec<Contact>],
-    partners: &'a mut [Vec<[u32; 2]>],
+    later: &'a mut [Vec<LaterContact>],
 }
 
 /// Evaluates every listed pair and floor contact: updates the histories,
-/// fills `list.contact_blocks` and sums each sphere's forces and torques from
-/// the contacts within its block (`list.contact_sums`; the drift adds those
-/// with spheres of earlier blocks, `list.contact_partners`). `floor` is the
-/// floor's height and its
-/// histories, one per free sphere. The blocks are cut into one run
-/// per thread of `team`; the laws run `lanes` contacts at once.
+/// fills `list.contact_blocks` (with `records`; else leaves them empty) and
+/// sums each sphere's forces and torques from the contacts within its block
+/// (`list.contact_sums`; the drift adds those with spheres of earlier
+/// blocks, `list.later_contacts`). `floor` is the floor's height and its
+/// histories, one per free sphere. The blocks are cut into one run per
+/// thread of `team`; the laws run `lanes` contacts at once.
 #[allow(clippy::too_many_arguments)]
 pub fn compute_contact_forces<L: ContactLaw>(
     law: &L,
@@ -165,7 +168,7 @@ pub fn compute_contact_forces<L: ContactLaw>(
     floor: Option<(f64, &mut [ContactHistory])>,
     dt: f64,
     team: &Team,
-    lanes: LaneWidth,
+    (lanes, records): (LaneWidth, bool),
 ) -> ForceReport {
     let (floor_z, floor_history) = match floor {
         Some((z, history)) => (Some(z), history),
@@ -180,12 +183,14 @@ pub fn compute_contact_forces<L: ContactLaw>(
         row_start,
         pools,
         contact_blocks,
-        contact_partners,
+        later_contacts,
         contact_sums,
         contact_touched,
+        contact_records_missing,
         ..
     } = list;
-    contact_partners.resize_with(contact_blocks.len(), Vec::new);
+    *contact_records_missing = !records;
+    later_contacts.resize_with(contact_blocks.len(), Vec::new);
     contact_sums.resize(bodies.n_dynamic, ContactSum::default());
     contact_touched.resize(contact_blocks.len(), Touched::default());
     if apart_until.len() != bodies.n_dynamic || *pair_span <= 0.0 {
@@ -208,6 +213,7 @@ pub fn compute_contact_forces<L: ContactLaw>(
         inv_span: 1.0 / (*pair_span + 2.0 * *closure_bound),
         gap_margin: 1e-9 * *pair_span,
         lanes,
+        records,
     };
     if contact_blocks.is_empty() {
         return ForceReport::default();
@@ -221,12 +227,12 @@ pub fn compute_contact_forces<L: ContactLaw>(
         pools,
         floor_history,
         contacts: contact_blocks,
-        partners: contact_partners,
+        later: later_contacts,
     };
     if team.threads() == 1 {
         return run_blocks(&shared, slices);
     }
-    let (starts, balanced) = cut_runs(&shared, slices.contacts, team.threads());
+    let (starts, balanced) = cut_runs(&shared, slices.pools, team.threads());
     let reports = if balanced {
         let runs = runs_at(&shared, slices, &starts);
         team.map(runs, |b| run_blocks(&shared, b))
@@ -256,7 +262,7 @@ fn split_at_block<'a, L>(s: &Shared<L>, b: BlockSlices<'a>, mid: usize) -> [Bloc
     let (t0, t1) = b.touched.split_at_mut(mid);
     let (f0, f1) = b.floor_history.split_at_mut(floor_split);
     let (c0, c1) = b.contacts.split_at_mut(mid);
-    let (q0, q1) = b.partners.split_at_mut(mid);
+    let (q0, q1) = b.later.split_at_mut(mid);
     let lower = BlockSlices {
         block: b.block,
         slot: s0,
@@ -266,7 +272,7 @@ fn split_at_block<'a, L>(s: &Shared<L>, b: BlockSlices<'a>, mid: usize) -> [Bloc
         pools: p0,
         floor_history: f0,
         contacts: c0,
-        partners: q0,
+        later: q0,
     };
     let upper = BlockSlices {
         block: b.block + mid,
@@ -277,7 +283,7 @@ fn split_at_block<'a, L>(s: &Shared<L>, b: BlockSlices<'a>, mid: usize) -> [Bloc
         pools: p1,
         floor_history: f1,
         contacts: c1,
-        partners: q1,
+        later: q1,
     };
     [lower, upper]
 }
@@ -296,19 +302,20 @@ const RUN_EXCESS: f64 = 0.1;
 /// Where `threads` runs of consecutive blocks with about the same work each
 /// begin: block indices, rising from 0 to the block count (`threads + 1` of
 /// them), and whether every run is within [`RUN_EXCESS`] of its even share.
-/// Work is listed pairs, spheres, and the contacts the blocks had at the
-/// last evaluation (a dense bed's bottom blocks hold most of them). Which
-/// thread runs a block does not change what it computes.
-fn cut_runs<L>(s: &Shared<L>, contacts: &[Vec<Contact>], threads: usize) -> (Vec<usize>, bool) {
-    let n_blocks = contacts.len();
+/// Work is listed pairs, spheres, and the sphere pairs the blocks had in
+/// contact at the last evaluation (the histories in use; a dense bed's
+/// bottom blocks hold most of them). Which thread runs a block does not
+/// change what it computes.
+fn cut_runs<L>(s: &Shared<L>, pools: &[HistoryPool], threads: usize) -> (Vec<usize>, bool) {
+    let n_blocks = pools.len();
     let n = s.bodies.n_dynamic;
     // Work before block c.
     let mut before = Vec::with_capacity(n_blocks + 1);
     before.push(0);
-    for (c, contacts) in contacts.iter().enumerate() {
+    for (c, pool) in pools.iter().enumerate() {
         let (lo, hi) = ((c * FORCE_BLOCK).min(n), ((c + 1) * FORCE_BLOCK).min(n));
         let pairs = (s.row_start[hi] - s.row_start[lo]) as usize;
-        before.push(before[c] + pairs + (hi - lo) + CONTACT_WORK * contacts.len());
+        before.push(before[c] + pairs + (hi - lo) + CONTACT_WORK * pool.in_use());
     }
     let total = before[n_blocks];
     let starts = even_runs(&before, threads);
@@ -411,9 +418,14 @@ struct BlockOut<'a> {
     /// are set.
     sums: &'a mut [ContactSum],
     touched: &'a mut Touched,
+    /// The block's spheres `lo..hi`, of `n_free` free ones.
     lo: u32,
+    hi: u32,
+    n_free: u32,
     floor_history: &'a mut [ContactHistory],
     contacts: &'a mut Vec<Contact>,
+    /// Contacts with a free partner of a later block, for the drift.
+    later: &'a mut Vec<LaterContact>,
     /// Touching contacts not yet evaluated: the first `queued`, in pair
     /// order (the rest uninitialised: a 3 KB fill per block cost the dilute
     /// cell ~1.5 % of its step).
@@ -438,12 +450,6 @@ impl BlockOut<'_> {
             HistoryAt::Pool(k) => self.pool.slots[k as usize],
             HistoryAt::Floor(k) => self.floor_history[k],
         }
-    }
-
-    /// Index in `contacts` the next touching contact will have.
-    #[inline(always)]
-    fn next_index(&self) -> u32 {
-        (self.contacts.len() + self.queued) as u32
     }
 
     /// Queues a touching contact; evaluates the batch once it is full.
@@ -541,22 +547,24 @@ impl BlockOut<'_> {
             let force = Vec3::new(fx[l], fy[l], fz[l]);
             let moment = Vec3::new(mx[l], my[l], mz[l]);
             self.add_to_sums(i, j, force, moment, [li[l], lj[l]]);
-            self.contacts.push(Contact {
-                i,
-                j,
-                pair,
-                force,
-                moment,
-                overlap: alpha[l],
-                lever: [li[l], lj[l]],
-            });
+            if s.records {
+                self.contacts.push(Contact {
+                    i,
+                    j,
+                    pair,
+                    force,
+                    moment,
+                    overlap: alpha[l],
+                    lever: [li[l], lj[l]],
+                });
+            }
         }
     }
 
     /// Adds a contact's force `F` and torques `l n x F_t` to sphere i's sum
     /// and, when j is a free sphere of this block, `-F` and its torque to
-    /// j's (the floor and walls are not in the block; later blocks' spheres
-    /// get theirs in the drift).
+    /// j's (the floor and walls are not in the block; a free j of a later
+    /// block gets them in the drift, from `later`).
     #[inline(always)]
     fn add_to_sums(&mut self, i: u32, j: u32, force: Vec3, moment: Vec3, lever: [f64; 2]) {
         let (sums, touched) = (&mut *self.sums, &mut *self.touched);
@@ -565,6 +573,12 @@ impl BlockOut<'_> {
         let kj = j.wrapping_sub(self.lo) as usize;
         if kj < sums.len() {
             ContactSum::add(sums, touched, kj, -force, moment * lever[1]);
+        } else if (j >= self.hi) & (j < self.n_free) {
+            self.later.push(LaterContact {
+                j,
+                force_j: -force,
+                torque_j: moment * lever[1],
+            });
         }
     }
 }
@@ -680,9 +694,8 @@ fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
     let base = s.row_start[lo] as usize;
     let contacts = &mut b.contacts[0];
     contacts.clear();
-    let later_partners = &mut b.partners[0];
-    later_partners.clear();
-    let n_free = bodies.n_dynamic as u32;
+    let later = &mut b.later[0];
+    later.clear();
     let touched = &mut b.touched[0];
     *touched = Touched::default();
     let mut out = BlockOut {
@@ -690,8 +703,11 @@ fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
         sums: &mut b.sums[..hi - lo],
         touched,
         lo: lo as u32,
+        hi: hi as u32,
+        n_free: bodies.n_dynamic as u32,
         floor_history: b.floor_history,
         contacts,
+        later,
         batch: [const { MaybeUninit::uninit() }; BATCH],
         queued: 0,
         max_pair_overlap: 0.0,
@@ -726,10 +742,6 @@ fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
                     if touches(dist2, rsum) {
                         let begins = *slot == NO_HISTORY;
                         report.collisions_begun += u64::from(begins);
-                        // A free partner of a later block (j > i).
-                        if (j >= hi as u32) & (j < n_free) {
-                            later_partners.push([out.next_index(), j]);
-                        }
                         pair_contact(s, &mut out, slot, ids, d);
                     } else {
                         // The contact has ended: its history goes back to the pool.

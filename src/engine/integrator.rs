@@ -8,7 +8,7 @@
 //! sum, adds gravity and advances every sphere.
 
 use super::boundary::Domain;
-use super::neighbours::{Contact, ContactSum, FORCE_BLOCK, NeighbourList, Touched};
+use super::neighbours::{ContactSum, FORCE_BLOCK, LaterContact, NeighbourList, Touched};
 use super::particles::{Bodies, Vec3};
 use super::team::Team;
 use wide::{CmpGe, CmpLt, f64x2};
@@ -128,8 +128,7 @@ pub fn drift(
         ..
     } = bodies;
     let NeighbourList {
-        contact_blocks,
-        contact_partners,
+        later_contacts,
         contact_sums,
         contact_touched,
         ..
@@ -137,8 +136,7 @@ pub fn drift(
     let shared = DriftShared {
         inv_mass,
         inv_inertia,
-        contacts: contact_blocks,
-        contacts_partners: contact_partners,
+        later: later_contacts,
         gravity_dt: ctx.gravity * ctx.dt,
         measure_displacement,
         ctx,
@@ -206,7 +204,7 @@ fn drift_group(
     incoming: &mut [Vec<[u32; 2]>],
     shared: &DriftShared,
 ) -> IntegrationReport {
-    index_group(shared.contacts_partners, first_chunk, incoming);
+    index_group(shared.later, first_chunk, incoming);
     spheres
         .chunks(SPHERE_CHUNK)
         .zip(incoming.iter())
@@ -217,15 +215,16 @@ fn drift_group(
         .fold(IntegrationReport::default(), IntegrationReport::merge)
 }
 
-/// The partner-j references of the chunks `first..first + group.len()`,
-/// from the compact per-block `[index, j]` lists of the force pass.
-fn index_group(partners: &[Vec<[u32; 2]>], first: usize, group: &mut [Vec<[u32; 2]>]) {
+/// The partner-j references `(block, index)` of the chunks
+/// `first..first + group.len()`, from the force pass's per-block lists of
+/// contacts with a later block.
+fn index_group(later: &[Vec<LaterContact>], first: usize, group: &mut [Vec<[u32; 2]>]) {
     group.iter_mut().for_each(Vec::clear);
-    for (b, block) in partners.iter().enumerate() {
-        for &[k, j] in block {
-            let c = j as usize / SPHERE_CHUNK;
+    for (b, block) in later.iter().enumerate() {
+        for (k, c) in block.iter().enumerate() {
+            let c = c.j as usize / SPHERE_CHUNK;
             if let Some(list) = c.checked_sub(first).and_then(|c| group.get_mut(c)) {
-                list.push([b as u32, k]);
+                list.push([b as u32, k as u32]);
             }
         }
     }
@@ -235,10 +234,8 @@ fn index_group(partners: &[Vec<[u32; 2]>], first: usize, group: &mut [Vec<[u32; 
 struct DriftShared<'a> {
     inv_mass: &'a [f64],
     inv_inertia: &'a [f64],
-    contacts: &'a [Vec<Contact>],
-    /// Per block, `[index, j]` of its contacts with a free partner j of a
-    /// later block.
-    contacts_partners: &'a [Vec<[u32; 2]>],
+    /// Per block, its contacts with a free partner j of a later block.
+    later: &'a [Vec<LaterContact>],
     gravity_dt: Vec3,
     measure_displacement: bool,
     ctx: &'a StepContext<'a>,
@@ -303,9 +300,8 @@ fn drift_chunk(
     let DriftShared {
         inv_mass,
         inv_inertia,
-        contacts,
+        later,
         gravity_dt,
-        contacts_partners: _,
         measure_displacement,
         ctx,
     } = *shared;
@@ -318,7 +314,7 @@ fn drift_chunk(
     };
     let first = chunk * SPHERE_CHUNK;
     let touched = &mut touched[0];
-    add_from_earlier_blocks(contacts, from_partners, sums, touched, first);
+    add_from_earlier_blocks(later, from_partners, sums, touched, first);
     let m = vs.len();
     let kick = Kick {
         sums,
@@ -352,16 +348,16 @@ fn drift_chunk(
 /// that order: `-F` and `l_j n x F_t` on j.
 #[inline(always)]
 fn add_from_earlier_blocks(
-    contacts: &[Vec<Contact>],
+    later: &[Vec<LaterContact>],
     from_partners: &[[u32; 2]],
     sums: &mut [ContactSum],
     touched: &mut Touched,
     first: usize,
 ) {
     for &[b, k] in from_partners {
-        let c = &contacts[b as usize][k as usize];
+        let c = &later[b as usize][k as usize];
         let j = (c.j as usize).wrapping_sub(first);
-        ContactSum::add(sums, touched, j, -c.force, c.moment * c.lever[1]);
+        ContactSum::add(sums, touched, j, c.force_j, c.torque_j);
     }
 }
 

@@ -53,6 +53,17 @@ pub struct ContactSum {
     pub torque: Vec3,
 }
 
+/// A contact whose partner j is a free sphere of a later force block than
+/// i's: what it adds to j's [`ContactSum`] in the drift [N, N m].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LaterContact {
+    pub j: u32,
+    /// `-F`, the force on j.
+    pub force_j: Vec3,
+    /// `l_j n x F_t`, the torque on j.
+    pub torque_j: Vec3,
+}
+
 /// Which spheres of a force block have a [`ContactSum`] this step (bit k:
 /// the block's k-th sphere); the others' sums are stale.
 pub type Touched = [u64; FORCE_BLOCK / 64];
@@ -149,11 +160,16 @@ pub struct NeighbourList {
     /// [`FORCE_BLOCK`] free spheres, in pair order (floor contacts after
     /// each sphere's pairs).
     pub contact_blocks: Vec<Vec<Contact>>,
-    /// Per block, `[index in the block, j]` of its contacts whose partner j
-    /// is a free sphere of a later block (scratch of the force pass, read by
-    /// the drift).
+    /// Per block, its contacts whose partner j is a free sphere of a later
+    /// block, in contact order (scratch of the force pass, read by the
+    /// drift).
     #[serde(skip)]
-    pub contact_partners: Vec<Vec<[u32; 2]>>,
+    pub later_contacts: Vec<Vec<LaterContact>>,
+    /// Whether the last force evaluation left `contact_blocks` empty (a step
+    /// without records, whose contacts no one reads): [`Self::contacts`]
+    /// then panics.
+    #[serde(skip)]
+    pub contact_records_missing: bool,
     /// Per free sphere, its [`ContactSum`] (scratch: filled by the force
     /// pass, completed and applied by the drift; valid where
     /// `contact_touched` says).
@@ -514,11 +530,30 @@ impl NeighbourList {
     }
 
     /// Sphere–sphere contacts of the last force evaluation, in pair order.
+    ///
+    /// # Panics
+    /// After a step without contact records
+    /// (`Simulation::step_without_contact_records`): a reader of the
+    /// contacts must be on a recorded step.
     pub fn contacts(&self) -> impl Iterator<Item = &Contact> + '_ {
-        self.contact_blocks
+        self.contact_records()
             .iter()
             .flatten()
             .filter(|c| c.j != FLOOR)
+    }
+
+    /// The contacts of the last force evaluation per block of
+    /// [`FORCE_BLOCK`] free spheres, in pair order (floor contacts after
+    /// each sphere's pairs).
+    ///
+    /// # Panics
+    /// As [`Self::contacts`].
+    pub fn contact_records(&self) -> &[Vec<Contact>] {
+        assert!(
+            !self.contact_records_missing,
+            "contact records read after a step that wrote none"
+        );
+        &self.contact_blocks
     }
 
     /// The contact of listed pair `k` in the last force evaluation, if it touched.

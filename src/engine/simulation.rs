@@ -282,10 +282,18 @@ impl Simulation {
     /// Advances one time step (its parallel phases on this thread's
     /// [`Team`] for the current rayon pool's width).
     pub fn step(&mut self) -> Result<(), Instability> {
-        with_team(|team| self.step_on(team))
+        with_team(|team| self.step_on(team, true))
     }
 
-    fn step_on(&mut self, team: &Team) -> Result<(), Instability> {
+    /// [`Self::step`] without the contact records
+    /// ([`NeighbourList::contacts`], which panics until the next recorded
+    /// step): for the steps between a run's observations. The same motion,
+    /// bit for bit; the dense annulus saves ~25 instructions a contact.
+    pub fn step_without_contact_records(&mut self) -> Result<(), Instability> {
+        with_team(|team| self.step_on(team, false))
+    }
+
+    fn step_on(&mut self, team: &Team, records: bool) -> Result<(), Instability> {
         let mut laps = Laps::start();
         if self.needs_rebuild {
             self.rebuild_neighbours();
@@ -293,8 +301,8 @@ impl Simulation {
         let slide_before = self.sliding_shift_since_build;
         laps.lap(&mut self.counters.neighbours);
         let (forces, report) = match self.model {
-            ContactModel::Walton(law) => self.forces_and_motion(&law, &mut laps, team),
-            ContactModel::Linear(law) => self.forces_and_motion(&law, &mut laps, team),
+            ContactModel::Walton(law) => self.forces_and_motion(&law, &mut laps, team, records),
+            ContactModel::Linear(law) => self.forces_and_motion(&law, &mut laps, team, records),
         };
         let wall_speed = report.max_wall_speed;
         self.wall_shift_since_build += wall_speed * self.params.dt;
@@ -333,6 +341,7 @@ impl Simulation {
         law: &L,
         laps: &mut Laps,
         team: &Team,
+        records: bool,
     ) -> (ForceReport, IntegrationReport) {
         let floor = self
             .boundaries
@@ -347,7 +356,7 @@ impl Simulation {
             floor,
             self.params.dt,
             team,
-            self.lane_width,
+            (self.lane_width, records),
         );
         laps.lap(&mut self.counters.pairs);
         self.advance_sliding_images();
@@ -429,6 +438,8 @@ impl Simulation {
                 })
                 .unwrap_or(0);
             (i, usize::MAX)
+        } else if self.neighbours.contact_records_missing {
+            self.deepest_pair()
         } else {
             self.neighbours
                 .contacts()
@@ -446,6 +457,21 @@ impl Simulation {
             limit_d,
             suggested_k1: self.model.k1() * (max_overlap / (0.5 * limit)).powi(2),
         }
+    }
+
+    /// The listed pair that overlaps most at the current positions (after a
+    /// step without records: the pair of deepest overlap in its force pass
+    /// has moved by at most `|v| dt` since).
+    fn deepest_pair(&self) -> (usize, usize) {
+        let (p, r) = (&self.bodies.position, &self.bodies.radius);
+        let overlap = |&(i, j): &(u32, u32)| {
+            let (i, j) = (i as usize, j as usize);
+            r[i] + r[j] - self.boundaries.domain.min_image(p[j] - p[i]).norm()
+        };
+        self.neighbours
+            .pairs()
+            .max_by(|a, b| overlap(a).total_cmp(&overlap(b)))
+            .map_or((0, 0), |(i, j)| (i as usize, j as usize))
     }
 
     /// Runs for `duration` seconds of simulated time.

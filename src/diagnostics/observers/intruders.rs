@@ -136,6 +136,11 @@ impl Observer for Intruders {
         }
     }
 
+    /// The strips' collision events come from each step's contacts.
+    fn reads_contacts_every_step(&self) -> bool {
+        self.strips
+    }
+
     fn observe(&mut self, sim: &Simulation, ctx: &DiagnosticsContext, frame: &mut FrameReport) {
         frame.intruders = sim
             .intruders

@@ -114,6 +114,10 @@ impl Observer for AnyObserver {
         each_kind!(self, o => o.after_step(sim, ctx))
     }
 
+    fn reads_contacts_every_step(&self) -> bool {
+        each_kind!(self, o => o.reads_contacts_every_step())
+    }
+
     fn observe(&mut self, sim: &Simulation, ctx: &DiagnosticsContext, frame: &mut FrameReport) {
         each_kind!(self, o => o.observe(sim, ctx, frame))
     }
