@@ -17,6 +17,16 @@ fn couette(seed: u64) -> Scenario {
     .unwrap()
 }
 
+/// The gravity annulus with a short packing and `extra` overrides.
+fn short_annulus(extra: &[String]) -> Scenario {
+    let mut overrides = vec![
+        "packing.growth_steps=300".to_string(),
+        "packing.relax_steps=300".to_string(),
+    ];
+    overrides.extend_from_slice(extra);
+    Scenario::load(Path::new("scenarios/annulus.toml"), &overrides).unwrap()
+}
+
 fn pool(threads: usize) -> rayon::ThreadPool {
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -143,14 +153,7 @@ fn the_thread_tuner_leaves_frames_out_of_a_block_time() {
 /// and taken from the ends of the runs; the state stays the 1-thread one.
 #[test]
 fn the_dense_annulus_gives_the_same_state_on_1_2_and_3_threads() {
-    let s = Scenario::load(
-        Path::new("scenarios/annulus.toml"),
-        &[
-            "packing.growth_steps=300".into(),
-            "packing.relax_steps=300".into(),
-        ],
-    )
-    .unwrap();
+    let s = short_annulus(&[]);
     let run = |threads: usize| {
         pool(threads).install(|| {
             let mut sim = build(&s).unwrap().simulation;
@@ -169,14 +172,7 @@ fn the_dense_annulus_gives_the_same_state_on_1_2_and_3_threads() {
 /// records; in between, reading them panics (no stale or empty records).
 #[test]
 fn steps_without_contact_records_give_the_same_state() {
-    let s = Scenario::load(
-        Path::new("scenarios/annulus.toml"),
-        &[
-            "packing.growth_steps=300".into(),
-            "packing.relax_steps=300".into(),
-        ],
-    )
-    .unwrap();
+    let s = short_annulus(&[]);
     let run = |threads: usize, records: bool| {
         pool(threads).install(|| {
             let mut sim = build(&s).unwrap().simulation;
@@ -223,15 +219,7 @@ fn two_and_four_lanes_give_the_same_state() {
         return;
     };
     for model in ["\"walton_braun\"", "\"linear\""] {
-        let s = Scenario::load(
-            Path::new("scenarios/annulus.toml"),
-            &[
-                "packing.growth_steps=300".into(),
-                "packing.relax_steps=300".into(),
-                format!("contact.model={model}"),
-            ],
-        )
-        .unwrap();
+        let s = short_annulus(&[format!("contact.model={model}")]);
         let run = |lanes: LaneWidth| {
             pool(1).install(|| {
                 let mut sim = build(&s).unwrap().simulation;

@@ -35,6 +35,15 @@ fn soft_contacts_stop_with_an_overlap_diagnosis() {
             && err.contains("step"),
         "{err}"
     );
+    // The pair is named, also after a step without contact records (the
+    // runner's steps between frames): two different spheres.
+    let pair: Vec<usize> = err
+        .split("spheres ")
+        .nth(1)
+        .and_then(|rest| rest.split(" overlap").next())
+        .map(|ids| ids.split(" and ").filter_map(|x| x.parse().ok()).collect())
+        .unwrap_or_default();
+    assert!(pair.len() == 2 && pair[0] != pair[1], "{err}");
 }
 
 #[test]
