@@ -233,3 +233,63 @@ impl WrappedImage {
         d
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// The branch-free image ([`WrappedImage::apply_for`]) of a cell
+    /// periodic in x and z, z only, or all three with sliding images in y,
+    /// gives [`Domain::min_image_wrapped`]'s bits for wrapped positions,
+    /// ties `|d| = L/2` included.
+    #[test]
+    fn wrapped_image_gives_the_min_image_bits() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(29);
+        let lengths = Vec3::new(0.3, 0.25, 0.2);
+        let sheared = LeesEdwards {
+            image_velocity: 1.0,
+            offset: 0.07,
+        };
+        for (periodic, sliding) in [
+            ([true, false, true], LeesEdwards::default()),
+            ([false, false, true], LeesEdwards::default()),
+            ([true; 3], sheared),
+        ] {
+            let domain = Domain {
+                lo: Vec3::zeros(),
+                lengths,
+                periodic,
+                sliding,
+            };
+            let image = domain.wrapped_image();
+            let mut shifted = 0;
+            for k in 0..200_000 {
+                let p = |rng: &mut rand_chacha::ChaCha8Rng| {
+                    Vec3::from_fn(|a, _| rng.gen_range(0.0..lengths[a]))
+                };
+                let (pi, mut pj) = (p(&mut rng), p(&mut rng));
+                if k % 100 == 0 {
+                    // A tie: `pj - pi = L/2` exactly along x and z.
+                    pj.x = pi.x + 0.5 * lengths.x;
+                    pj.z = pi.z - 0.5 * lengths.z;
+                }
+                let d = pj - pi;
+                let a = if periodic[1] {
+                    image.apply_for::<true>(d)
+                } else {
+                    image.apply_for::<false>(d)
+                };
+                let b = domain.min_image_wrapped(d);
+                assert_eq!(
+                    a.map(f64::to_bits),
+                    b.map(f64::to_bits),
+                    "{periodic:?} {pi:?} {pj:?}"
+                );
+                shifted += usize::from(a != d);
+            }
+            // Not a vacuous check: a quarter of the pairs or more (z only) cross a face.
+            assert!(shifted > 40_000, "{shifted} shifted");
+        }
+    }
+}
