@@ -236,11 +236,7 @@ pub fn run(s: &Scenario, opt: &BenchOptions) -> Result<BenchReport, BenchError> 
 /// `valgrind --toggle-collect=*timed_step*`).
 #[inline(never)]
 pub fn timed_step(sim: &mut Simulation, records: bool) -> Result<(), Instability> {
-    if records {
-        sim.step()
-    } else {
-        sim.step_without_contact_records()
-    }
+    sim.step_with_records(records)
 }
 
 /// Peak resident set size of this process [KiB], from `/proc/self/status` (0 if unknown).

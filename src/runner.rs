@@ -388,11 +388,7 @@ impl Runner {
                 .is_some_and(|e| next.is_multiple_of(e));
         let start = Instant::now();
         self.family.before_step(&mut self.sim);
-        let result = if records {
-            self.sim.step()
-        } else {
-            self.sim.step_without_contact_records()
-        };
+        let result = self.sim.step_with_records(records);
         self.family.after_step(&mut self.sim);
         self.wall_time += start.elapsed().as_secs_f64();
         self.steps_run += 1;

@@ -178,11 +178,7 @@ fn steps_without_contact_records_give_the_same_state() {
             let mut sim = build(&s).unwrap().simulation;
             sim.run_for(0.04).unwrap();
             for _ in 0..200 {
-                if records {
-                    sim.step().unwrap();
-                } else {
-                    sim.step_without_contact_records().unwrap();
-                }
+                sim.step_with_records(records).unwrap();
             }
             let read = std::panic::AssertUnwindSafe(|| sim.neighbours.contacts().count());
             let unreadable = std::panic::catch_unwind(read).is_err();

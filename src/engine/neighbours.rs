@@ -533,7 +533,7 @@ impl NeighbourList {
     ///
     /// # Panics
     /// After a step without contact records
-    /// (`Simulation::step_without_contact_records`): a reader of the
+    /// (`Simulation::step_with_records(false)`): a reader of the
     /// contacts must be on a recorded step.
     pub fn contacts(&self) -> impl Iterator<Item = &Contact> + '_ {
         self.contact_records()

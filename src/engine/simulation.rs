@@ -285,12 +285,12 @@ impl Simulation {
         with_team(|team| self.step_on(team, true))
     }
 
-    /// [`Self::step`] without the contact records
-    /// ([`NeighbourList::contacts`], which panics until the next recorded
-    /// step): for the steps between a run's observations. The same motion,
+    /// [`Self::step`], writing the contact records or not: without them
+    /// ([`NeighbourList::contacts`] then panics until the next recorded
+    /// step) for the steps between a run's observations. The same motion,
     /// bit for bit; the dense annulus saves ~25 instructions a contact.
-    pub fn step_without_contact_records(&mut self) -> Result<(), Instability> {
-        with_team(|team| self.step_on(team, false))
+    pub fn step_with_records(&mut self, records: bool) -> Result<(), Instability> {
+        with_team(|team| self.step_on(team, records))
     }
 
     fn step_on(&mut self, team: &Team, records: bool) -> Result<(), Instability> {
