@@ -80,6 +80,11 @@ pub struct BenchReport {
     /// steps cut into [`QUIET_WINDOWS`] equal runs, the 10th-percentile run's
     /// rate (a shared host's bursts left out; rebuilds stay in each run).
     pub quiet_particle_steps_per_second: f64,
+    /// [`cache_line_round_trip_ns`](crate::engine::team::cache_line_round_trip_ns)
+    /// before and after the timed steps [ns] (`None` on one core): on a
+    /// shared host it tells which placement of the cores a multi-thread
+    /// figure was timed in.
+    pub core_round_trip_ns: Option<[f64; 2]>,
 }
 
 /// Runs of steps in [`BenchReport::quiet_particle_steps_per_second`].
@@ -146,6 +151,12 @@ impl std::fmt::Display for BenchReport {
             f,
             "phases_s             neigh {n:.4} ({pn:.1} %)  pair {p:.4} ({pp:.1} %)  integrate {i:.4} ({pi:.1} %)"
         )?;
+        if let Some([before, after]) = self.core_round_trip_ns {
+            writeln!(
+                f,
+                "core_round_trip_ns   {before:.0} {after:.0}  (a cache line between two threads, before and after the timed steps)"
+            )?;
+        }
         write!(f, "state_hash           {:016x}", self.state_hash)
     }
 }
@@ -176,6 +187,7 @@ pub fn run(s: &Scenario, opt: &BenchOptions) -> Result<BenchReport, BenchError> 
     let mut blocks = String::new();
     let rebuilds0 = sim.neighbours.rebuilds;
     sim.counters.reset();
+    let round_trip_before = core_round_trip();
     let mut seconds = 0.0;
     let mut step_seconds = Vec::with_capacity(opt.steps as usize);
     let cpu0 = thread_cpu_seconds();
@@ -195,6 +207,9 @@ pub fn run(s: &Scenario, opt: &BenchOptions) -> Result<BenchReport, BenchError> 
         }
     }
     let cpu = thread_cpu_seconds() - cpu0;
+    let core_round_trip_ns = round_trip_before
+        .zip(core_round_trip())
+        .map(|(a, b)| [a, b]);
     if let Some(path) = &opt.profiles {
         let mut f = std::fs::File::create(path)?;
         writeln!(
@@ -218,6 +233,7 @@ pub fn run(s: &Scenario, opt: &BenchOptions) -> Result<BenchReport, BenchError> 
         },
         quiet_particle_steps_per_second: quiet_rate(&step_seconds, all, QUIET_WINDOWS),
         thread_cpu_seconds: cpu,
+        core_round_trip_ns,
         peak_rss_kib: peak_rss_kib(),
         state_hash: state_hash(&sim),
         rebuilds_timed: sim.neighbours.rebuilds - rebuilds0,
@@ -230,6 +246,12 @@ pub fn run(s: &Scenario, opt: &BenchOptions) -> Result<BenchReport, BenchError> 
             .is_some()
             .then(|| crate::diagnostics::observers::bed::bed_height(&sim)),
     })
+}
+
+/// [`cache_line_round_trip_ns`](crate::engine::team::cache_line_round_trip_ns)
+/// of 5 batches of 4000 round trips (2-10 ms).
+fn core_round_trip() -> Option<f64> {
+    crate::engine::team::cache_line_round_trip_ns(4000, 5)
 }
 
 /// One timed step, with contact records or without (a named frame for

@@ -341,6 +341,52 @@ fn next_epoch(s: &Shared, seen: u64) -> u64 {
     }
 }
 
+/// A cache line of its own.
+#[repr(align(64))]
+struct Line(AtomicU64);
+
+/// The median over `batches` of the mean time [ns] for a cache line to go
+/// from one spinning thread to another and back (`round_trips` bounces a
+/// batch): the least a team phase's start and end cost. `None` on one core.
+/// Waits first for idle helpers to park, so that no third thread spins.
+/// On the shared 2-vCPU benchmark host it is ~110 ns or ~480 ns, as the host
+/// places the two vCPUs, and changes within seconds; 2 threads step the
+/// 706-sphere annulus 1.46-1.50x or 0.82-0.89x as fast as one accordingly
+/// (BENCHMARKS.md, session 23).
+pub fn cache_line_round_trip_ns(round_trips: u64, batches: usize) -> Option<f64> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    if cores < 2 || round_trips == 0 || batches == 0 {
+        return None;
+    }
+    std::thread::sleep(Duration::from_micros(SPIN_US + YIELD_US + 1000));
+    let line = Line(AtomicU64::new(0));
+    let mut means: Vec<f64> = std::thread::scope(|scope| {
+        // The other thread turns each odd value into the next even one.
+        scope.spawn(|| {
+            for k in 0..round_trips * batches as u64 {
+                while line.0.load(Ordering::Acquire) != 2 * k + 1 {
+                    std::hint::spin_loop();
+                }
+                line.0.store(2 * k + 2, Ordering::Release);
+            }
+        });
+        (0..batches as u64)
+            .map(|b| {
+                let start = Instant::now();
+                for k in b * round_trips..(b + 1) * round_trips {
+                    line.0.store(2 * k + 1, Ordering::Release);
+                    while line.0.load(Ordering::Acquire) != 2 * k + 2 {
+                        std::hint::spin_loop();
+                    }
+                }
+                start.elapsed().as_secs_f64() * 1e9 / round_trips as f64
+            })
+            .collect()
+    });
+    means.sort_by(f64::total_cmp);
+    Some(means[means.len() / 2])
+}
+
 thread_local! {
     static TEAM: RefCell<Option<Team>> = const { RefCell::new(None) };
     /// This thread's team of one (no helpers), for [`one_thread`].
@@ -394,6 +440,21 @@ pub fn one_thread<R>(f: impl FnOnce() -> R) -> R {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A round trip takes time, and less than a scheduler's time slice
+    /// (two threads spinning on two cores; one core gives `None`).
+    #[test]
+    fn a_cache_line_round_trip_is_measured_between_two_threads() {
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        match cache_line_round_trip_ns(2000, 5) {
+            Some(ns) => {
+                assert!(cores >= 2);
+                assert!(ns.is_finite() && ns > 1.0 && ns < 1e6, "{ns} ns");
+            }
+            None => assert_eq!(cores, 1),
+        }
+        assert_eq!(cache_line_round_trip_ns(0, 5), None);
+    }
 
     #[test]
     fn every_piece_runs_once_and_results_keep_piece_order() {
