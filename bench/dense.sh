@@ -7,7 +7,8 @@
 # the same warmed state, interleaved REPS times; then the profile check of
 # the two codes on the 706-atom state over the timed steps: the bed height
 # (95th percentile of z + d/2) and u(y) in the y-zones by the moving wall.
-# Output: bench/out/dense.tsv, and the check on stdout.
+# Output: bench/out/dense.tsv, its table (bench/summarize_dense.py) and the
+# check on stdout.
 # Usage: bench/dense.sh [REPS=1] [COPIES="1 8"]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -24,7 +25,8 @@ dt=$(value dt_s); eta=$(value eta_n_kg_per_s); kn=$(value k1_n_per_m); kt=$(valu
 H=$(value h_m)
 warm=2.0; steps=24000; zones=16
 res=$out/dense.tsv
-[[ -f $res ]] || printf 'atoms\tcode\tmodel\tthreads\tparticle_steps_per_s\tcontacts_per_free\n' >"$res"
+[[ -f $res ]] ||
+  printf 'atoms\tcode\tmodel\tthreads\tparticle_steps_per_s\tcontacts_per_free\tcore_round_trip_ns\n' >"$res"
 
 ours() { # copies model threads [extra bench args...]
   local rx=$1 model=$2 t=$3 r
@@ -32,8 +34,11 @@ ours() { # copies model threads [extra bench args...]
   r=$($g bench "${base[@]}" --set "contact.model=\"$model\"" --threads "$t" --warmup $warm \
     --replicate "$rx,1" --steps $steps "$@")
   f() { awk -v k="$1" '$1 == k {print $2}' <<<"$r"; }
-  printf '%s\tours\t%s\t%s\t%s\t%s\n' "$(f atoms)" "$model" "$t" "$(f particle_steps_per_s)" \
-    "$(f contacts_per_free)" | tee -a "$res"
+  # The slower of the round trips before and after (`-` on one core).
+  local rt
+  rt=$(awk '$1 == "core_round_trip_ns" {print ($2 > $3 ? $2 : $3)}' <<<"$r")
+  printf '%s\tours\t%s\t%s\t%s\t%s\t%s\n' "$(f atoms)" "$model" "$t" "$(f particle_steps_per_s)" \
+    "$(f contacts_per_free)" "${rt:--}" | tee -a "$res"
   bed_ours=$(f bed_height_m)
 }
 
@@ -47,7 +52,7 @@ lammps() { # copies ranks
   # Last "Loop time of T on P procs for N steps with A atoms": the timed run.
   s=$(awk '/^Loop time of/ {t = $4; n = $9; a = $12} END {print t, n, a}' "$log")
   read -r t n a <<<"$s"
-  printf '%s\tlammps\tlinear\t%s\t%s\t\n' "$a" "$np" \
+  printf '%s\tlammps\tlinear\t%s\t%s\t\t-\n' "$a" "$np" \
     "$(awk -v t="$t" -v n="$n" -v a="$a" 'BEGIN {printf "%.4e", a * n / t}')" | tee -a "$res"
 }
 
@@ -65,6 +70,7 @@ for _ in $(seq "$reps"); do
 done
 ours 1 linear 1 --profiles "$out/ours_dense_prof.txt" --sample-every 240 --samples-per-block 100 >/dev/null
 lammps 1 1 >/dev/null
+python3 bench/summarize_dense.py "$res"
 python3 - "$out" "$bed_ours" <<'PY'
 import sys
 out, bed_ours = sys.argv[1], float(sys.argv[2])

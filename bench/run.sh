@@ -23,7 +23,7 @@ eta=$($g check "${base[@]}" --set 'contact.model="linear"' | awk '$1 == "eta_n_k
 kn=$($g check "${base[@]}" | awk '$1 == "k1_n_per_m" {print $2}')
 kt=$($g check "${base[@]}" | awk '$1 == "kt0_n_per_m" {print $2}')
 res=$out/results.tsv
-[[ -f $res ]] || printf 'size\tcode\tmodel\tthreads\tatoms\tsteps\tseconds\tparticle_steps_per_s\tpeak_rss_kib\tstate_hash\n' >"$res"
+[[ -f $res ]] || printf 'size\tcode\tmodel\tthreads\tatoms\tsteps\tseconds\tparticle_steps_per_s\tpeak_rss_kib\tstate_hash\tcore_round_trip_ns\n' >"$res"
 
 # size -> geometry overrides, warm-up [s], replication, timed steps
 geom() {
@@ -43,8 +43,12 @@ ours() { # size model threads
     --warmup "$(warmup "$size")" --replicate "$(replic "$size")" --steps "$(steps "$size")")
   local f
   f() { awk -v k="$1" '$1 == k {print $2}' <<<"$r"; }
-  printf '%s\tours\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$size" "$model" "$t" "$(f atoms)" \
-    "$(f timed_steps)" "$(f seconds)" "$(f particle_steps_per_s)" "$(f peak_rss_kib)" "$(f state_hash)" | tee -a "$res"
+  # The slower of the round trips before and after (`-` on one core).
+  local rt
+  rt=$(awk '$1 == "core_round_trip_ns" {print ($2 > $3 ? $2 : $3)}' <<<"$r")
+  printf '%s\tours\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$size" "$model" "$t" "$(f atoms)" \
+    "$(f timed_steps)" "$(f seconds)" "$(f particle_steps_per_s)" "$(f peak_rss_kib)" "$(f state_hash)" \
+    "${rt:--}" | tee -a "$res"
 }
 
 lammps() { # size ranks
@@ -59,7 +63,7 @@ lammps() { # size ranks
   rss=$(cat "$out"/rss_np"$np".* | awk '{s += $2} END {print s}')
   rm -f "$out"/rss_np"$np".*
   awk -v size="$size" -v np="$np" -v rss="$rss" '/^Loop time of/ {t = $4; s = $9; a = $12}
-    END {printf "%s\tlammps\tlinear\t%s\t%s\t%s\t%s\t%.4e\t%s\t-\n", size, np, a, s, t, a * s / t, rss}' "$log" | tee -a "$res"
+    END {printf "%s\tlammps\tlinear\t%s\t%s\t%s\t%s\t%.4e\t%s\t-\t-\n", size, np, a, s, t, a * s / t, rss}' "$log" | tee -a "$res"
 }
 
 for size in $sizes; do

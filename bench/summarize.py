@@ -6,8 +6,14 @@ from collections import defaultdict
 
 rows = [l.rstrip("\n").split("\t") for l in open(sys.argv[1])][1:]
 runs = defaultdict(list)
-for size, code, model, threads, atoms, steps, secs, ps, rss, h in rows:
-    runs[(size, code, model, int(threads))].append((float(ps), int(float(rss)), h, int(atoms)))
+for size, code, model, threads, atoms, steps, secs, ps, rss, h, *rt in rows:
+    # The core round trip [ns] (a column since session 23; `-` for LAMMPS).
+    rt = float(rt[0]) if rt and rt[0] not in ("", "-") else float("nan")
+    runs[(size, code, model, int(threads))].append((float(ps), int(float(rss)), h, int(atoms), rt))
+
+# A round trip below this [ns] is the host's fast placement of the two
+# vCPUs (~75-130 ns); the slow one is ~400-490 ns (BENCHMARKS.md, session 23).
+FAST_NS = 250
 
 
 def med(key, i=0):
@@ -42,6 +48,19 @@ for s in sizes:
         same.append("yes" if h1 and h1 == h2 and len(h1) == 1 else f"NO {h1} {h2}")
     print(f"| {s} | {o[cols[0]] / L1:.2f} | {o[cols[2]] / L1:.2f} | {o[cols[1]] / o[cols[0]]:.2f} "
           f"| {o[cols[3]] / o[cols[2]]:.2f} | {L2 / L1:.2f} | {o[cols[1]] / L2:.2f} | {', '.join(same)} |")
+print("\nOurs 2t / 1t by the placement of the 2t run (core round trip below or above "
+      f"{FAST_NS} ns; the k-th 2t run against the k-th 1t run; n in brackets)\n")
+print("| size | linear, fast | linear, slow | Walton, fast | Walton, slow |")
+print("|---|---:|---:|---:|---:|")
+for s in sizes:
+    cells = []
+    for m in ["linear", "walton_braun"]:
+        one, two = runs.get((s, "ours", m, 1), []), runs.get((s, "ours", m, 2), [])
+        for fast in (True, False):
+            # NaN (no round trip recorded) is in neither class.
+            r = [b[0] / a[0] for a, b in zip(one, two) if b[4] == b[4] and (b[4] < FAST_NS) == fast]
+            cells.append(f"{statistics.median(r):.2f} ({len(r)})" if r else "-")
+    print(f"| {s} | " + " | ".join(cells) + " |")
 print("\nPeak RSS [MiB] (ours: VmHWM of the process; LAMMPS: sum over ranks of max RSS)\n")
 print("| size | " + " | ".join(names) + " |")
 print("|---|" + "---:|" * len(names))

@@ -24,12 +24,13 @@ use std::path::{Path, PathBuf};
 /// First bytes of every checkpoint file.
 pub const MAGIC: &[u8; 8] = b"GRANCKPT";
 /// Version of the payload layout; bumped whenever a saved struct changes.
-/// 6: history pools per block of [`FORCE_BLOCK`] (128) free spheres; format 5
-/// (the same structs, blocks of 256) is read and regrouped.
-pub const FORMAT_VERSION: u32 = 6;
-/// The older version still read: its pools are regrouped from blocks of
-/// [`FORCE_BLOCK_OF_FORMAT_5`].
-const FORMAT_REGROUPED: u32 = 5;
+/// 7: history pools per block of the cell's
+/// [`ForceBlock`](crate::engine::neighbours::ForceBlock); formats 6 (the same
+/// structs, blocks of [`FORCE_BLOCK`], 128) and 5 (blocks of 256) are read and
+/// regrouped.
+pub const FORMAT_VERSION: u32 = 7;
+/// The older versions still read, with the block their pools were saved in.
+const FORMATS_REGROUPED: [(u32, usize); 2] = [(6, FORCE_BLOCK), (5, FORCE_BLOCK_OF_FORMAT_5)];
 
 /// Why a checkpoint could not be written or read.
 #[derive(Debug, thiserror::Error)]
@@ -151,7 +152,12 @@ pub fn decode(path: &Path, bytes: &[u8]) -> Result<CheckpointState, CheckpointEr
     let found = r.u32("format version")?;
     let writer_len = r.u32("crate version length")? as usize;
     let writer = String::from_utf8_lossy(r.take(writer_len, "crate version")?).into_owned();
-    if found != FORMAT_VERSION && found != FORMAT_REGROUPED {
+    let saved_block = if found == FORMAT_VERSION {
+        None
+    } else {
+        FORMATS_REGROUPED.iter().find(|f| f.0 == found).map(|f| f.1)
+    };
+    if found != FORMAT_VERSION && saved_block.is_none() {
         return Err(CheckpointError::Version {
             path: path.to_owned(),
             found,
@@ -180,10 +186,11 @@ pub fn decode(path: &Path, bytes: &[u8]) -> Result<CheckpointState, CheckpointEr
             path: path.to_owned(),
             message: e.to_string(),
         })?;
-    if found == FORMAT_REGROUPED {
-        let list = &mut state.sim.neighbours;
-        list.regroup(FORCE_BLOCK_OF_FORMAT_5, FORCE_BLOCK);
+    let block = state.sim.force_block();
+    if let Some(saved) = saved_block {
+        state.sim.neighbours.regroup(saved, block.get());
     }
+    state.sim.neighbours.block = block;
     Ok(state)
 }
 

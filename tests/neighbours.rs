@@ -193,7 +193,7 @@ fn rows_known_apart_are_skipped_without_changing_a_bit() {
 /// run its bits.
 #[test]
 fn regrouped_histories_keep_every_pair_and_the_bits() {
-    use granular::engine::neighbours::{FORCE_BLOCK, FORCE_BLOCK_OF_FORMAT_5};
+    use granular::engine::neighbours::FORCE_BLOCK_OF_FORMAT_5;
     let o = ["packing.growth_steps=300", "packing.relax_steps=300"].map(String::from);
     let s = Scenario::load(Path::new("scenarios/annulus.toml"), &o).unwrap();
     let mut sim = build(&s).unwrap().simulation;
@@ -207,14 +207,15 @@ fn regrouped_histories_keep_every_pair_and_the_bits() {
     let before = histories(&sim);
     assert!(before.len() > 100, "{} histories", before.len());
     let mut regrouped = sim.clone();
+    let block = sim.neighbours.block.get();
     let nl = &mut regrouped.neighbours;
-    nl.regroup(FORCE_BLOCK, FORCE_BLOCK_OF_FORMAT_5);
+    nl.regroup(block, FORCE_BLOCK_OF_FORMAT_5);
     let old_blocks = sim.n_dynamic().div_ceil(FORCE_BLOCK_OF_FORMAT_5);
     assert_eq!(
         (nl.pools.len(), nl.contact_blocks.len()),
         (old_blocks, old_blocks)
     );
-    nl.regroup(FORCE_BLOCK_OF_FORMAT_5, FORCE_BLOCK);
+    nl.regroup(FORCE_BLOCK_OF_FORMAT_5, block);
     assert_eq!(histories(&regrouped), before);
     regrouped.check_consistency().unwrap();
     for _ in 0..300 {

@@ -4,7 +4,7 @@
 //! step), critical time T_c.
 
 use crate::engine::Simulation;
-use crate::engine::neighbours::{Contact, FLOOR, FORCE_BLOCK, NeighbourList};
+use crate::engine::neighbours::{Contact, FLOOR, NeighbourList};
 use crate::engine::particles::Vec3;
 
 /// Number of collision-angle bins (12 degrees each).
@@ -369,7 +369,7 @@ impl PartnerFinder {
 fn contacts_as_first(nl: &NeighbourList, i: usize) -> impl Iterator<Item = &Contact> + '_ {
     let block = nl
         .contact_records()
-        .get(i / FORCE_BLOCK)
+        .get(i >> nl.block.shift())
         .map_or(&[][..], Vec::as_slice);
     let start = block.partition_point(|c| (c.i as usize) < i);
     block[start..].iter().take_while(move |c| c.i as usize == i)

@@ -1,6 +1,7 @@
 //! Contact force evaluation (parallel, deterministic).
 //!
-//! The free spheres are split into fixed blocks of [`FORCE_BLOCK`]; each block
+//! The free spheres are split into the cell's fixed blocks
+//! ([`ForceBlock`](super::neighbours::ForceBlock)); each block
 //! evaluates its spheres' listed pairs (and floor contacts), updates their
 //! histories in its own pool, collects its touching contacts in pair order
 //! and sums their forces and torques on its own spheres (a partner in a
@@ -19,8 +20,7 @@ use super::contact::kinematics_lanes::{LanePairs, PairState, sphere_kinematics_l
 use super::contact::lanes::{Lane, LaneKinematics, LaneVec3, LaneWidth};
 use super::contact::{ContactHistory, ContactKinematics, ContactLaw};
 use super::neighbours::{
-    Contact, ContactSum, FLOOR, FORCE_BLOCK, HistoryPool, LaterContact, NO_HISTORY, NeighbourList,
-    Touched,
+    Contact, ContactSum, FLOOR, HistoryPool, LaterContact, NO_HISTORY, NeighbourList, Touched,
 };
 use super::particles::{Bodies, Vec3};
 use super::team::{Team, even_runs};
@@ -117,6 +117,8 @@ struct Shared<'a, L> {
     half_y: f64,
     partner: &'a [u32],
     row_start: &'a [u32],
+    /// Free spheres per block.
+    block: usize,
     floor_z: Option<f64>,
     dt: f64,
     /// [`NeighbourList::closure_bound`] [m], and as f32 rounded up: a row
@@ -181,6 +183,7 @@ pub fn compute_contact_forces<L: ContactLaw>(
         closure_bound,
         pair_span,
         row_start,
+        block,
         pools,
         contact_blocks,
         later_contacts,
@@ -206,6 +209,7 @@ pub fn compute_contact_forces<L: ContactLaw>(
         half_y: domain.half_y(),
         partner,
         row_start,
+        block: block.get(),
         floor_z,
         dt,
         closure_bound: *closure_bound,
@@ -251,13 +255,13 @@ pub fn compute_contact_forces<L: ContactLaw>(
 /// first `mid` blocks, and the rest.
 fn split_at_block<'a, L>(s: &Shared<L>, b: BlockSlices<'a>, mid: usize) -> [BlockSlices<'a>; 2] {
     let n = s.bodies.n_dynamic;
-    let first_sphere = b.block * FORCE_BLOCK;
-    let mid_sphere = (b.block + mid) * FORCE_BLOCK;
+    let first_sphere = b.block * s.block;
+    let mid_sphere = (b.block + mid) * s.block;
     let pair_split = (s.row_start[mid_sphere.min(n)] - s.row_start[first_sphere.min(n)]) as usize;
-    let floor_split = (mid * FORCE_BLOCK).min(b.floor_history.len());
+    let floor_split = (mid * s.block).min(b.floor_history.len());
     let (s0, s1) = b.slot.split_at_mut(pair_split);
-    let (a0, a1) = b.apart.split_at_mut((mid * FORCE_BLOCK).min(b.apart.len()));
-    let (m0, m1) = b.sums.split_at_mut((mid * FORCE_BLOCK).min(b.sums.len()));
+    let (a0, a1) = b.apart.split_at_mut((mid * s.block).min(b.apart.len()));
+    let (m0, m1) = b.sums.split_at_mut((mid * s.block).min(b.sums.len()));
     let (p0, p1) = b.pools.split_at_mut(mid);
     let (t0, t1) = b.touched.split_at_mut(mid);
     let (f0, f1) = b.floor_history.split_at_mut(floor_split);
@@ -313,7 +317,7 @@ fn cut_runs<L>(s: &Shared<L>, pools: &[HistoryPool], threads: usize) -> (Vec<usi
     let mut before = Vec::with_capacity(n_blocks + 1);
     before.push(0);
     for (c, pool) in pools.iter().enumerate() {
-        let (lo, hi) = ((c * FORCE_BLOCK).min(n), ((c + 1) * FORCE_BLOCK).min(n));
+        let (lo, hi) = ((c * s.block).min(n), ((c + 1) * s.block).min(n));
         let pairs = (s.row_start[hi] - s.row_start[lo]) as usize;
         before.push(before[c] + pairs + (hi - lo) + CONTACT_WORK * pool.in_use());
     }
@@ -689,8 +693,8 @@ fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
     let n_all = bodies.position.len();
     let (pos, radius) = (&bodies.position[..n_all], &bodies.radius[..n_all]);
     let image = s.domain.wrapped_image();
-    let lo = b.block * FORCE_BLOCK;
-    let hi = (lo + FORCE_BLOCK).min(bodies.n_dynamic);
+    let lo = b.block * s.block;
+    let hi = (lo + s.block).min(bodies.n_dynamic);
     let base = s.row_start[lo] as usize;
     let contacts = &mut b.contacts[0];
     contacts.clear();

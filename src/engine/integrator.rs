@@ -8,7 +8,7 @@
 //! sum, adds gravity and advances every sphere.
 
 use super::boundary::Domain;
-use super::neighbours::{ContactSum, FORCE_BLOCK, LaterContact, NeighbourList, Touched};
+use super::neighbours::{ContactSum, ForceBlock, LaterContact, NeighbourList, Touched};
 use super::particles::{Bodies, Vec3};
 use super::team::Team;
 use wide::{CmpGe, CmpLt, f64x2};
@@ -48,10 +48,6 @@ fn move_walls(ps: &mut [Vec3], vs: &[Vec3], domain: &Domain, dt: f64) -> f64 {
     let [a, b, c, d] = fastest;
     a.max(b).max(c.max(d))
 }
-
-/// Spheres per drift chunk: the force blocks, so that chunk c receives the
-/// contacts of force block c as sphere i.
-const SPHERE_CHUNK: usize = FORCE_BLOCK;
 
 /// What one integration step observed.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -113,7 +109,10 @@ pub fn drift(
     team: &Team,
 ) -> IntegrationReport {
     let n = bodies.n_dynamic;
-    let c = SPHERE_CHUNK;
+    // The drift's chunks are the force blocks: chunk c receives the contacts
+    // of force block c as sphere i.
+    let chunk = list.block;
+    let c = chunk.get();
     let n_chunks = n.div_ceil(c);
     incoming.resize_with(n_chunks, Vec::new);
     let per_task = n_chunks.div_ceil(team.threads()).max(1);
@@ -140,6 +139,7 @@ pub fn drift(
         gravity_dt: ctx.gravity * ctx.dt,
         measure_displacement,
         ctx,
+        chunk,
     };
     let (free_ps, wall_ps) = position.split_at_mut(n);
     let (free_vs, wall_vs) = velocity.split_at_mut(n);
@@ -153,7 +153,7 @@ pub fn drift(
         touched: &mut contact_touched[..n_chunks],
     };
     let groups = free
-        .chunks(g)
+        .chunks(g, chunk)
         .zip(incoming.chunks_mut(per_task))
         .enumerate()
         .map(|(t, (spheres, group))| (t * per_task, spheres, group));
@@ -204,9 +204,9 @@ fn drift_group(
     incoming: &mut [Vec<[u32; 2]>],
     shared: &DriftShared,
 ) -> IntegrationReport {
-    index_group(shared.later, first_chunk, incoming);
+    index_group(shared.later, shared.chunk, first_chunk, incoming);
     spheres
-        .chunks(SPHERE_CHUNK)
+        .chunks(shared.chunk.get(), shared.chunk)
         .zip(incoming.iter())
         .enumerate()
         .map(|(q, (chunk, from_partners))| {
@@ -218,11 +218,16 @@ fn drift_group(
 /// The partner-j references `(block, index)` of the chunks
 /// `first..first + group.len()`, from the force pass's per-block lists of
 /// contacts with a later block.
-fn index_group(later: &[Vec<LaterContact>], first: usize, group: &mut [Vec<[u32; 2]>]) {
+fn index_group(
+    later: &[Vec<LaterContact>],
+    chunk: ForceBlock,
+    first: usize,
+    group: &mut [Vec<[u32; 2]>],
+) {
     group.iter_mut().for_each(Vec::clear);
     for (b, block) in later.iter().enumerate() {
         for (k, c) in block.iter().enumerate() {
-            let c = c.j as usize / SPHERE_CHUNK;
+            let c = c.j as usize >> chunk.shift();
             if let Some(list) = c.checked_sub(first).and_then(|c| group.get_mut(c)) {
                 list.push([b as u32, k as u32]);
             }
@@ -239,6 +244,8 @@ struct DriftShared<'a> {
     gravity_dt: Vec3,
     measure_displacement: bool,
     ctx: &'a StepContext<'a>,
+    /// Spheres per chunk (the force block).
+    chunk: ForceBlock,
 }
 
 /// The state arrays of one drift chunk.
@@ -255,7 +262,7 @@ struct ChunkSlices<'a> {
 
 impl<'a> ChunkSlices<'a> {
     /// The arrays cut into runs of `size` spheres (the last may be shorter).
-    fn chunks(self, size: usize) -> impl Iterator<Item = ChunkSlices<'a>> {
+    fn chunks(self, size: usize, chunk: ForceBlock) -> impl Iterator<Item = ChunkSlices<'a>> {
         let Self {
             ps,
             vs,
@@ -269,7 +276,7 @@ impl<'a> ChunkSlices<'a> {
         let runs = runs.zip(ws.chunks_mut(size)).zip(ims.chunks_mut(size));
         let runs = runs.zip(p0s.chunks(size)).zip(sums.chunks_mut(size));
         // `size` is a whole number of chunks.
-        let runs = runs.zip(touched.chunks_mut(size / SPHERE_CHUNK));
+        let runs = runs.zip(touched.chunks_mut(size >> chunk.shift()));
         runs.map(|((((((ps, vs), ws), ims), p0s), sums), touched)| Self {
             ps,
             vs,
@@ -282,7 +289,7 @@ impl<'a> ChunkSlices<'a> {
     }
 }
 
-/// [`drift`] of chunk `chunk` (spheres `chunk * SPHERE_CHUNK ..`).
+/// [`drift`] of chunk `chunk` (spheres `chunk * shared.chunk ..`).
 fn drift_chunk(
     chunk: usize,
     ChunkSlices {
@@ -304,6 +311,7 @@ fn drift_chunk(
         gravity_dt,
         measure_displacement,
         ctx,
+        ..
     } = *shared;
     let has_gravity = gravity_dt != Vec3::zeros();
     // Local copies: the stores below would otherwise force reloads.
@@ -312,7 +320,7 @@ fn drift_chunk(
         domain: &domain,
         ..*ctx
     };
-    let first = chunk * SPHERE_CHUNK;
+    let first = chunk << shared.chunk.shift();
     let touched = &mut touched[0];
     add_from_earlier_blocks(later, from_partners, sums, touched, first);
     let m = vs.len();

@@ -8,7 +8,7 @@
 //! contiguous range).
 //!
 //! Contact histories are sparse (a few % of listed pairs touch): each block
-//! of [`FORCE_BLOCK`] free spheres owns a pool of histories, and a pair holds
+//! of free spheres ([`ForceBlock`]) owns a pool of histories, and a pair holds
 //! the index of its slot in its block's pool ([`NO_HISTORY`] while it has
 //! none). A rebuild carries the slot index of every pair that stays listed.
 
@@ -65,7 +65,8 @@ pub struct LaterContact {
 }
 
 /// Which spheres of a force block have a [`ContactSum`] this step (bit k:
-/// the block's k-th sphere); the others' sums are stale.
+/// the block's k-th sphere; words for the largest block); the others' sums
+/// are stale.
 pub type Touched = [u64; FORCE_BLOCK / 64];
 
 impl ContactSum {
@@ -154,10 +155,14 @@ pub struct NeighbourList {
     /// twice its growth.
     #[serde(skip)]
     pub closure_bound: f64,
-    /// Contact histories, one pool per block of [`FORCE_BLOCK`] free spheres.
+    /// Free spheres per block (set with the cell, not saved: it follows
+    /// from the cell).
+    #[serde(skip)]
+    pub block: ForceBlock,
+    /// Contact histories, one pool per block of free spheres.
     pub pools: Vec<HistoryPool>,
     /// Contacts of the last force evaluation, per block of
-    /// [`FORCE_BLOCK`] free spheres, in pair order (floor contacts after
+    /// free spheres ([`Self::block`]), in pair order (floor contacts after
     /// each sphere's pairs).
     pub contact_blocks: Vec<Vec<Contact>>,
     /// Per block, its contacts whose partner j is a free sphere of a later
@@ -239,11 +244,56 @@ fn small_radius(radius: &[f64], r_max: f64, skin: f64, scratch: &mut Vec<f64>) -
     }
 }
 
-/// Free spheres per force-pass block (fixed: the order of contacts, and so
-/// every sum over them, does not depend on the thread count, nor on this
-/// size). 128, not 256: a dense bed's bottom blocks hold most contacts, and
-/// finer blocks let the threads' runs of blocks balance.
+/// Free spheres per force-pass block, the most ([`ForceBlock`]): fixed for
+/// a cell, so that the order of contacts, and so every sum over them, does
+/// not depend on the thread count. 128, not 256: a dense bed's bottom blocks
+/// hold most contacts, and finer blocks let the threads' runs of blocks
+/// balance.
 pub const FORCE_BLOCK: usize = 128;
+
+/// Free spheres per force block of a small bed on a floor ([`ForceBlock::for_cell`]).
+pub const SMALL_BED_FORCE_BLOCK: usize = 64;
+
+/// Free spheres per force-pass block of a cell (a power of two, at most
+/// [`FORCE_BLOCK`]): [`FORCE_BLOCK`], or [`SMALL_BED_FORCE_BLOCK`] for a bed
+/// on a floor with fewer than 8 blocks of [`FORCE_BLOCK`]. Such a bed (~1.5
+/// contacts a sphere, most in its lowest blocks) gives 2 threads too few
+/// blocks to balance: the 706-sphere annulus (482 free) stepped 1.17-1.25x
+/// faster on 2 threads with blocks of 64 (1.01x on 1), while the dilute
+/// Couette cell (1565 free, ~0.01 contacts a sphere) lost 7.6 % on 1 thread
+/// to the blocks' fixed costs (session 23). The sums, and so the bits, depend
+/// on the block: it follows from the cell alone.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ForceBlock(usize);
+
+impl ForceBlock {
+    /// The block of a cell of `n_free` free spheres, on a floor or not.
+    pub fn for_cell(n_free: usize, floor: bool) -> Self {
+        if floor && n_free < 8 * FORCE_BLOCK {
+            Self(SMALL_BED_FORCE_BLOCK)
+        } else {
+            Self(FORCE_BLOCK)
+        }
+    }
+
+    /// Free spheres per block.
+    #[inline(always)]
+    pub fn get(self) -> usize {
+        self.0
+    }
+
+    /// `log2` of [`Self::get`]: sphere `i` is in block `i >> shift`.
+    #[inline(always)]
+    pub fn shift(self) -> u32 {
+        self.0.trailing_zeros()
+    }
+}
+
+impl Default for ForceBlock {
+    fn default() -> Self {
+        Self(FORCE_BLOCK)
+    }
+}
 
 /// [`FORCE_BLOCK`] of checkpoint format 5 (sessions before 15).
 pub const FORCE_BLOCK_OF_FORMAT_5: usize = 256;
@@ -543,7 +593,7 @@ impl NeighbourList {
     }
 
     /// The contacts of the last force evaluation per block of
-    /// [`FORCE_BLOCK`] free spheres, in pair order (floor contacts after
+    /// free spheres ([`Self::block`]), in pair order (floor contacts after
     /// each sphere's pairs).
     ///
     /// # Panics
@@ -564,7 +614,7 @@ impl NeighbourList {
     /// History of listed pair `k` of free sphere `i` (`None`: no history).
     pub fn history_of_pair(&self, i: usize, k: usize) -> Option<&ContactHistory> {
         let slot = *self.slot.get(k)?;
-        (slot != NO_HISTORY).then(|| &self.pools[i / FORCE_BLOCK].slots[slot as usize])
+        (slot != NO_HISTORY).then(|| &self.pools[i >> self.block.shift()].slots[slot as usize])
     }
 
     /// Pairs `(i, j)` with a contact history, in list order.
@@ -601,8 +651,8 @@ impl NeighbourList {
 
     /// Regroups the history pools and last contacts of a list laid out in
     /// blocks of `old_block` free spheres into blocks of `new_block` (a
-    /// checkpoint written with another [`FORCE_BLOCK`]); each pair keeps its
-    /// history. Leaves a list whose slots do not fit its pools unchanged
+    /// checkpoint written with another block; `block` is the caller's to
+    /// set); each pair keeps its history. Leaves a list whose slots do not fit its pools unchanged
     /// (the consistency check then names it).
     pub fn regroup(&mut self, old_block: usize, new_block: usize) {
         let n_dyn = self.row_start.len().saturating_sub(1);
@@ -677,7 +727,8 @@ impl NeighbourList {
             [p.x, p.y, p.z, r]
         }));
 
-        let n_blocks = n_dyn.div_ceil(FORCE_BLOCK);
+        let block = self.block.get();
+        let n_blocks = n_dyn.div_ceil(block);
         if self.row_start.len() != n_dyn + 1 || self.pools.len() != n_blocks {
             // Other spheres: nothing to carry over.
             self.partner.clear();
@@ -712,8 +763,8 @@ impl NeighbourList {
                 .collect();
             with_team(|team| {
                 team.map(blocks, |(c, (chunk, pool))| {
-                    let lo = c * FORCE_BLOCK;
-                    let hi = (lo + FORCE_BLOCK).min(n_dyn);
+                    let lo = c * block;
+                    let hi = (lo + block).min(n_dyn);
                     chunk.build(lo..hi, bodies, domain, (&cells, large), &old, pool, skin);
                 })
             });

@@ -7,7 +7,7 @@ use super::contact::{ContactHistory, ContactLaw, ContactModel};
 use super::counters::{Laps, StepCounters};
 use super::forces::{ForceReport, compute_contact_forces};
 use super::integrator::{IntegrationReport, StepContext, drift};
-use super::neighbours::{FLOOR, FORCE_BLOCK, NeighbourList};
+use super::neighbours::{FLOOR, ForceBlock, NeighbourList};
 use super::parameters::StepParameters;
 use super::particles::{Bodies, Vec3};
 use super::stability::{Instability, arr};
@@ -107,8 +107,14 @@ impl Simulation {
             sliding_shift_since_build: 0.0,
             needs_rebuild: true,
         };
+        sim.neighbours.block = sim.force_block();
         sim.rebuild_neighbours();
         sim
+    }
+
+    /// The force-pass block of this cell ([`ForceBlock::for_cell`]).
+    pub fn force_block(&self) -> ForceBlock {
+        ForceBlock::for_cell(self.bodies.n_dynamic, self.boundaries.floor.is_some())
     }
 
     /// Checks that the arrays of a deserialised state fit together (so that
@@ -151,12 +157,14 @@ impl Simulation {
         }
         let nl = &self.neighbours;
         let pairs = nl.partner.len();
-        let blocks = nd.div_ceil(FORCE_BLOCK);
-        let ok = nl.slot.len() == pairs
+        let block = nl.block.get();
+        let blocks = nd.div_ceil(block);
+        let ok = nl.block == self.force_block()
+            && nl.slot.len() == pairs
             && nl.pools.len() == blocks
             && nl.row_start.len() == nd + 1
             && nl.partner.iter().all(|&j| (j as usize) < n)
-            && nl.slots_fit_pools(FORCE_BLOCK)
+            && nl.slots_fit_pools(block)
             && nl.pools.iter().all(|p| {
                 p.free.len() <= p.slots.len()
                     && p.free.iter().all(|&s| (s as usize) < p.slots.len())
@@ -263,6 +271,7 @@ impl Simulation {
         self.clear_floor_history();
         let rebuilds = self.neighbours.rebuilds;
         self.neighbours = NeighbourList::new(self.neighbours.skin);
+        self.neighbours.block = self.force_block();
         self.rebuild_neighbours();
         self.neighbours.rebuilds = rebuilds;
     }
