@@ -406,3 +406,34 @@ fn intruder_path_continues_across_resume() {
         "resumed path at step {last} = uninterrupted path"
     );
 }
+
+/// A format-6 checkpoint (pools in blocks of 128) of a small bed on a floor,
+/// whose blocks are now 64, is regrouped on loading and steps on to the bit.
+#[test]
+fn a_format_6_checkpoint_of_a_small_bed_is_regrouped_and_keeps_the_bits() {
+    use granular::engine::neighbours::{FORCE_BLOCK, SMALL_BED_FORCE_BLOCK};
+    let mut r = Runner::new(scenario("scenarios/annulus.toml", &[]), None).unwrap();
+    r.run_for(0.02, |_| {}).unwrap();
+    assert_eq!(r.sim.neighbours.block.get(), SMALL_BED_FORCE_BLOCK);
+    let mut old = r.sim.clone();
+    old.neighbours.regroup(SMALL_BED_FORCE_BLOCK, FORCE_BLOCK);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("format6.checkpoint");
+    checkpoint::save(&path, "", &old, &r.diagnostics, &[]).unwrap();
+    // The version follows the 8 magic bytes; the checksum covers the payload only.
+    let mut bytes = std::fs::read(&path).unwrap();
+    bytes[8..12].copy_from_slice(&6u32.to_le_bytes());
+    std::fs::write(&path, &bytes).unwrap();
+    let mut loaded = checkpoint::load(&path).unwrap().sim;
+    assert_eq!(loaded.neighbours.block.get(), SMALL_BED_FORCE_BLOCK);
+    assert_eq!(loaded.neighbours.pools.len(), r.sim.neighbours.pools.len());
+    loaded.check_consistency().unwrap();
+    for _ in 0..200 {
+        r.sim.step().unwrap();
+        loaded.step().unwrap();
+    }
+    assert_eq!(
+        granular::bench::state_hash(&loaded),
+        granular::bench::state_hash(&r.sim)
+    );
+}

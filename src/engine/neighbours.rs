@@ -812,10 +812,29 @@ impl NeighbourList {
 
 #[cfg(test)]
 mod tests {
-    use super::{NeighbourList, runs, small_radius};
+    use super::{
+        FORCE_BLOCK, ForceBlock, NeighbourList, SMALL_BED_FORCE_BLOCK, runs, small_radius,
+    };
     use crate::engine::boundary::Domain;
     use crate::engine::particles::{Bodies, Vec3};
     use rand::{Rng, SeedableRng};
+
+    /// Blocks of 64 for a bed on a floor below 8 blocks of 128, else 128;
+    /// the shift is the block's log2.
+    #[test]
+    fn a_small_bed_on_a_floor_gets_blocks_of_64() {
+        let block = |n, floor| ForceBlock::for_cell(n, floor).get();
+        assert_eq!(block(482, true), SMALL_BED_FORCE_BLOCK);
+        assert_eq!(block(1023, true), SMALL_BED_FORCE_BLOCK);
+        assert_eq!(block(1024, true), FORCE_BLOCK);
+        assert_eq!(block(482, false), FORCE_BLOCK);
+        assert_eq!(block(3856, true), FORCE_BLOCK);
+        for (n, floor) in [(482, true), (482, false)] {
+            let b = ForceBlock::for_cell(n, floor);
+            assert_eq!(1 << b.shift(), b.get());
+        }
+        assert_eq!(ForceBlock::default().get(), FORCE_BLOCK);
+    }
 
     /// 600 free spheres of radius 0.5 and three of 1.0, 40 wall spheres of
     /// 0.5 (one of 1.2), in a 12 x 10 x 12 box periodic in x and z.
