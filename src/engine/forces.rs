@@ -512,8 +512,15 @@ impl BlockOut<'_> {
         }
         let rest = groups.remainder();
         if let Some(&last) = rest.last() {
-            let w = T::array_from_fn(|l| *rest.get(l).unwrap_or(&last));
-            self.evaluate_lanes::<L, T>(s, w.as_ref(), rest.len());
+            if T::N > 2 && rest.len() <= 2 {
+                // Two lanes (the same bits) for a short rest: in a dilute
+                // cell most blocks end on one contact.
+                let w = [rest[0], last];
+                self.evaluate_lanes::<L, f64x2>(s, &w, rest.len());
+            } else {
+                let w = T::array_from_fn(|l| *rest.get(l).unwrap_or(&last));
+                self.evaluate_lanes::<L, T>(s, w.as_ref(), rest.len());
+            }
         }
     }
 
