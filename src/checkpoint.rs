@@ -152,11 +152,8 @@ pub fn decode(path: &Path, bytes: &[u8]) -> Result<CheckpointState, CheckpointEr
     let found = r.u32("format version")?;
     let writer_len = r.u32("crate version length")? as usize;
     let writer = String::from_utf8_lossy(r.take(writer_len, "crate version")?).into_owned();
-    let saved_block = if found == FORMAT_VERSION {
-        None
-    } else {
-        FORMATS_REGROUPED.iter().find(|f| f.0 == found).map(|f| f.1)
-    };
+    // The block an older format's pools were saved in (none for ours).
+    let saved_block = FORMATS_REGROUPED.iter().find(|f| f.0 == found).map(|f| f.1);
     if found != FORMAT_VERSION && saved_block.is_none() {
         return Err(CheckpointError::Version {
             path: path.to_owned(),

@@ -112,11 +112,9 @@ pub fn drift(
     // The drift's chunks are the force blocks: chunk c receives the contacts
     // of force block c as sphere i.
     let chunk = list.block;
-    let c = chunk.get();
-    let n_chunks = n.div_ceil(c);
+    let n_chunks = n.div_ceil(chunk.get());
     incoming.resize_with(n_chunks, Vec::new);
     let per_task = n_chunks.div_ceil(team.threads()).max(1);
-    let g = per_task * c;
     let Bodies {
         position,
         velocity,
@@ -153,7 +151,7 @@ pub fn drift(
         touched: &mut contact_touched[..n_chunks],
     };
     let groups = free
-        .chunks(g, chunk)
+        .chunks(per_task, chunk)
         .zip(incoming.chunks_mut(per_task))
         .enumerate()
         .map(|(t, (spheres, group))| (t * per_task, spheres, group));
@@ -206,7 +204,7 @@ fn drift_group(
 ) -> IntegrationReport {
     index_group(shared.later, shared.chunk, first_chunk, incoming);
     spheres
-        .chunks(shared.chunk.get(), shared.chunk)
+        .chunks(1, shared.chunk)
         .zip(incoming.iter())
         .enumerate()
         .map(|(q, (chunk, from_partners))| {
@@ -261,8 +259,10 @@ struct ChunkSlices<'a> {
 }
 
 impl<'a> ChunkSlices<'a> {
-    /// The arrays cut into runs of `size` spheres (the last may be shorter).
-    fn chunks(self, size: usize, chunk: ForceBlock) -> impl Iterator<Item = ChunkSlices<'a>> {
+    /// The arrays cut into runs of `per_run` chunks of `chunk` spheres (the
+    /// last may be shorter).
+    fn chunks(self, per_run: usize, chunk: ForceBlock) -> impl Iterator<Item = ChunkSlices<'a>> {
+        let size = per_run * chunk.get();
         let Self {
             ps,
             vs,
@@ -275,8 +275,7 @@ impl<'a> ChunkSlices<'a> {
         let runs = ps.chunks_mut(size).zip(vs.chunks_mut(size));
         let runs = runs.zip(ws.chunks_mut(size)).zip(ims.chunks_mut(size));
         let runs = runs.zip(p0s.chunks(size)).zip(sums.chunks_mut(size));
-        // `size` is a whole number of chunks.
-        let runs = runs.zip(touched.chunks_mut(size >> chunk.shift()));
+        let runs = runs.zip(touched.chunks_mut(per_run));
         runs.map(|((((((ps, vs), ws), ims), p0s), sums), touched)| Self {
             ps,
             vs,

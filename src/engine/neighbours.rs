@@ -651,9 +651,10 @@ impl NeighbourList {
 
     /// Regroups the history pools and last contacts of a list laid out in
     /// blocks of `old_block` free spheres into blocks of `new_block` (a
-    /// checkpoint written with another block; `block` is the caller's to
-    /// set); each pair keeps its history. Leaves a list whose slots do not fit its pools unchanged
-    /// (the consistency check then names it).
+    /// checkpoint written with another block); each pair keeps its history.
+    /// [`Self::block`] is left to the caller, who knows the cell. Leaves a
+    /// list whose slots do not fit its pools unchanged (the consistency
+    /// check then names it).
     pub fn regroup(&mut self, old_block: usize, new_block: usize) {
         let n_dyn = self.row_start.len().saturating_sub(1);
         if old_block == new_block || new_block == 0 || !self.slots_fit_pools(old_block) {
