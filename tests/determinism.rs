@@ -167,6 +167,34 @@ fn the_dense_annulus_gives_the_same_state_on_1_2_and_3_threads() {
     assert_eq!(one, run(3), "1-thread and 3-thread annulus runs differ");
 }
 
+/// Teams wider than the machine (4 and 5 threads on 2 cores): helpers join
+/// a step's region late or not at all, and the others take their blocks,
+/// drift their runs and move the walls (`engine::step_region`); the bits
+/// stay the 1-thread ones, in the dense annulus and the dilute Couette cell.
+#[test]
+fn teams_wider_than_the_machine_give_the_1_thread_state() {
+    use granular::engine::team::Team;
+    for (s, warm_up) in [(short_annulus(&[]), 0.03), (couette(3), 0.05)] {
+        let start = granular::engine::team::one_thread(|| {
+            let mut sim = build(&s).unwrap().simulation;
+            sim.run_for(warm_up).unwrap();
+            sim
+        });
+        let run = |threads: usize| {
+            let team = Team::new(threads);
+            let mut sim = start.clone();
+            for k in 0..400 {
+                sim.step_on_team(&team, k % 50 == 0).unwrap();
+            }
+            state_bits(&sim)
+        };
+        let one = run(1);
+        for threads in [2, 4, 5] {
+            assert!(one == run(threads), "1 and {threads} threads differ");
+        }
+    }
+}
+
 /// Steps without contact records move the spheres as recorded steps do, to
 /// the bit, on 1 and 2 threads, and the next recorded step writes the same
 /// records; in between, reading them panics (no stale or empty records).

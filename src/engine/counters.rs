@@ -26,9 +26,12 @@ impl Timer {
 pub struct StepCounters {
     /// Neighbour-list rebuilds.
     pub neighbours: Timer,
-    /// Pair and floor force pass.
+    /// Pair and floor force pass, as the calling thread sees it: until it
+    /// has done its share (which includes the drift of its own run of
+    /// blocks, each right after its forces; `engine::step_region`).
     pub pairs: Timer,
-    /// Impulse index, leapfrog drift, wall motion and checks.
+    /// The rest of the step's region: impulse index, leapfrog drift of the
+    /// other runs, wall motion and checks.
     pub integrate: Timer,
     /// Steps timed.
     pub steps: u64,
@@ -64,6 +67,14 @@ impl Laps {
         Self {
             last: Instant::now(),
         }
+    }
+
+    /// Charges the time from the last boundary to `at` (not before it) to
+    /// `stage`, and makes `at` the boundary.
+    pub fn lap_at(&mut self, stage: &mut Timer, at: Instant) {
+        let at = at.max(self.last);
+        stage.add(at - self.last);
+        self.last = at;
     }
 
     /// Charges the time since the last boundary to `stage`.

@@ -22,8 +22,8 @@ use super::contact::{ContactHistory, ContactKinematics, ContactLaw};
 use super::neighbours::{
     Contact, ContactSum, FLOOR, HistoryPool, LaterContact, NO_HISTORY, NeighbourList, Touched,
 };
-use super::particles::{Bodies, Vec3};
-use super::team::{Team, even_runs};
+use super::particles::Vec3;
+use super::team::even_runs;
 
 /// Kinematics of two touching spheres; `None` when they do not touch.
 /// `d` is the minimum-image vector from i to j. Returns the kinematics and
@@ -99,7 +99,7 @@ pub struct ForceReport {
 }
 
 impl ForceReport {
-    fn merge(a: Self, b: Self) -> Self {
+    pub(super) fn merge(a: Self, b: Self) -> Self {
         Self {
             max_pair_overlap: a.max_pair_overlap.max(b.max_pair_overlap),
             max_floor_overlap: a.max_floor_overlap.max(b.max_floor_overlap),
@@ -108,10 +108,80 @@ impl ForceReport {
     }
 }
 
+/// The spheres' state as the force pass reads it: by raw pointers, since
+/// in the step's one region ([`super::step_region`]) the drift of earlier
+/// chunks writes the same arrays while later blocks are evaluated. A block
+/// reads only its own spheres, later ones (its rows hold partners `j > i`)
+/// and the walls, none of which is written until its forces are done.
+#[derive(Clone, Copy)]
+pub(super) struct SphereState<'a> {
+    position: *const Vec3,
+    velocity: *const Vec3,
+    spin: *const Vec3,
+    /// Every sphere's radius [m] (its length is the sphere count).
+    radius: &'a [f64],
+    n_dynamic: usize,
+}
+
+// SAFETY: the view only reads, and only elements no thread writes while a
+// block reads them (see the type's doc and `step_region`).
+unsafe impl Sync for SphereState<'_> {}
+unsafe impl Send for SphereState<'_> {}
+
+impl<'a> SphereState<'a> {
+    /// A view of `bodies` (position, velocity and spin taken as raw
+    /// pointers; the caller keeps the arrays alive and unmoved).
+    pub(super) fn new(
+        position: *const Vec3,
+        velocity: *const Vec3,
+        spin: *const Vec3,
+        radius: &'a [f64],
+        n_dynamic: usize,
+    ) -> Self {
+        Self {
+            position,
+            velocity,
+            spin,
+            radius,
+            n_dynamic,
+        }
+    }
+
+    /// `j`, checked against the sphere count (one check covers every array).
+    #[inline(always)]
+    fn index(&self, j: usize) -> usize {
+        assert!(j < self.radius.len(), "sphere {j} out of range");
+        j
+    }
+
+    #[inline(always)]
+    fn position(&self, j: usize) -> &Vec3 {
+        // SAFETY: in range, and not written while the block reads it.
+        unsafe { &*self.position.add(self.index(j)) }
+    }
+
+    #[inline(always)]
+    fn velocity(&self, j: usize) -> &Vec3 {
+        // SAFETY: as `position`.
+        unsafe { &*self.velocity.add(self.index(j)) }
+    }
+
+    #[inline(always)]
+    fn spin(&self, j: usize) -> &Vec3 {
+        // SAFETY: as `position`.
+        unsafe { &*self.spin.add(self.index(j)) }
+    }
+
+    #[inline(always)]
+    fn radius(&self, j: usize) -> f64 {
+        self.radius[j]
+    }
+}
+
 /// What every block reads.
-struct Shared<'a, L> {
+pub(super) struct Shared<'a, L> {
     law: &'a L,
-    bodies: &'a Bodies,
+    bodies: SphereState<'a>,
     domain: Domain,
     /// `L_y / 2` (infinite on a non-periodic y) [m].
     half_y: f64,
@@ -135,244 +205,111 @@ struct Shared<'a, L> {
     records: bool,
 }
 
-/// The slices one run of consecutive blocks writes.
-struct BlockSlices<'a> {
-    /// First block.
-    block: usize,
-    /// History slots of the blocks' pairs.
-    slot: &'a mut [u32],
-    /// `apart_until` of the blocks' spheres.
-    apart: &'a mut [f32],
-    /// Contact sums of the blocks' spheres, and per block which are set.
-    sums: &'a mut [ContactSum],
-    touched: &'a mut [Touched],
-    /// The blocks' history pools.
-    pools: &'a mut [HistoryPool],
-    /// Floor histories of the blocks' spheres (empty without a floor).
-    floor_history: &'a mut [ContactHistory],
-    contacts: &'a mut [Vec<Contact>],
-    later: &'a mut [Vec<LaterContact>],
+/// The slices of one force block's data that its pass writes.
+pub(super) struct BlockSlices<'a> {
+    /// The block's index.
+    pub block: usize,
+    /// History slots of the block's pairs.
+    pub slot: &'a mut [u32],
+    /// `apart_until` of the block's spheres.
+    pub apart: &'a mut [f32],
+    /// Contact sums of the block's spheres, and which are set.
+    pub sums: &'a mut [ContactSum],
+    pub touched: &'a mut Touched,
+    /// The block's history pool.
+    pub pool: &'a mut HistoryPool,
+    /// Floor histories of the block's spheres (empty without a floor).
+    pub floor_history: &'a mut [ContactHistory],
+    pub contacts: &'a mut Vec<Contact>,
+    pub later: &'a mut Vec<LaterContact>,
 }
 
-/// Evaluates every listed pair and floor contact: updates the histories,
-/// fills `list.contact_blocks` (with `records`; else leaves them empty) and
-/// sums each sphere's forces and torques from the contacts within its block
-/// (`list.contact_sums`; the drift adds those with spheres of earlier
-/// blocks, `list.later_contacts`). `floor` is the floor's height and its
-/// histories, one per free sphere. The blocks are cut into one run per
-/// thread of `team`; the laws run `lanes` contacts at once.
-#[allow(clippy::too_many_arguments)]
-pub fn compute_contact_forces<L: ContactLaw>(
-    law: &L,
-    bodies: &Bodies,
-    domain: &Domain,
-    list: &mut NeighbourList,
-    floor: Option<(f64, &mut [ContactHistory])>,
-    dt: f64,
-    team: &Team,
-    (lanes, records): (LaneWidth, bool),
-) -> ForceReport {
-    let (floor_z, floor_history) = match floor {
-        Some((z, history)) => (Some(z), history),
-        None => (None, &mut [][..]),
-    };
-    let NeighbourList {
-        partner,
-        slot,
-        apart_until,
-        closure_bound,
-        pair_span,
-        row_start,
-        block,
-        pools,
-        contact_blocks,
-        later_contacts,
-        contact_sums,
-        contact_touched,
-        contact_records_missing,
-        ..
-    } = list;
-    *contact_records_missing = !records;
-    later_contacts.resize_with(contact_blocks.len(), Vec::new);
-    contact_sums.resize(bodies.n_dynamic, ContactSum::default());
-    contact_touched.resize(contact_blocks.len(), Touched::default());
-    if apart_until.len() != bodies.n_dynamic || *pair_span <= 0.0 {
-        // Not saved in checkpoints: test every row until the next build.
-        apart_until.clear();
-        apart_until.resize(bodies.n_dynamic, 0.0);
-        *closure_bound = f64::INFINITY;
+/// Readies `list` for a force pass over `n_dynamic` free spheres: sizes
+/// the per-block outputs, and marks every row for testing where the
+/// rows' bounds are unknown (not saved in checkpoints).
+pub(super) fn prepare_force_pass(list: &mut NeighbourList, n_dynamic: usize, records: bool) {
+    let n_blocks = list.contact_blocks.len();
+    list.contact_records_missing = !records;
+    list.later_contacts.resize_with(n_blocks, Vec::new);
+    list.contact_sums.resize(n_dynamic, ContactSum::default());
+    list.contact_touched.resize(n_blocks, Touched::default());
+    if list.apart_until.len() != n_dynamic || list.pair_span <= 0.0 {
+        list.apart_until.clear();
+        list.apart_until.resize(n_dynamic, 0.0);
+        list.closure_bound = f64::INFINITY;
     }
-    let shared = Shared {
-        law,
-        bodies,
-        domain: *domain,
-        half_y: domain.half_y(),
-        partner,
-        row_start,
-        block: block.get(),
-        floor_z,
-        dt,
-        closure_bound: *closure_bound,
-        reach: (*closure_bound as f32).next_up(),
-        inv_span: 1.0 / (*pair_span + 2.0 * *closure_bound),
-        gap_margin: 1e-9 * *pair_span,
-        lanes,
-        records,
-    };
-    if contact_blocks.is_empty() {
-        return ForceReport::default();
-    }
-    let slices = BlockSlices {
-        block: 0,
-        slot,
-        apart: apart_until,
-        sums: contact_sums,
-        touched: contact_touched,
-        pools,
-        floor_history,
-        contacts: contact_blocks,
-        later: later_contacts,
-    };
-    if team.threads() == 1 {
-        return run_blocks(&shared, slices);
-    }
-    let (starts, balanced) = cut_runs(&shared, slices.pools, team.threads());
-    let reports = if balanced {
-        let runs = runs_at(&shared, slices, &starts);
-        team.map(runs, |b| run_blocks(&shared, b))
-    } else {
-        // One piece a block: each thread owns its run and then takes blocks
-        // left at the end of the others' runs.
-        let blocks = single_blocks(&shared, slices);
-        team.map_runs(blocks, |t| starts[t], |b| one_block(&shared, b))
-    };
-    reports
-        .into_iter()
-        .fold(ForceReport::default(), ForceReport::merge)
 }
 
-/// Cuts a run of blocks at block `mid` (relative to its first): the run's
-/// first `mid` blocks, and the rest.
-fn split_at_block<'a, L>(s: &Shared<L>, b: BlockSlices<'a>, mid: usize) -> [BlockSlices<'a>; 2] {
-    let n = s.bodies.n_dynamic;
-    let first_sphere = b.block * s.block;
-    let mid_sphere = (b.block + mid) * s.block;
-    let pair_split = (s.row_start[mid_sphere.min(n)] - s.row_start[first_sphere.min(n)]) as usize;
-    let floor_split = (mid * s.block).min(b.floor_history.len());
-    let (s0, s1) = b.slot.split_at_mut(pair_split);
-    let (a0, a1) = b.apart.split_at_mut((mid * s.block).min(b.apart.len()));
-    let (m0, m1) = b.sums.split_at_mut((mid * s.block).min(b.sums.len()));
-    let (p0, p1) = b.pools.split_at_mut(mid);
-    let (t0, t1) = b.touched.split_at_mut(mid);
-    let (f0, f1) = b.floor_history.split_at_mut(floor_split);
-    let (c0, c1) = b.contacts.split_at_mut(mid);
-    let (q0, q1) = b.later.split_at_mut(mid);
-    let lower = BlockSlices {
-        block: b.block,
-        slot: s0,
-        apart: a0,
-        sums: m0,
-        touched: t0,
-        pools: p0,
-        floor_history: f0,
-        contacts: c0,
-        later: q0,
-    };
-    let upper = BlockSlices {
-        block: b.block + mid,
-        slot: s1,
-        apart: a1,
-        sums: m1,
-        touched: t1,
-        pools: p1,
-        floor_history: f1,
-        contacts: c1,
-        later: q1,
-    };
-    [lower, upper]
+impl<'a, L> Shared<'a, L> {
+    /// What every block of a pass reads: the law, the spheres, the cell
+    /// and `list`'s rows and bounds ([`prepare_force_pass`] first); the
+    /// laws run `lanes` contacts at once, and write records with `records`.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn new(
+        law: &'a L,
+        bodies: SphereState<'a>,
+        domain: &Domain,
+        (partner, row_start): (&'a [u32], &'a [u32]),
+        (block, closure_bound, pair_span): (usize, f64, f64),
+        floor_z: Option<f64>,
+        dt: f64,
+        (lanes, records): (LaneWidth, bool),
+    ) -> Self {
+        Self {
+            law,
+            bodies,
+            domain: *domain,
+            half_y: domain.half_y(),
+            partner,
+            row_start,
+            block,
+            floor_z,
+            dt,
+            closure_bound,
+            reach: (closure_bound as f32).next_up(),
+            inv_span: 1.0 / (pair_span + 2.0 * closure_bound),
+            gap_margin: 1e-9 * pair_span,
+            lanes,
+            records,
+        }
+    }
+
+    /// Free spheres `lo..hi` of block `b`.
+    pub(super) fn spheres_of(&self, b: usize) -> (usize, usize) {
+        let n = self.bodies.n_dynamic;
+        ((b * self.block).min(n), ((b + 1) * self.block).min(n))
+    }
 }
 
-/// Work of a contact in [`cut_pieces`], in units of a listed pair's
+/// Work of a contact in [`cut_runs`], in units of a listed pair's
 /// distance test (law, kinematics and record: ~250 instructions against ~35).
 const CONTACT_WORK: usize = 8;
 
-/// A run of blocks cut at block boundaries holds at most this share more
-/// than its even share of the work, or the blocks are handed out one by one.
-/// Dense annulus, 706 spheres in 4 blocks: the nearest cut leaves 5402 of
-/// 8659 to one thread (+25 %); stealing single blocks gave 1.04x (6 of 6
-/// pairs faster), while single blocks in the balanced Couette 1k cost ~0.92x.
-const RUN_EXCESS: f64 = 0.1;
+/// Work of a free sphere in [`cut_runs`], in the same units: its row and
+/// floor tests (~1) and its drift (~120 instructions: 3), which the thread
+/// that evaluated its block does in the same region.
+const SPHERE_WORK: usize = 4;
 
 /// Where `threads` runs of consecutive blocks with about the same work each
 /// begin: block indices, rising from 0 to the block count (`threads + 1` of
-/// them), and whether every run is within [`RUN_EXCESS`] of its even share.
-/// Work is listed pairs, spheres, and the sphere pairs the blocks had in
-/// contact at the last evaluation (the histories in use; a dense bed's
-/// bottom blocks hold most of them). Which thread runs a block does not
-/// change what it computes.
-fn cut_runs<L>(s: &Shared<L>, pools: &[HistoryPool], threads: usize) -> (Vec<usize>, bool) {
-    let n_blocks = pools.len();
-    let n = s.bodies.n_dynamic;
+/// them). Work is listed pairs, spheres, and the sphere pairs the blocks
+/// had in contact at the last evaluation (the histories in use; a dense
+/// bed's bottom blocks hold most of them). Which thread runs a block does
+/// not change what it computes.
+pub(super) fn cut_runs<L>(s: &Shared<L>, pools: &[HistoryPool], threads: usize) -> Vec<usize> {
     // Work before block c.
-    let mut before = Vec::with_capacity(n_blocks + 1);
+    let mut before = Vec::with_capacity(pools.len() + 1);
     before.push(0);
     for (c, pool) in pools.iter().enumerate() {
-        let (lo, hi) = ((c * s.block).min(n), ((c + 1) * s.block).min(n));
+        let (lo, hi) = s.spheres_of(c);
         let pairs = (s.row_start[hi] - s.row_start[lo]) as usize;
-        before.push(before[c] + pairs + (hi - lo) + CONTACT_WORK * pool.in_use());
+        before.push(before[c] + pairs + SPHERE_WORK * (hi - lo) + CONTACT_WORK * pool.in_use());
     }
-    let total = before[n_blocks];
-    let starts = even_runs(&before, threads);
-    let most = starts.windows(2).map(|w| before[w[1]] - before[w[0]]).max();
-    let even = total as f64 / threads as f64;
-    let balanced = most.unwrap_or(0) as f64 <= (1.0 + RUN_EXCESS) * even;
-    (starts, balanced)
-}
-
-/// The run of blocks `b` cut into runs at the block indices `starts`.
-fn runs_at<'a, L>(s: &Shared<L>, b: BlockSlices<'a>, starts: &[usize]) -> Vec<BlockSlices<'a>> {
-    let mut out = Vec::with_capacity(starts.len());
-    let mut rest = b;
-    let n_blocks = rest.block + rest.contacts.len();
-    for &cut in &starts[1..starts.len() - 1] {
-        if cut > rest.block && cut < n_blocks {
-            let mid = cut - rest.block;
-            let [run, others] = split_at_block(s, rest, mid);
-            out.push(run);
-            rest = others;
-        }
-    }
-    out.push(rest);
-    out
-}
-
-/// The run of blocks `b` cut into its single blocks.
-fn single_blocks<'a, L>(s: &Shared<L>, b: BlockSlices<'a>) -> Vec<BlockSlices<'a>> {
-    let mut out = Vec::with_capacity(b.contacts.len());
-    let mut rest = b;
-    while rest.contacts.len() > 1 {
-        let [one, others] = split_at_block(s, rest, 1);
-        out.push(one);
-        rest = others;
-    }
-    out.push(rest);
-    out
-}
-
-/// The force pass of a run of consecutive blocks, one after the other.
-fn run_blocks<L: ContactLaw>(s: &Shared<L>, b: BlockSlices) -> ForceReport {
-    let mut report = ForceReport::default();
-    let mut rest = b;
-    while rest.contacts.len() > 1 {
-        let [one, others] = split_at_block(s, rest, 1);
-        report = ForceReport::merge(report, one_block(s, one));
-        rest = others;
-    }
-    ForceReport::merge(report, one_block(s, rest))
+    even_runs(&before, threads)
 }
 
 /// [`block_forces`] of a single block.
-fn one_block<L: ContactLaw>(s: &Shared<L>, b: BlockSlices) -> ForceReport {
+pub(super) fn one_block<L: ContactLaw>(s: &Shared<L>, b: BlockSlices) -> ForceReport {
     if s.domain.wrapped_image().y_periodic() {
         block_forces::<L, true>(s, b)
     } else {
@@ -602,9 +539,9 @@ impl<L> Shared<'_, L> {
         let b = self.bodies;
         PairState {
             d,
-            radius: [b.radius[i], b.radius[j]],
-            velocity: [b.velocity[i], self.velocity_j(i, j)],
-            angular_velocity: [b.angular_velocity[i], b.angular_velocity[j]],
+            radius: [b.radius(i), b.radius(j)],
+            velocity: [*b.velocity(i), self.velocity_j(i, j)],
+            angular_velocity: [*b.spin(i), *b.spin(j)],
         }
     }
 
@@ -613,9 +550,9 @@ impl<L> Shared<'_, L> {
     #[inline(always)]
     fn velocity_j(&self, i: usize, j: usize) -> Vec3 {
         let b = self.bodies;
-        let mut vj = b.velocity[j];
+        let mut vj = *b.velocity(j);
         if self.domain.sliding.is_active() {
-            let dy = b.position[j].y - b.position[i].y;
+            let dy = b.position(j).y - b.position(i).y;
             let image_vx = self.domain.sliding.image_velocity_x(dy, self.half_y);
             if image_vx != 0.0 {
                 vj.x += image_vx;
@@ -629,9 +566,6 @@ impl<L> Shared<'_, L> {
     #[inline(always)]
     fn lane_pairs<T: Lane>(&self, w: &[Waiting]) -> LanePairs<T> {
         let b = self.bodies;
-        // Equal lengths: one bounds check per index covers the three arrays.
-        let n = b.radius.len();
-        let (radius, velocity, spin) = (&b.radius[..n], &b.velocity[..n], &b.angular_velocity[..n]);
         let i = |l: usize| w[l].ids.0 as usize;
         let j = |l: usize| w[l].ids.1 as usize;
         const NO_IMAGE: Vec3 = Vec3::new(0.0, 0.0, 0.0);
@@ -639,18 +573,21 @@ impl<L> Shared<'_, L> {
         let vj = if self.domain.sliding.is_active() {
             LaneVec3::from_fn(|l| self.velocity_j(i(l), j(l)))
         } else {
-            LaneVec3::gather(|l| &velocity[j(l)])
+            LaneVec3::gather(|l| b.velocity(j(l)))
         };
         LanePairs {
             d: LaneVec3::gather(|l| match &w[l].geometry {
                 Geometry::Pair(d) => d,
                 Geometry::Floor(_) => &NO_IMAGE,
             }),
-            radius: [T::from_fn(|l| radius[i(l)]), T::from_fn(|l| radius[j(l)])],
-            velocity: [LaneVec3::gather(|l| &velocity[i(l)]), vj],
+            radius: [
+                T::from_fn(|l| b.radius(i(l))),
+                T::from_fn(|l| b.radius(j(l))),
+            ],
+            velocity: [LaneVec3::gather(|l| b.velocity(i(l))), vj],
             angular_velocity: [
-                LaneVec3::gather(|l| &spin[i(l)]),
-                LaneVec3::gather(|l| &spin[j(l)]),
+                LaneVec3::gather(|l| b.spin(i(l))),
+                LaneVec3::gather(|l| b.spin(j(l))),
             ],
         }
     }
@@ -678,8 +615,8 @@ impl<L> Shared<'_, L> {
                 let b = self.bodies;
                 let i = w.ids.0 as usize;
                 let nrm = Vec3::new(0.0, 0.0, -1.0);
-                let lever = b.radius[i] - 0.5 * alpha;
-                let v_rel = b.velocity[i] + b.angular_velocity[i].cross(&(nrm * lever));
+                let lever = b.radius(i) - 0.5 * alpha;
+                let v_rel = b.velocity(i) + b.spin(i).cross(&(nrm * lever));
                 (kinematics(nrm, alpha, v_rel, self.dt), [lever, 0.0])
             }
         }
@@ -696,21 +633,17 @@ fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
     b: BlockSlices,
 ) -> ForceReport {
     let bodies = s.bodies;
-    // Equal lengths: one bounds check per partner covers both arrays.
-    let n_all = bodies.position.len();
-    let (pos, radius) = (&bodies.position[..n_all], &bodies.radius[..n_all]);
     let image = s.domain.wrapped_image();
-    let lo = b.block * s.block;
-    let hi = (lo + s.block).min(bodies.n_dynamic);
+    let (lo, hi) = s.spheres_of(b.block);
     let base = s.row_start[lo] as usize;
-    let contacts = &mut b.contacts[0];
+    let contacts = b.contacts;
     contacts.clear();
-    let later = &mut b.later[0];
+    let later = b.later;
     later.clear();
-    let touched = &mut b.touched[0];
+    let touched = b.touched;
     *touched = Touched::default();
     let mut out = BlockOut {
-        pool: &mut b.pools[0],
+        pool: b.pool,
         sums: &mut b.sums[..hi - lo],
         touched,
         lo: lo as u32,
@@ -731,8 +664,8 @@ fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
         // growth since. (Tested unless provably apart: NaN is tested.)
         let known_apart = *apart > s.reach;
         if !known_apart {
-            let pi = pos[i];
-            let ri = radius[i];
+            let pi = *bodies.position(i);
+            let ri = bodies.radius(i);
             let (r0, r1) = (s.row_start[i] as usize, s.row_start[i + 1] as usize);
             let partners = &s.partner[r0..r1];
             let slots = &mut b.slot[r0 - base..r1 - base];
@@ -741,7 +674,7 @@ fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
             let mut excess = f64::INFINITY;
             // Zipped, not indexed: no bounds check on the slots in the hot loop.
             for (m, (&j, slot)) in partners.iter().zip(slots.iter_mut()).enumerate() {
-                let (pj, rj) = (pos[j as usize], radius[j as usize]);
+                let (pj, rj) = (*bodies.position(j as usize), bodies.radius(j as usize));
                 let d = image.apply_for::<Y_PERIODIC>(pj - pi);
                 let rsum = ri + rj;
                 let dist2 = d.norm_squared();
@@ -822,7 +755,7 @@ fn floor_contact<L: ContactLaw>(
     z0: f64,
 ) -> f64 {
     let b = s.bodies;
-    let alpha = b.radius[i] - (b.position[i].z - z0);
+    let alpha = b.radius(i) - (b.position(i).z - z0);
     if alpha <= 0.0 {
         out.floor_history[k] = ContactHistory::default();
         return 0.0;

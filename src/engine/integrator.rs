@@ -8,14 +8,13 @@
 //! sum, adds gravity and advances every sphere.
 
 use super::boundary::Domain;
-use super::neighbours::{ContactSum, ForceBlock, LaterContact, NeighbourList, Touched};
-use super::particles::{Bodies, Vec3};
-use super::team::Team;
+use super::neighbours::{ContactSum, ForceBlock, LaterContact, Touched};
+use super::particles::Vec3;
 use wide::{CmpGe, CmpLt, f64x2};
 
 /// Moves wall spheres with their imposed velocity, wrapping on periodic
 /// axes; returns their largest `|v|^2` [m^2/s^2].
-fn move_walls(ps: &mut [Vec3], vs: &[Vec3], domain: &Domain, dt: f64) -> f64 {
+pub(super) fn move_walls(ps: &mut [Vec3], vs: &[Vec3], domain: &Domain, dt: f64) -> f64 {
     // Inside the cell on periodic axes, anywhere on the others: no wrap.
     let (mut lo, mut hi) = (Vec3::repeat(f64::NEG_INFINITY), Vec3::repeat(f64::INFINITY));
     for a in (0..3).filter(|&a| domain.periodic[a]) {
@@ -64,7 +63,7 @@ pub struct IntegrationReport {
 }
 
 impl IntegrationReport {
-    fn merge(a: Self, b: Self) -> Self {
+    pub(super) fn merge(a: Self, b: Self) -> Self {
         Self {
             max_speed: a.max_speed.max(b.max_speed),
             max_displacement: match (a.max_displacement, b.max_displacement) {
@@ -87,116 +86,16 @@ pub struct StepContext<'a> {
     pub bounds: (Vec3, Vec3),
 }
 
-/// Completes each chunk's contact sums (`list.contact_sums`, from the force
-/// pass) with the contacts of earlier blocks whose partner j it holds, in
-/// contact order; applies them (`v += F dt / m`, `w += tau dt / I`), adds
-/// gravity and advances each free sphere's position one leapfrog step;
-/// reports the largest speed and, with `measure_displacement`, the largest
-/// distance from `build_position` (minimum image); checks that every sphere
-/// stays finite and inside the allowed region. One parallel region over
-/// groups of chunks (one per thread): each group first indexes, into
-/// `incoming`, the `(block, index)` references of those contacts (the lists
-/// do not depend on the grouping), then drifts its chunks; the walls move
-/// (with their imposed velocity, wrapped on periodic axes) in the same
-/// region.
-pub fn drift(
-    bodies: &mut Bodies,
-    build_position: &[Vec3],
-    measure_displacement: bool,
-    list: &mut NeighbourList,
-    incoming: &mut Vec<Vec<[u32; 2]>>,
-    ctx: &StepContext,
-    team: &Team,
-) -> IntegrationReport {
-    let n = bodies.n_dynamic;
-    // The drift's chunks are the force blocks: chunk c receives the contacts
-    // of force block c as sphere i.
-    let chunk = list.block;
-    let n_chunks = n.div_ceil(chunk.get());
-    incoming.resize_with(n_chunks, Vec::new);
-    let per_task = n_chunks.div_ceil(team.threads()).max(1);
-    let Bodies {
-        position,
-        velocity,
-        angular_velocity,
-        inv_mass,
-        inv_inertia,
-        image,
-        ..
-    } = bodies;
-    let NeighbourList {
-        later_contacts,
-        contact_sums,
-        contact_touched,
-        ..
-    } = list;
-    let shared = DriftShared {
-        inv_mass,
-        inv_inertia,
-        later: later_contacts,
-        gravity_dt: ctx.gravity * ctx.dt,
-        measure_displacement,
-        ctx,
-        chunk,
-    };
-    let (free_ps, wall_ps) = position.split_at_mut(n);
-    let (free_vs, wall_vs) = velocity.split_at_mut(n);
-    let free = ChunkSlices {
-        ps: free_ps,
-        vs: free_vs,
-        ws: &mut angular_velocity[..n],
-        ims: &mut image[..n],
-        p0s: &build_position[..n],
-        sums: &mut contact_sums[..n],
-        touched: &mut contact_touched[..n_chunks],
-    };
-    let groups = free
-        .chunks(per_task, chunk)
-        .zip(incoming.chunks_mut(per_task))
-        .enumerate()
-        .map(|(t, (spheres, group))| (t * per_task, spheres, group));
-    // The walls move in the same phase, a piece per thread.
-    let per_wall_piece = wall_ps.len().div_ceil(team.threads()).max(1);
-    let walls = wall_ps
-        .chunks_mut(per_wall_piece)
-        .zip(wall_vs.chunks(per_wall_piece));
-    let pieces = zip_longest(groups, walls);
-    let domain = ctx.domain;
-    let reports = team.map(pieces, |(group, walls)| {
-        let mut report = group
-            .map_or_else(IntegrationReport::default, |(first, spheres, group)| {
-                drift_group(first, spheres, group, &shared)
-            });
-        if let Some((ps, vs)) = walls {
-            report.max_wall_speed = move_walls(ps, vs, domain, ctx.dt);
-        }
-        report
-    });
-    let mut report = reports
-        .into_iter()
-        .fold(IntegrationReport::default(), IntegrationReport::merge);
-    report.max_speed = report.max_speed.sqrt();
-    report.max_wall_speed = report.max_wall_speed.sqrt();
-    report.max_displacement = report.max_displacement.map(f64::sqrt);
-    report
-}
-
-/// The pairs `(a_k, b_k)` of two sequences, `None` where one has ended.
-fn zip_longest<A, B>(
-    mut a: impl Iterator<Item = A>,
-    mut b: impl Iterator<Item = B>,
-) -> Vec<(Option<A>, Option<B>)> {
-    std::iter::from_fn(|| match (a.next(), b.next()) {
-        (None, None) => None,
-        pair => Some(pair),
-    })
-    .collect()
-}
-
-/// [`drift`] of a group of consecutive chunks from `first_chunk` on: first
-/// the references of the earlier blocks' contacts with its spheres as
-/// partner j (`incoming`), then each chunk.
-fn drift_group(
+/// The drift of a group of consecutive chunks from `first_chunk` on:
+/// completes each chunk's contact sums (from the force pass) with the
+/// contacts of earlier blocks whose partner j it holds, in contact order
+/// (first indexed into `incoming`, `(block, index)` references); applies
+/// them (`v += F dt / m`, `w += tau dt / I`), adds gravity and advances
+/// each free sphere one leapfrog step; reports the largest speed squared
+/// and, when asked, the largest squared distance from `build_position`
+/// (minimum image); checks that every sphere stays finite and inside the
+/// allowed region.
+pub(super) fn drift_group(
     first_chunk: usize,
     spheres: ChunkSlices,
     incoming: &mut [Vec<[u32; 2]>],
@@ -234,28 +133,30 @@ fn index_group(
 }
 
 /// What every drift chunk reads.
-struct DriftShared<'a> {
-    inv_mass: &'a [f64],
-    inv_inertia: &'a [f64],
-    /// Per block, its contacts with a free partner j of a later block.
-    later: &'a [Vec<LaterContact>],
-    gravity_dt: Vec3,
-    measure_displacement: bool,
-    ctx: &'a StepContext<'a>,
+pub(super) struct DriftShared<'a> {
+    pub inv_mass: &'a [f64],
+    pub inv_inertia: &'a [f64],
+    /// Per block, its contacts with a free partner j of a later block
+    /// (those of the blocks before the group's end at least).
+    pub later: &'a [Vec<LaterContact>],
+    /// `g dt` [m/s].
+    pub gravity_dt: Vec3,
+    pub measure_displacement: bool,
+    pub ctx: &'a StepContext<'a>,
     /// Spheres per chunk (the force block).
-    chunk: ForceBlock,
+    pub chunk: ForceBlock,
 }
 
-/// The state arrays of one drift chunk.
-struct ChunkSlices<'a> {
-    ps: &'a mut [Vec3],
-    vs: &'a mut [Vec3],
-    ws: &'a mut [Vec3],
-    ims: &'a mut [[i32; 3]],
-    p0s: &'a [Vec3],
-    sums: &'a mut [ContactSum],
+/// The state arrays of one drift chunk (or a run of them).
+pub(super) struct ChunkSlices<'a> {
+    pub ps: &'a mut [Vec3],
+    pub vs: &'a mut [Vec3],
+    pub ws: &'a mut [Vec3],
+    pub ims: &'a mut [[i32; 3]],
+    pub p0s: &'a [Vec3],
+    pub sums: &'a mut [ContactSum],
     /// Per chunk, which spheres have a contact sum.
-    touched: &'a mut [Touched],
+    pub touched: &'a mut [Touched],
 }
 
 impl<'a> ChunkSlices<'a> {
@@ -288,8 +189,10 @@ impl<'a> ChunkSlices<'a> {
     }
 }
 
-/// [`drift`] of chunk `chunk` (spheres `chunk * shared.chunk ..`).
-fn drift_chunk(
+/// The drift of chunk `chunk` (spheres `chunk * shared.chunk ..`), with
+/// `from_partners` the `(block, index)` references of the earlier blocks'
+/// contacts with its spheres as partner j (in that order).
+pub(super) fn drift_chunk(
     chunk: usize,
     ChunkSlices {
         ps,

@@ -12,6 +12,7 @@ pub mod parameters;
 pub mod particles;
 pub mod simulation;
 pub mod stability;
+mod step_region;
 pub mod team;
 
 pub use boundary::Boundaries;

@@ -5,12 +5,13 @@ use super::boundary::Boundaries;
 use super::contact::lanes::LaneWidth;
 use super::contact::{ContactHistory, ContactLaw, ContactModel};
 use super::counters::{Laps, StepCounters};
-use super::forces::{ForceReport, compute_contact_forces};
-use super::integrator::{IntegrationReport, StepContext, drift};
+use super::forces::ForceReport;
+use super::integrator::{IntegrationReport, StepContext};
 use super::neighbours::{FLOOR, ForceBlock, NeighbourList};
 use super::parameters::StepParameters;
 use super::particles::{Bodies, Vec3};
 use super::stability::{Instability, arr};
+use super::step_region::{StepInputs, forces_and_drift};
 use super::team::{Team, with_team};
 
 /// The largest free-sphere displacement since the last build is measured
@@ -302,6 +303,12 @@ impl Simulation {
         with_team(|team| self.step_on(team, records))
     }
 
+    /// [`Self::step_with_records`] on `team`, of any width (more threads
+    /// than cores included: the state is the same bits).
+    pub fn step_on_team(&mut self, team: &Team, records: bool) -> Result<(), Instability> {
+        self.step_on(team, records)
+    }
+
     fn step_on(&mut self, team: &Team, records: bool) -> Result<(), Instability> {
         let mut laps = Laps::start();
         if self.needs_rebuild {
@@ -352,41 +359,39 @@ impl Simulation {
         team: &Team,
         records: bool,
     ) -> (ForceReport, IntegrationReport) {
+        let force_domain = self.boundaries.domain;
+        self.advance_sliding_images();
         let floor = self
             .boundaries
             .floor
             .as_mut()
             .map(|f| (f.z, &mut f.history[..]));
-        let forces = compute_contact_forces(
+        let inputs = StepInputs {
+            force_domain,
+            drift: StepContext {
+                domain: &self.boundaries.domain,
+                gravity: self.params.gravity,
+                dt: self.params.dt,
+                bounds: self.bounds,
+            },
+            lanes_records: (self.lane_width, records),
+            // Measured when the step number reached by this step is a multiple.
+            measure_displacement: (self.step + 1).is_multiple_of(EXACT_REACH_EVERY),
+            build_position: &self.build_position,
+        };
+        let outcome = forces_and_drift(
             law,
-            &self.bodies,
-            &self.boundaries.domain,
+            &mut self.bodies,
             &mut self.neighbours,
             floor,
-            self.params.dt,
-            team,
-            (self.lane_width, records),
-        );
-        laps.lap(&mut self.counters.pairs);
-        self.advance_sliding_images();
-        let ctx = StepContext {
-            domain: &self.boundaries.domain,
-            gravity: self.params.gravity,
-            dt: self.params.dt,
-            bounds: self.bounds,
-        };
-        // Measured when the step number reached by this step is a multiple.
-        let measure = (self.step + 1).is_multiple_of(EXACT_REACH_EVERY);
-        let report = drift(
-            &mut self.bodies,
-            &self.build_position,
-            measure,
-            &mut self.neighbours,
             &mut self.incoming,
-            &ctx,
+            &inputs,
             team,
         );
-        (forces, report)
+        // The pass and the drift share one region: the split is where the
+        // calling thread had done its part of the forces.
+        laps.lap_at(&mut self.counters.pairs, outcome.forces_done_at);
+        (outcome.forces, outcome.motion)
     }
 
     /// Slides the Lees–Edwards images to the end of the step (before the

@@ -255,7 +255,7 @@ pub fn even_runs(before: &[usize], threads: usize) -> Vec<usize> {
 }
 
 /// Spins, then yields, until `done()`.
-fn wait_until(done: impl Fn() -> bool) {
+pub(super) fn wait_until(done: impl Fn() -> bool) {
     let start = Instant::now();
     let mut k = 0u32;
     while !done() {

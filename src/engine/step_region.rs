@@ -1,0 +1,551 @@
+//! The force pass and the drift of one step in one team region (SPEC §4).
+//!
+//! Force block b reads only its own spheres, later ones (its rows hold
+//! partners `j > i`) and the walls; it writes only its own outputs. Chunk
+//! c's drift (the spheres of block c) needs the contacts of every block up
+//! to c and writes only chunk c. So a thread drifts its run of chunks as
+//! soon as every block before the run's end has its forces, while others
+//! may still evaluate later blocks: no barrier between the two passes, and
+//! a thread drifts the spheres whose forces it has just summed (unless a
+//! thread done early took them). The walls move once every block has its
+//! forces. Every sum is taken in the order of two separate passes, so the
+//! bits depend neither on the thread count nor on which thread ran what.
+
+use std::marker::PhantomData;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use super::boundary::Domain;
+use super::contact::lanes::LaneWidth;
+use super::contact::{ContactHistory, ContactLaw};
+use super::forces::{
+    BlockSlices, ForceReport, Shared, SphereState, cut_runs, one_block, prepare_force_pass,
+};
+use super::integrator::{
+    ChunkSlices, DriftShared, IntegrationReport, StepContext, drift_chunk, drift_group, move_walls,
+};
+use super::neighbours::{Contact, ContactSum, HistoryPool, LaterContact, NeighbourList, Touched};
+use super::particles::{Bodies, Vec3};
+use super::team::{Team, wait_until};
+
+/// What a step's region reads besides the spheres and the list.
+pub struct StepInputs<'a> {
+    /// The cell as the force pass sees it (before the sliding images move).
+    pub force_domain: Domain,
+    /// The drift's environment (the cell after the images moved).
+    pub drift: StepContext<'a>,
+    /// Lane width of the laws, and whether contact records are written.
+    pub lanes_records: (LaneWidth, bool),
+    /// Whether the drift measures each sphere's distance from
+    /// `build_position` (its position at the last list build).
+    pub measure_displacement: bool,
+    pub build_position: &'a [Vec3],
+}
+
+/// What the region observed, and when the calling thread had done its
+/// share of the force pass (for the phase timers).
+pub struct StepOutcome {
+    pub forces: ForceReport,
+    pub motion: IntegrationReport,
+    pub forces_done_at: Instant,
+}
+
+/// Evaluates every listed pair and floor contact (histories, records,
+/// contact sums; [`super::forces`]) and advances every sphere one leapfrog
+/// step ([`super::integrator`]), the walls too, in one region of `team`.
+/// `floor` is the floor's height and its histories, one per free sphere;
+/// `incoming` is the drift's scratch, one list per block.
+pub fn forces_and_drift<L: ContactLaw>(
+    law: &L,
+    bodies: &mut Bodies,
+    list: &mut NeighbourList,
+    floor: Option<(f64, &mut [ContactHistory])>,
+    incoming: &mut Vec<Vec<[u32; 2]>>,
+    inputs: &StepInputs,
+    team: &Team,
+) -> StepOutcome {
+    let n_free = bodies.n_dynamic;
+    let records = inputs.lanes_records.1;
+    prepare_force_pass(list, n_free, records);
+    let n_blocks = list.contact_blocks.len();
+    incoming.resize_with(n_blocks, Vec::new);
+    let (floor_z, floor_history) = match floor {
+        Some((z, history)) => (Some(z), history),
+        None => (None, &mut [][..]),
+    };
+    let block = list.block;
+    let bounds = (block.get(), list.closure_bound, list.pair_span);
+    let NeighbourList {
+        partner,
+        slot,
+        row_start,
+        apart_until,
+        pools,
+        contact_blocks,
+        later_contacts,
+        contact_sums,
+        contact_touched,
+        ..
+    } = list;
+    let Bodies {
+        position,
+        velocity,
+        angular_velocity,
+        radius,
+        inv_mass,
+        inv_inertia,
+        image,
+        ..
+    } = bodies;
+    let n_all = radius.len();
+    assert!(
+        position.len() == n_all && velocity.len() == n_all && angular_velocity.len() == n_all,
+        "sphere arrays of unequal lengths"
+    );
+    assert!(pools.len() == n_blocks && n_free.div_ceil(block.get()) == n_blocks);
+    assert!(slot.len() == row_start[n_free] as usize && apart_until.len() == n_free);
+    assert!(floor_history.is_empty() || floor_history.len() == n_free);
+    let arrays = Arrays {
+        position: position.as_mut_ptr(),
+        velocity: velocity.as_mut_ptr(),
+        spin: angular_velocity.as_mut_ptr(),
+        image: image.as_mut_ptr(),
+        n_all,
+        n_free,
+        slot: slot.as_mut_ptr(),
+        apart: apart_until.as_mut_ptr(),
+        sums: contact_sums.as_mut_ptr(),
+        floor_history: floor_history.as_mut_ptr(),
+        has_floor: !floor_history.is_empty(),
+        touched: contact_touched.as_mut_ptr(),
+        pools: pools.as_mut_ptr(),
+        contacts: contact_blocks.as_mut_ptr(),
+        later: later_contacts.as_mut_ptr(),
+        incoming: incoming.as_mut_ptr(),
+        n_blocks,
+        row_start,
+        block: block.get(),
+        _borrows: PhantomData,
+    };
+    let spheres = SphereState::new(
+        arrays.position,
+        arrays.velocity,
+        arrays.spin,
+        radius,
+        n_free,
+    );
+    let shared = Shared::new(
+        law,
+        spheres,
+        &inputs.force_domain,
+        (partner, row_start),
+        bounds,
+        floor_z,
+        inputs.drift.dt,
+        inputs.lanes_records,
+    );
+    let starts = cut_runs(&shared, pools, team.threads());
+    let drift = DriftShared {
+        inv_mass,
+        inv_inertia,
+        later: &[],
+        gravity_dt: inputs.drift.gravity * inputs.drift.dt,
+        measure_displacement: inputs.measure_displacement,
+        ctx: &inputs.drift,
+        chunk: block,
+    };
+    let region = Region {
+        arrays,
+        board: Board::new(n_blocks, team.threads()),
+        starts,
+        shared,
+        drift,
+        build_position: inputs.build_position,
+        outcome: (0..team.threads()).map(|_| Mutex::new(None)).collect(),
+    };
+    team.run(&|t| region.thread(t));
+    region.outcome()
+}
+
+/// Who has taken which piece of the region, and which blocks have their
+/// forces.
+struct Board {
+    force_taken: Vec<AtomicBool>,
+    force_done: Vec<AtomicBool>,
+    /// A block's force pass panicked (the drift is then skipped; the team
+    /// resumes the panic).
+    poisoned: AtomicBool,
+    drift_taken: Vec<AtomicBool>,
+    walls_taken: Vec<AtomicBool>,
+}
+
+impl Board {
+    fn new(n_blocks: usize, threads: usize) -> Self {
+        let flags = |n: usize| (0..n).map(|_| AtomicBool::new(false)).collect();
+        Self {
+            force_taken: flags(n_blocks),
+            force_done: flags(n_blocks),
+            poisoned: AtomicBool::new(false),
+            drift_taken: flags(threads),
+            walls_taken: flags(threads),
+        }
+    }
+
+    /// Whether this call took `flag` (first to it).
+    fn take(flag: &AtomicBool) -> bool {
+        !flag.swap(true, Ordering::AcqRel)
+    }
+
+    /// Whether blocks `0..end` all have their forces.
+    fn forces_done(&self, end: usize) -> bool {
+        self.force_done[..end]
+            .iter()
+            .all(|f| f.load(Ordering::Acquire))
+    }
+}
+
+/// Marks a block's forces done when dropped, and the board poisoned if
+/// that happens in a panic.
+struct DoneOnDrop<'a>(&'a Board, usize);
+
+impl Drop for DoneOnDrop<'_> {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            self.0.poisoned.store(true, Ordering::Release);
+        }
+        self.0.force_done[self.1].store(true, Ordering::Release);
+    }
+}
+
+/// One step's region: what its threads share.
+struct Region<'a, L> {
+    arrays: Arrays<'a>,
+    board: Board,
+    /// Block indices where each thread's run begins (and the count last).
+    starts: Vec<usize>,
+    shared: Shared<'a, L>,
+    /// The drift's constants (`later` is set per run).
+    drift: DriftShared<'a>,
+    build_position: &'a [Vec3],
+    /// Per thread index, what it observed.
+    outcome: Vec<Mutex<Option<(ForceReport, IntegrationReport, Instant)>>>,
+}
+
+impl<L: ContactLaw> Region<'_, L> {
+    /// Thread `t`'s share: the force pass of its run of blocks and of those
+    /// left at the ends of the others' runs; the drift of its run's chunks
+    /// (at once if their blocks have their forces, else after the blocks
+    /// it took), then of runs left by others; then the walls.
+    fn thread(&self, t: usize) {
+        let threads = self.starts.len() - 1;
+        let others = move || (0..threads).rev().filter(move |&r| r != t);
+        let mut forces = ForceReport::default();
+        let mut motion = IntegrationReport::default();
+        if t == 0 {
+            self.lead_run(&mut forces, &mut motion);
+        } else {
+            for b in self.run(t) {
+                self.evaluate(b, &mut forces);
+            }
+            self.drift_run(t, false, &mut motion);
+        }
+        for r in others() {
+            for b in self.run(r).rev() {
+                if !self.evaluate(b, &mut forces) {
+                    break;
+                }
+            }
+        }
+        let forces_done_at = Instant::now();
+        for r in std::iter::once(t).chain(others()) {
+            self.drift_run(r, true, &mut motion);
+        }
+        for k in std::iter::once(t).chain(others()) {
+            self.move_walls(k, threads, &mut motion);
+        }
+        let mut slot = self.outcome[t].lock().unwrap_or_else(|e| e.into_inner());
+        *slot = Some((forces, motion, forces_done_at));
+    }
+
+    /// The blocks of thread `r`'s run.
+    fn run(&self, r: usize) -> std::ops::Range<usize> {
+        self.starts[r]..self.starts[r + 1]
+    }
+
+    /// Block b's force pass, unless another thread took it.
+    fn evaluate(&self, b: usize, forces: &mut ForceReport) -> bool {
+        if !Board::take(&self.board.force_taken[b]) {
+            return false;
+        }
+        let _done = DoneOnDrop(&self.board, b);
+        // SAFETY: block b was taken once, by this call.
+        let slices = unsafe { self.arrays.block(b) };
+        *forces = ForceReport::merge(*forces, one_block(&self.shared, slices));
+        true
+    }
+
+    /// The drift of run r's chunks, unless another thread took it; when its
+    /// blocks (and those before) lack forces, waits for them with `wait`,
+    /// else leaves it.
+    fn drift_run(&self, r: usize, wait: bool, motion: &mut IntegrationReport) {
+        let run = self.run(r);
+        if !wait && !self.board.forces_done(run.end) {
+            return;
+        }
+        if !Board::take(&self.board.drift_taken[r]) {
+            return;
+        }
+        wait_until(|| self.board.forces_done(run.end));
+        if self.board.poisoned.load(Ordering::Acquire) {
+            return;
+        }
+        // SAFETY: run r's drift was taken once, by this call, and every
+        // block before its end has its forces.
+        let (spheres, later) = unsafe { self.arrays.chunks(run.clone(), self.build_position) };
+        // SAFETY: as above.
+        let incoming = unsafe { self.arrays.incoming(run.clone()) };
+        let shared = DriftShared {
+            later,
+            ..self.drift
+        };
+        let report = drift_group(run.start, spheres, incoming, &shared);
+        *motion = IntegrationReport::merge(*motion, report);
+    }
+
+    /// The first run, on the calling thread: each block's forces, then at
+    /// once the drift of its chunk (its spheres still in cache). The
+    /// contacts of earlier blocks with a chunk's spheres as partner j are
+    /// indexed as each block ends, in block order: the lists
+    /// [`drift_group`] would make. Where a thread done early took a block,
+    /// the rest of the run is drifted as one group once it has its forces.
+    fn lead_run(&self, forces: &mut ForceReport, motion: &mut IntegrationReport) {
+        let run = self.run(0);
+        if !Board::take(&self.board.drift_taken[0]) {
+            for b in run {
+                self.evaluate(b, forces);
+            }
+            return;
+        }
+        // SAFETY: run 0's drift was taken by this call, so is its scratch.
+        let incoming = unsafe { self.arrays.incoming(run.clone()) };
+        incoming.iter_mut().for_each(Vec::clear);
+        let shift = self.drift.chunk.shift();
+        for b in run.clone() {
+            if !self.evaluate(b, forces) {
+                wait_until(|| self.board.forces_done(run.end));
+                if self.board.poisoned.load(Ordering::Acquire) {
+                    return;
+                }
+                // SAFETY: the chunks are this call's, and every block
+                // before the run's end has its forces.
+                let (spheres, later) =
+                    unsafe { self.arrays.chunks(b..run.end, self.build_position) };
+                let shared = DriftShared {
+                    later,
+                    ..self.drift
+                };
+                let report = drift_group(b, spheres, &mut incoming[b..], &shared);
+                *motion = IntegrationReport::merge(*motion, report);
+                return;
+            }
+            // SAFETY: chunk b is this call's, and blocks 0..=b have their
+            // forces (from this thread).
+            let (spheres, later) = unsafe { self.arrays.chunks(b..b + 1, self.build_position) };
+            for (k, c) in later[b].iter().enumerate() {
+                if let Some(list) = incoming.get_mut(c.j as usize >> shift) {
+                    list.push([b as u32, k as u32]);
+                }
+            }
+            let shared = DriftShared {
+                later,
+                ..self.drift
+            };
+            let report = drift_chunk(b, spheres, &incoming[b], &shared);
+            *motion = IntegrationReport::merge(*motion, report);
+        }
+    }
+
+    /// Piece k of `pieces` of the walls, unless another thread took it,
+    /// once every block has its forces.
+    fn move_walls(&self, k: usize, pieces: usize, motion: &mut IntegrationReport) {
+        if !Board::take(&self.board.walls_taken[k]) {
+            return;
+        }
+        let n_blocks = self.arrays.n_blocks;
+        wait_until(|| self.board.forces_done(n_blocks));
+        if self.board.poisoned.load(Ordering::Acquire) {
+            return;
+        }
+        // SAFETY: piece k was taken once, by this call, and no force pass
+        // reads the walls any more.
+        let (ps, vs) = unsafe { self.arrays.walls(k, pieces) };
+        let v2 = move_walls(ps, vs, self.drift.ctx.domain, self.drift.ctx.dt);
+        motion.max_wall_speed = motion.max_wall_speed.max(v2);
+    }
+
+    /// The merged reports (speeds and distances from their squares).
+    fn outcome(self) -> StepOutcome {
+        let mut forces = ForceReport::default();
+        let mut motion = IntegrationReport::default();
+        let mut forces_done_at = None;
+        for slot in self.outcome {
+            let slot = slot.into_inner().unwrap_or_else(|e| e.into_inner());
+            if let Some((f, m, at)) = slot {
+                forces = ForceReport::merge(forces, f);
+                motion = IntegrationReport::merge(motion, m);
+                forces_done_at = forces_done_at.or(Some(at));
+            }
+        }
+        motion.max_speed = motion.max_speed.sqrt();
+        motion.max_wall_speed = motion.max_wall_speed.sqrt();
+        motion.max_displacement = motion.max_displacement.map(f64::sqrt);
+        StepOutcome {
+            forces,
+            motion,
+            forces_done_at: forces_done_at.unwrap_or_else(Instant::now),
+        }
+    }
+}
+
+/// The arrays a step's region writes, as raw parts: which thread may use
+/// which part changes within the region (see the module doc). Each piece
+/// is made into slices by the one thread that took it.
+struct Arrays<'a> {
+    /// Every sphere's (free ones, then walls): written by the drift and the
+    /// walls' motion, read by the force pass.
+    position: *mut Vec3,
+    velocity: *mut Vec3,
+    spin: *mut Vec3,
+    image: *mut [i32; 3],
+    n_all: usize,
+    n_free: usize,
+    /// Per listed pair.
+    slot: *mut u32,
+    /// Per free sphere.
+    apart: *mut f32,
+    sums: *mut ContactSum,
+    floor_history: *mut ContactHistory,
+    has_floor: bool,
+    /// Per block.
+    touched: *mut Touched,
+    pools: *mut HistoryPool,
+    contacts: *mut Vec<Contact>,
+    later: *mut Vec<LaterContact>,
+    incoming: *mut Vec<[u32; 2]>,
+    n_blocks: usize,
+    row_start: &'a [u32],
+    /// Free spheres per block.
+    block: usize,
+    _borrows: PhantomData<&'a mut ()>,
+}
+
+// SAFETY: the parts are used only through `block`, `chunks` and `walls`,
+// whose callers hold the piece alone (the region's board).
+unsafe impl Sync for Arrays<'_> {}
+
+impl<'a> Arrays<'a> {
+    /// Free spheres `lo..hi` of the blocks `blocks`.
+    fn spheres(&self, blocks: std::ops::Range<usize>) -> (usize, usize) {
+        let b = self.block;
+        (
+            (blocks.start * b).min(self.n_free),
+            (blocks.end * b).min(self.n_free),
+        )
+    }
+
+    /// Block b's outputs.
+    ///
+    /// # Safety
+    /// No other reference to block b's parts lives while these do.
+    unsafe fn block(&self, b: usize) -> BlockSlices<'_> {
+        assert!(b < self.n_blocks);
+        let (lo, hi) = self.spheres(b..b + 1);
+        let (r0, r1) = (self.row_start[lo] as usize, self.row_start[hi] as usize);
+        let floor = if self.has_floor {
+            (lo, hi - lo)
+        } else {
+            (0, 0)
+        };
+        // SAFETY: in bounds (checked when the parts were taken), and the
+        // caller's alone.
+        unsafe {
+            BlockSlices {
+                block: b,
+                slot: std::slice::from_raw_parts_mut(self.slot.add(r0), r1 - r0),
+                apart: std::slice::from_raw_parts_mut(self.apart.add(lo), hi - lo),
+                sums: std::slice::from_raw_parts_mut(self.sums.add(lo), hi - lo),
+                touched: &mut *self.touched.add(b),
+                pool: &mut *self.pools.add(b),
+                floor_history: std::slice::from_raw_parts_mut(
+                    self.floor_history.add(floor.0),
+                    floor.1,
+                ),
+                contacts: &mut *self.contacts.add(b),
+                later: &mut *self.later.add(b),
+            }
+        }
+    }
+
+    /// The drift's parts of the chunks `blocks`: their spheres' state and
+    /// sums, and the later-contact lists of every block before their end.
+    ///
+    /// # Safety
+    /// No other reference to those chunks' parts lives while these do, and
+    /// no force pass of a block before `blocks.end` runs any more.
+    unsafe fn chunks<'s>(
+        &'s self,
+        blocks: std::ops::Range<usize>,
+        build_position: &'s [Vec3],
+    ) -> (ChunkSlices<'s>, &'s [Vec<LaterContact>]) {
+        assert!(blocks.end <= self.n_blocks && build_position.len() >= self.n_free);
+        let (lo, hi) = self.spheres(blocks.clone());
+        let (first, n) = (blocks.start, blocks.len());
+        // SAFETY: in bounds, and the caller's alone; the later lists of the
+        // blocks before `blocks.end` are no longer written.
+        unsafe {
+            let spheres = ChunkSlices {
+                ps: std::slice::from_raw_parts_mut(self.position.add(lo), hi - lo),
+                vs: std::slice::from_raw_parts_mut(self.velocity.add(lo), hi - lo),
+                ws: std::slice::from_raw_parts_mut(self.spin.add(lo), hi - lo),
+                ims: std::slice::from_raw_parts_mut(self.image.add(lo), hi - lo),
+                p0s: &build_position[lo..hi],
+                sums: std::slice::from_raw_parts_mut(self.sums.add(lo), hi - lo),
+                touched: std::slice::from_raw_parts_mut(self.touched.add(first), n),
+            };
+            let later = std::slice::from_raw_parts(self.later, blocks.end);
+            (spheres, later)
+        }
+    }
+
+    /// The drift's scratch of the chunks `blocks`.
+    ///
+    /// # Safety
+    /// No other reference to it lives while this does.
+    #[allow(clippy::mut_from_ref)] // the board hands each piece out once
+    unsafe fn incoming(&self, blocks: std::ops::Range<usize>) -> &mut [Vec<[u32; 2]>] {
+        assert!(blocks.start <= blocks.end && blocks.end <= self.n_blocks);
+        // SAFETY: in bounds, and the caller's alone.
+        unsafe { std::slice::from_raw_parts_mut(self.incoming.add(blocks.start), blocks.len()) }
+    }
+
+    /// Piece k of `pieces` of the walls: positions (written) and velocities.
+    ///
+    /// # Safety
+    /// No other reference to that piece lives while these do, and no force
+    /// pass runs any more.
+    #[allow(clippy::mut_from_ref)] // the board hands each piece out once
+    unsafe fn walls(&self, k: usize, pieces: usize) -> (&mut [Vec3], &[Vec3]) {
+        let n_walls = self.n_all - self.n_free;
+        let per = n_walls.div_ceil(pieces.max(1)).max(1);
+        let lo = self.n_free + (k * per).min(n_walls);
+        let hi = self.n_free + ((k + 1) * per).min(n_walls);
+        // SAFETY: in bounds, and the caller's alone.
+        unsafe {
+            (
+                std::slice::from_raw_parts_mut(self.position.add(lo), hi - lo),
+                std::slice::from_raw_parts(self.velocity.add(lo), hi - lo),
+            )
+        }
+    }
+}
