@@ -242,7 +242,7 @@ impl<L: ContactLaw> Region<'_, L> {
         let others = move || (0..threads).rev().filter(move |&r| r != t);
         let mut forces = ForceReport::default();
         let mut motion = IntegrationReport::default();
-        if t == 0 {
+        if threads == 1 {
             self.lead_run(&mut forces, &mut motion);
         } else {
             for b in self.run(t) {
@@ -313,8 +313,10 @@ impl<L: ContactLaw> Region<'_, L> {
         *motion = IntegrationReport::merge(*motion, report);
     }
 
-    /// The first run, on the calling thread: each block's forces, then at
-    /// once the drift of its chunk (its spheres still in cache). The
+    /// The first run, on a team of one: each block's forces, then at once
+    /// the drift of its chunk (its spheres still in cache). (With more
+    /// threads the first run's forces come first: every other run's drift
+    /// waits for them.) The
     /// contacts of earlier blocks with a chunk's spheres as partner j are
     /// indexed as each block ends, in block order: the lists
     /// [`drift_group`] would make. Where a thread done early took a block,
