@@ -296,13 +296,18 @@ const SPHERE_WORK: usize = 4;
 /// had in contact at the last evaluation (the histories in use; a dense
 /// bed's bottom blocks hold most of them). Which thread runs a block does
 /// not change what it computes.
-pub(super) fn cut_runs<L>(s: &Shared<L>, pools: &[HistoryPool], threads: usize) -> Vec<usize> {
+pub(super) fn cut_runs(
+    row_start: &[u32],
+    (block, n_free): (usize, usize),
+    pools: &[HistoryPool],
+    threads: usize,
+) -> Vec<usize> {
     // Work before block c.
     let mut before = Vec::with_capacity(pools.len() + 1);
     before.push(0);
     for (c, pool) in pools.iter().enumerate() {
-        let (lo, hi) = s.spheres_of(c);
-        let pairs = (s.row_start[hi] - s.row_start[lo]) as usize;
+        let (lo, hi) = ((c * block).min(n_free), ((c + 1) * block).min(n_free));
+        let pairs = (row_start[hi] - row_start[lo]) as usize;
         before.push(before[c] + pairs + SPHERE_WORK * (hi - lo) + CONTACT_WORK * pool.in_use());
     }
     even_runs(&before, threads)

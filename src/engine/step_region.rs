@@ -66,28 +66,22 @@ pub fn forces_and_drift<L: ContactLaw>(
     team: &Team,
 ) -> StepOutcome {
     let n_free = bodies.n_dynamic;
-    let records = inputs.lanes_records.1;
-    prepare_force_pass(list, n_free, records);
-    let n_blocks = list.contact_blocks.len();
-    incoming.resize_with(n_blocks, Vec::new);
+    prepare_force_pass(list, n_free, inputs.lanes_records.1);
+    incoming.resize_with(list.contact_blocks.len(), Vec::new);
     let (floor_z, floor_history) = match floor {
         Some((z, history)) => (Some(z), history),
         None => (None, &mut [][..]),
     };
     let block = list.block;
     let bounds = (block.get(), list.closure_bound, list.pair_span);
-    let NeighbourList {
-        partner,
-        slot,
-        row_start,
-        apart_until,
-        pools,
-        contact_blocks,
-        later_contacts,
-        contact_sums,
-        contact_touched,
-        ..
-    } = list;
+    let starts = cut_runs(
+        &list.row_start,
+        (block.get(), n_free),
+        &list.pools,
+        team.threads(),
+    );
+    let (parts, partner) = ListParts::split(list, floor_history, incoming);
+    let row_start = parts.row_start;
     let Bodies {
         position,
         velocity,
@@ -98,36 +92,7 @@ pub fn forces_and_drift<L: ContactLaw>(
         image,
         ..
     } = bodies;
-    let n_all = radius.len();
-    assert!(
-        position.len() == n_all && velocity.len() == n_all && angular_velocity.len() == n_all,
-        "sphere arrays of unequal lengths"
-    );
-    assert!(pools.len() == n_blocks && n_free.div_ceil(block.get()) == n_blocks);
-    assert!(slot.len() == row_start[n_free] as usize && apart_until.len() == n_free);
-    assert!(floor_history.is_empty() || floor_history.len() == n_free);
-    let arrays = Arrays {
-        position: position.as_mut_ptr(),
-        velocity: velocity.as_mut_ptr(),
-        spin: angular_velocity.as_mut_ptr(),
-        image: image.as_mut_ptr(),
-        n_all,
-        n_free,
-        slot: slot.as_mut_ptr(),
-        apart: apart_until.as_mut_ptr(),
-        sums: contact_sums.as_mut_ptr(),
-        floor_history: floor_history.as_mut_ptr(),
-        has_floor: !floor_history.is_empty(),
-        touched: contact_touched.as_mut_ptr(),
-        pools: pools.as_mut_ptr(),
-        contacts: contact_blocks.as_mut_ptr(),
-        later: later_contacts.as_mut_ptr(),
-        incoming: incoming.as_mut_ptr(),
-        n_blocks,
-        row_start,
-        block: block.get(),
-        _borrows: PhantomData,
-    };
+    let arrays = Arrays::new([position, velocity, angular_velocity], image, n_free, parts);
     let spheres = SphereState::new(
         arrays.position,
         arrays.velocity,
@@ -145,7 +110,6 @@ pub fn forces_and_drift<L: ContactLaw>(
         inputs.drift.dt,
         inputs.lanes_records,
     );
-    let starts = cut_runs(&shared, pools, team.threads());
     let drift = DriftShared {
         inv_mass,
         inv_inertia,
@@ -156,8 +120,8 @@ pub fn forces_and_drift<L: ContactLaw>(
         chunk: block,
     };
     let region = Region {
+        board: Board::new(arrays.n_blocks, team.threads()),
         arrays,
-        board: Board::new(n_blocks, team.threads()),
         starts,
         shared,
         drift,
@@ -446,7 +410,102 @@ struct Arrays<'a> {
 // whose callers hold the piece alone (the region's board).
 unsafe impl Sync for Arrays<'_> {}
 
+/// The list's per-pair, per-sphere and per-block arrays a region writes.
+struct ListParts<'a> {
+    slot: &'a mut [u32],
+    apart: &'a mut [f32],
+    sums: &'a mut [ContactSum],
+    /// Per free sphere, or empty without a floor.
+    floor_history: &'a mut [ContactHistory],
+    touched: &'a mut [Touched],
+    pools: &'a mut [HistoryPool],
+    contacts: &'a mut [Vec<Contact>],
+    later: &'a mut [Vec<LaterContact>],
+    incoming: &'a mut [Vec<[u32; 2]>],
+    row_start: &'a [u32],
+    block: usize,
+}
+
+impl<'a> ListParts<'a> {
+    /// `list`'s parts (with the floor's histories and the drift's scratch),
+    /// and its partners.
+    fn split(
+        list: &'a mut NeighbourList,
+        floor_history: &'a mut [ContactHistory],
+        incoming: &'a mut [Vec<[u32; 2]>],
+    ) -> (Self, &'a [u32]) {
+        let block = list.block.get();
+        let NeighbourList {
+            partner,
+            slot,
+            row_start,
+            apart_until,
+            pools,
+            contact_blocks,
+            later_contacts,
+            contact_sums,
+            contact_touched,
+            ..
+        } = list;
+        let parts = Self {
+            slot,
+            apart: apart_until,
+            sums: contact_sums,
+            floor_history,
+            touched: contact_touched,
+            pools,
+            contacts: contact_blocks,
+            later: later_contacts,
+            incoming,
+            row_start,
+            block,
+        };
+        (parts, partner)
+    }
+}
+
 impl<'a> Arrays<'a> {
+    /// The raw parts of the spheres' `[position, velocity, spin]` and
+    /// images (`n_free` free ones first) and of the list's arrays, their
+    /// lengths checked.
+    fn new(
+        [position, velocity, spin]: [&'a mut Vec<Vec3>; 3],
+        image: &'a mut [[i32; 3]],
+        n_free: usize,
+        list: ListParts<'a>,
+    ) -> Self {
+        let n_all = position.len();
+        let n_blocks = list.contacts.len();
+        assert!(velocity.len() == n_all && spin.len() == n_all && image.len() == n_all);
+        assert!(list.pools.len() == n_blocks && n_free.div_ceil(list.block) == n_blocks);
+        assert!(list.later.len() == n_blocks && list.touched.len() == n_blocks);
+        assert!(list.incoming.len() == n_blocks && list.sums.len() == n_free);
+        assert!(list.slot.len() == list.row_start[n_free] as usize && list.apart.len() == n_free);
+        assert!(list.floor_history.is_empty() || list.floor_history.len() == n_free);
+        Self {
+            position: position.as_mut_ptr(),
+            velocity: velocity.as_mut_ptr(),
+            spin: spin.as_mut_ptr(),
+            image: image.as_mut_ptr(),
+            n_all,
+            n_free,
+            slot: list.slot.as_mut_ptr(),
+            apart: list.apart.as_mut_ptr(),
+            sums: list.sums.as_mut_ptr(),
+            has_floor: !list.floor_history.is_empty(),
+            floor_history: list.floor_history.as_mut_ptr(),
+            touched: list.touched.as_mut_ptr(),
+            pools: list.pools.as_mut_ptr(),
+            contacts: list.contacts.as_mut_ptr(),
+            later: list.later.as_mut_ptr(),
+            incoming: list.incoming.as_mut_ptr(),
+            n_blocks,
+            row_start: list.row_start,
+            block: list.block,
+            _borrows: PhantomData,
+        }
+    }
+
     /// Free spheres `lo..hi` of the blocks `blocks`.
     fn spheres(&self, blocks: std::ops::Range<usize>) -> (usize, usize) {
         let b = self.block;
