@@ -277,44 +277,24 @@ impl<L: ContactLaw> Region<'_, L> {
         *motion = IntegrationReport::merge(*motion, report);
     }
 
-    /// The first run, on a team of one: each block's forces, then at once
-    /// the drift of its chunk (its spheres still in cache). (With more
-    /// threads the first run's forces come first: every other run's drift
-    /// waits for them.) The
-    /// contacts of earlier blocks with a chunk's spheres as partner j are
-    /// indexed as each block ends, in block order: the lists
-    /// [`drift_group`] would make. Where a thread done early took a block,
-    /// the rest of the run is drifted as one group once it has its forces.
+    /// The whole cell on a team of one: each block's forces, then at once
+    /// the drift of its chunk (its spheres still in cache). The contacts
+    /// of earlier blocks with a chunk's spheres as partner j are indexed as
+    /// each block ends, in block order: the lists [`drift_group`] would
+    /// make. (With more threads every other run's drift waits for the first
+    /// run's forces, so those come first there.)
     fn lead_run(&self, forces: &mut ForceReport, motion: &mut IntegrationReport) {
         let run = self.run(0);
-        if !Board::take(&self.board.drift_taken[0]) {
-            for b in run {
-                self.evaluate(b, forces);
-            }
-            return;
-        }
+        assert!(
+            Board::take(&self.board.drift_taken[0]),
+            "a team of one shares its region with no thread"
+        );
         // SAFETY: run 0's drift was taken by this call, so is its scratch.
         let incoming = unsafe { self.arrays.incoming(run.clone()) };
         incoming.iter_mut().for_each(Vec::clear);
         let shift = self.drift.chunk.shift();
-        for b in run.clone() {
-            if !self.evaluate(b, forces) {
-                wait_until(|| self.board.forces_done(run.end));
-                if self.board.poisoned.load(Ordering::Acquire) {
-                    return;
-                }
-                // SAFETY: the chunks are this call's, and every block
-                // before the run's end has its forces.
-                let (spheres, later) =
-                    unsafe { self.arrays.chunks(b..run.end, self.build_position) };
-                let shared = DriftShared {
-                    later,
-                    ..self.drift
-                };
-                let report = drift_group(b, spheres, &mut incoming[b..], &shared);
-                *motion = IntegrationReport::merge(*motion, report);
-                return;
-            }
+        for b in run {
+            assert!(self.evaluate(b, forces), "block {b} taken twice");
             // SAFETY: chunk b is this call's, and blocks 0..=b have their
             // forces (from this thread).
             let (spheres, later) = unsafe { self.arrays.chunks(b..b + 1, self.build_position) };
