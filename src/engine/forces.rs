@@ -20,7 +20,8 @@ use super::contact::kinematics_lanes::{LanePairs, PairState, sphere_kinematics_l
 use super::contact::lanes::{Lane, LaneKinematics, LaneVec3, LaneWidth};
 use super::contact::{ContactHistory, ContactKinematics, ContactLaw};
 use super::neighbours::{
-    Contact, ContactSum, FLOOR, HistoryPool, LaterContact, NO_HISTORY, NeighbourList, Touched,
+    Contact, ContactSum, FLOOR, ForceBlock, HistoryPool, LaterContact, NO_HISTORY, NeighbourList,
+    Touched,
 };
 use super::particles::Vec3;
 use super::team::even_runs;
@@ -188,7 +189,7 @@ pub(super) struct Shared<'a, L> {
     partner: &'a [u32],
     row_start: &'a [u32],
     /// Free spheres per block.
-    block: usize,
+    block: ForceBlock,
     floor_z: Option<f64>,
     dt: f64,
     /// [`NeighbourList::closure_bound`] [m], and as f32 rounded up: a row
@@ -250,7 +251,7 @@ impl<'a, L> Shared<'a, L> {
         bodies: SphereState<'a>,
         domain: &Domain,
         (partner, row_start): (&'a [u32], &'a [u32]),
-        (block, closure_bound, pair_span): (usize, f64, f64),
+        (block, closure_bound, pair_span): (ForceBlock, f64, f64),
         floor_z: Option<f64>,
         dt: f64,
         (lanes, records): (LaneWidth, bool),
@@ -276,8 +277,7 @@ impl<'a, L> Shared<'a, L> {
 
     /// Free spheres `lo..hi` of block `b`.
     pub(super) fn spheres_of(&self, b: usize) -> (usize, usize) {
-        let n = self.bodies.n_dynamic;
-        ((b * self.block).min(n), ((b + 1) * self.block).min(n))
+        self.block.spheres(b..b + 1, self.bodies.n_dynamic)
     }
 }
 
@@ -298,7 +298,7 @@ const SPHERE_WORK: usize = 4;
 /// not change what it computes.
 pub(super) fn cut_runs(
     row_start: &[u32],
-    (block, n_free): (usize, usize),
+    (block, n_free): (ForceBlock, usize),
     pools: &[HistoryPool],
     threads: usize,
 ) -> Vec<usize> {
@@ -306,7 +306,7 @@ pub(super) fn cut_runs(
     let mut before = Vec::with_capacity(pools.len() + 1);
     before.push(0);
     for (c, pool) in pools.iter().enumerate() {
-        let (lo, hi) = ((c * block).min(n_free), ((c + 1) * block).min(n_free));
+        let (lo, hi) = block.spheres(c..c + 1, n_free);
         let pairs = (row_start[hi] - row_start[lo]) as usize;
         before.push(before[c] + pairs + SPHERE_WORK * (hi - lo) + CONTACT_WORK * pool.in_use());
     }

@@ -103,7 +103,7 @@ pub(super) fn drift_group(
 ) -> IntegrationReport {
     index_group(shared.later, shared.chunk, first_chunk, incoming);
     spheres
-        .chunks(1, shared.chunk)
+        .chunks(shared.chunk)
         .zip(incoming.iter())
         .enumerate()
         .map(|(q, (chunk, from_partners))| {
@@ -122,12 +122,26 @@ fn index_group(
     group: &mut [Vec<[u32; 2]>],
 ) {
     group.iter_mut().for_each(Vec::clear);
-    for (b, block) in later.iter().enumerate() {
-        for (k, c) in block.iter().enumerate() {
-            let c = c.j as usize >> chunk.shift();
-            if let Some(list) = c.checked_sub(first).and_then(|c| group.get_mut(c)) {
-                list.push([b as u32, k as u32]);
-            }
+    for (b, contacts) in later.iter().enumerate() {
+        index_block(b, contacts, chunk, first, group);
+    }
+}
+
+/// Appends to `group` (the chunks `first..first + group.len()`) the
+/// references `(b, index)` of block b's contacts `later` whose partner j
+/// it holds, in index order.
+#[inline]
+pub(super) fn index_block(
+    b: usize,
+    later: &[LaterContact],
+    chunk: ForceBlock,
+    first: usize,
+    group: &mut [Vec<[u32; 2]>],
+) {
+    for (k, c) in later.iter().enumerate() {
+        let c = c.j as usize >> chunk.shift();
+        if let Some(list) = c.checked_sub(first).and_then(|c| group.get_mut(c)) {
+            list.push([b as u32, k as u32]);
         }
     }
 }
@@ -160,10 +174,10 @@ pub(super) struct ChunkSlices<'a> {
 }
 
 impl<'a> ChunkSlices<'a> {
-    /// The arrays cut into runs of `per_run` chunks of `chunk` spheres (the
-    /// last may be shorter).
-    fn chunks(self, per_run: usize, chunk: ForceBlock) -> impl Iterator<Item = ChunkSlices<'a>> {
-        let size = per_run * chunk.get();
+    /// The arrays cut into chunks of `chunk` spheres (the last may be
+    /// shorter).
+    fn chunks(self, chunk: ForceBlock) -> impl Iterator<Item = ChunkSlices<'a>> {
+        let size = chunk.get();
         let Self {
             ps,
             vs,
@@ -176,7 +190,7 @@ impl<'a> ChunkSlices<'a> {
         let runs = ps.chunks_mut(size).zip(vs.chunks_mut(size));
         let runs = runs.zip(ws.chunks_mut(size)).zip(ims.chunks_mut(size));
         let runs = runs.zip(p0s.chunks(size)).zip(sums.chunks_mut(size));
-        let runs = runs.zip(touched.chunks_mut(per_run));
+        let runs = runs.zip(touched.chunks_mut(1));
         runs.map(|((((((ps, vs), ws), ims), p0s), sums), touched)| Self {
             ps,
             vs,

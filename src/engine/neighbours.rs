@@ -287,6 +287,13 @@ impl ForceBlock {
     pub fn shift(self) -> u32 {
         self.0.trailing_zeros()
     }
+
+    /// Free spheres `lo..hi` of the blocks `blocks`, of `n_free` in all.
+    #[inline(always)]
+    pub fn spheres(self, blocks: std::ops::Range<usize>, n_free: usize) -> (usize, usize) {
+        let b = self.0;
+        ((blocks.start * b).min(n_free), (blocks.end * b).min(n_free))
+    }
 }
 
 impl Default for ForceBlock {

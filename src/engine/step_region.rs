@@ -23,9 +23,12 @@ use super::forces::{
     BlockSlices, ForceReport, Shared, SphereState, cut_runs, one_block, prepare_force_pass,
 };
 use super::integrator::{
-    ChunkSlices, DriftShared, IntegrationReport, StepContext, drift_chunk, drift_group, move_walls,
+    ChunkSlices, DriftShared, IntegrationReport, StepContext, drift_chunk, drift_group,
+    index_block, move_walls,
 };
-use super::neighbours::{Contact, ContactSum, HistoryPool, LaterContact, NeighbourList, Touched};
+use super::neighbours::{
+    Contact, ContactSum, ForceBlock, HistoryPool, LaterContact, NeighbourList, Touched,
+};
 use super::particles::{Bodies, Vec3};
 use super::team::{Team, wait_until};
 
@@ -73,10 +76,10 @@ pub fn forces_and_drift<L: ContactLaw>(
         None => (None, &mut [][..]),
     };
     let block = list.block;
-    let bounds = (block.get(), list.closure_bound, list.pair_span);
+    let bounds = (block, list.closure_bound, list.pair_span);
     let starts = cut_runs(
         &list.row_start,
-        (block.get(), n_free),
+        (block, n_free),
         &list.pools,
         team.threads(),
     );
@@ -292,17 +295,12 @@ impl<L: ContactLaw> Region<'_, L> {
         // SAFETY: run 0's drift was taken by this call, so is its scratch.
         let incoming = unsafe { self.arrays.incoming(run.clone()) };
         incoming.iter_mut().for_each(Vec::clear);
-        let shift = self.drift.chunk.shift();
         for b in run {
             assert!(self.evaluate(b, forces), "block {b} taken twice");
             // SAFETY: chunk b is this call's, and blocks 0..=b have their
             // forces (from this thread).
             let (spheres, later) = unsafe { self.arrays.chunks(b..b + 1, self.build_position) };
-            for (k, c) in later[b].iter().enumerate() {
-                if let Some(list) = incoming.get_mut(c.j as usize >> shift) {
-                    list.push([b as u32, k as u32]);
-                }
-            }
+            index_block(b, &later[b], self.drift.chunk, 0, incoming);
             let shared = DriftShared {
                 later,
                 ..self.drift
@@ -382,7 +380,7 @@ struct Arrays<'a> {
     n_blocks: usize,
     row_start: &'a [u32],
     /// Free spheres per block.
-    block: usize,
+    block: ForceBlock,
     _borrows: PhantomData<&'a mut ()>,
 }
 
@@ -403,7 +401,7 @@ struct ListParts<'a> {
     later: &'a mut [Vec<LaterContact>],
     incoming: &'a mut [Vec<[u32; 2]>],
     row_start: &'a [u32],
-    block: usize,
+    block: ForceBlock,
 }
 
 impl<'a> ListParts<'a> {
@@ -414,7 +412,7 @@ impl<'a> ListParts<'a> {
         floor_history: &'a mut [ContactHistory],
         incoming: &'a mut [Vec<[u32; 2]>],
     ) -> (Self, &'a [u32]) {
-        let block = list.block.get();
+        let block = list.block;
         let NeighbourList {
             partner,
             slot,
@@ -457,7 +455,7 @@ impl<'a> Arrays<'a> {
         let n_all = position.len();
         let n_blocks = list.contacts.len();
         assert!(velocity.len() == n_all && spin.len() == n_all && image.len() == n_all);
-        assert!(list.pools.len() == n_blocks && n_free.div_ceil(list.block) == n_blocks);
+        assert!(list.pools.len() == n_blocks && n_free.div_ceil(list.block.get()) == n_blocks);
         assert!(list.later.len() == n_blocks && list.touched.len() == n_blocks);
         assert!(list.incoming.len() == n_blocks && list.sums.len() == n_free);
         assert!(list.slot.len() == list.row_start[n_free] as usize && list.apart.len() == n_free);
@@ -488,11 +486,7 @@ impl<'a> Arrays<'a> {
 
     /// Free spheres `lo..hi` of the blocks `blocks`.
     fn spheres(&self, blocks: std::ops::Range<usize>) -> (usize, usize) {
-        let b = self.block;
-        (
-            (blocks.start * b).min(self.n_free),
-            (blocks.end * b).min(self.n_free),
-        )
+        self.block.spheres(blocks, self.n_free)
     }
 
     /// Block b's outputs.
