@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Instructions per timed step (reproducible on a shared machine): runs
 # `granular bench ARGS...` under callgrind, counting only inside timed_step.
+# Valgrind has no AVX-512, so the engine runs its 4-lane (AVX) path here.
 # Usage: bench/callgrind.sh BIN STEPS ARGS...   (prints Ir / step)
 set -euo pipefail
 bin=$1; steps=$2; shift 2

@@ -232,16 +232,20 @@ fn steps_without_contact_records_give_the_same_state() {
     }
 }
 
-/// The contact laws in SSE2's two lanes and in AVX's four give the same
-/// states, Walton–Braun and linear, in the dense annulus (floor contacts
-/// in mixed groups, groups cut short at each block's end). Where the CPU
-/// lacks AVX there is one width and nothing to compare.
+/// The contact laws in SSE2's two lanes, AVX's four and AVX-512's eight
+/// give the same states, Walton–Braun and linear, in the dense annulus
+/// (floor contacts in mixed groups, groups cut short at each block's end).
+/// Where the CPU lacks AVX there is one width and nothing to compare.
 #[test]
-fn two_and_four_lanes_give_the_same_state() {
-    let Ok(four) = LaneWidth::new(4) else {
+fn two_four_and_eight_lanes_give_the_same_state() {
+    let wider: Vec<LaneWidth> = [4, 8]
+        .into_iter()
+        .filter_map(|n| LaneWidth::new(n).ok())
+        .collect();
+    if wider.is_empty() {
         eprintln!("no AVX on this CPU: only 2 lanes run");
         return;
-    };
+    }
     for model in ["\"walton_braun\"", "\"linear\""] {
         let s = short_annulus(&[format!("contact.model={model}")]);
         let run = |lanes: LaneWidth| {
@@ -253,10 +257,14 @@ fn two_and_four_lanes_give_the_same_state() {
                 state_bits(&sim)
             })
         };
-        assert_eq!(
-            run(LaneWidth::TWO),
-            run(four),
-            "{model}: 2 and 4 lanes differ"
-        );
+        let two = run(LaneWidth::TWO);
+        for &lanes in &wider {
+            assert_eq!(
+                two,
+                run(lanes),
+                "{model}: 2 and {} lanes differ",
+                lanes.lanes()
+            );
+        }
     }
 }

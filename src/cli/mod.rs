@@ -200,8 +200,8 @@ pub struct BenchArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
-    /// Contacts per SIMD evaluation of the law: 2 (SSE2) or 4 (AVX); the
-    /// bits are the same (default: the widest this CPU runs).
+    /// Contacts per SIMD evaluation of the law: 2 (SSE2), 4 (AVX) or 8
+    /// (AVX-512); the bits are the same (default: the widest this CPU runs).
     #[arg(long)]
     pub lanes: Option<usize>,
     /// Simulated seconds of untimed warm-up after packing.

@@ -177,6 +177,25 @@ impl<'a> SphereState<'a> {
     fn radius(&self, j: usize) -> f64 {
         self.radius[j]
     }
+
+    /// Radius, velocity and spin of sphere `j` of a queued contact,
+    /// unchecked ([`Waiting`]'s rule: the pair loop checked its indices).
+    ///
+    /// # Safety
+    /// `j` is below the sphere count.
+    #[inline(always)]
+    unsafe fn queued(&self, j: usize) -> (f64, &Vec3, &Vec3) {
+        debug_assert!(j < self.radius.len(), "sphere {j} out of range");
+        // SAFETY: in range (the caller's promise), and not written while
+        // the block reads it.
+        unsafe {
+            (
+                *self.radius.get_unchecked(j),
+                &*self.velocity.add(j),
+                &*self.spin.add(j),
+            )
+        }
+    }
 }
 
 /// What every block reads.
@@ -315,6 +334,29 @@ pub(super) fn cut_runs(
 
 /// [`block_forces`] of a single block.
 pub(super) fn one_block<L: ContactLaw>(s: &Shared<L>, b: BlockSlices) -> ForceReport {
+    #[cfg(target_arch = "x86_64")]
+    if s.lanes.lanes() >= 4 {
+        // SAFETY: a width of 4 or 8 is made only where the CPU has AVX
+        // (`LaneWidth::new`).
+        return unsafe { one_block_avx(s, b) };
+    }
+    one_block_baseline(s, b)
+}
+
+/// [`one_block_baseline`] compiled for AVX (three-operand forms: fewer
+/// register copies; no fused multiply-adds, so the same bits).
+///
+/// # Safety
+/// The CPU has AVX.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+#[inline(never)]
+unsafe fn one_block_avx<L: ContactLaw>(s: &Shared<L>, b: BlockSlices) -> ForceReport {
+    one_block_baseline(s, b)
+}
+
+#[inline(always)]
+fn one_block_baseline<L: ContactLaw>(s: &Shared<L>, b: BlockSlices) -> ForceReport {
     if s.domain.wrapped_image().y_periodic() {
         block_forces::<L, true>(s, b)
     } else {
@@ -342,6 +384,11 @@ enum Geometry {
 
 /// A touching contact whose kinematics and law are evaluated with the
 /// rest of its batch. Small (a few words): it is copied by value.
+///
+/// Rule (the lane gathers read its spheres unchecked): made only by
+/// [`pair_contact`] and [`floor_contact`], with i a sphere of the block
+/// and, for a pair, j a partner whose position the pair loop has read
+/// (checked against the sphere count).
 #[derive(Clone, Copy)]
 struct Waiting {
     geometry: Geometry,
@@ -415,12 +462,26 @@ impl BlockOut<'_> {
     #[inline(never)]
     fn flush<L: ContactLaw>(&mut self, s: &Shared<L>) {
         #[cfg(target_arch = "x86_64")]
-        if s.lanes.lanes() == 4 {
+        match s.lanes.lanes() {
             // SAFETY: a width of 4 is made only where the CPU has AVX
             // (`LaneWidth::new`).
-            return unsafe { self.flush_avx(s) };
+            4 => return unsafe { self.flush_avx(s) },
+            // SAFETY: a width of 8 only where it has AVX-512F and DQ.
+            8 => return unsafe { self.flush_avx512(s) },
+            _ => {}
         }
         self.flush_lanes::<L, f64x2>(s);
+    }
+
+    /// [`Self::flush_lanes`] in AVX-512's eight lanes.
+    ///
+    /// # Safety
+    /// The CPU has AVX, AVX-512F and AVX-512DQ.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx,avx512f,avx512dq")]
+    #[inline(never)]
+    unsafe fn flush_avx512<L: ContactLaw>(&mut self, s: &Shared<L>) {
+        self.flush_lanes::<L, super::contact::lanes_avx512::F64x8>(s);
     }
 
     /// [`Self::flush_lanes`] in AVX's four lanes, compiled for AVX.
@@ -459,6 +520,14 @@ impl BlockOut<'_> {
                 // cell most blocks end on one contact.
                 let w = [rest[0], last];
                 self.evaluate_lanes::<L, f64x2>(s, &w, rest.len());
+            } else if T::N > 4 && rest.len() <= 4 {
+                // Four for a rest that fits them (eight lanes run only
+                // where AVX does).
+                #[cfg(target_arch = "x86_64")]
+                {
+                    let w = std::array::from_fn::<_, 4, _>(|l| *rest.get(l).unwrap_or(&last));
+                    self.evaluate_lanes::<L, super::contact::lanes_avx::F64x4>(s, &w, rest.len());
+                }
             } else {
                 let w = T::array_from_fn(|l| *rest.get(l).unwrap_or(&last));
                 self.evaluate_lanes::<L, T>(s, w.as_ref(), rest.len());
@@ -570,30 +639,29 @@ impl<L> Shared<'_, L> {
     /// lane, gathered field by field.
     #[inline(always)]
     fn lane_pairs<T: Lane>(&self, w: &[Waiting]) -> LanePairs<T> {
+        debug_assert!(w.iter().all(|q| matches!(q.geometry, Geometry::Pair(_))));
         let b = self.bodies;
         let i = |l: usize| w[l].ids.0 as usize;
         let j = |l: usize| w[l].ids.1 as usize;
+        // SAFETY: `Waiting`'s rule: a queued pair's i and j were checked
+        // when the pair loop queued it.
+        let si = |l: usize| unsafe { b.queued(i(l)) };
+        let sj = |l: usize| unsafe { b.queued(j(l)) };
         const NO_IMAGE: Vec3 = Vec3::new(0.0, 0.0, 0.0);
         // j's velocity read in place unless a sliding image shifts it.
         let vj = if self.domain.sliding.is_active() {
             LaneVec3::from_fn(|l| self.velocity_j(i(l), j(l)))
         } else {
-            LaneVec3::gather(|l| b.velocity(j(l)))
+            LaneVec3::gather(|l| sj(l).1)
         };
         LanePairs {
             d: LaneVec3::gather(|l| match &w[l].geometry {
                 Geometry::Pair(d) => d,
                 Geometry::Floor(_) => &NO_IMAGE,
             }),
-            radius: [
-                T::from_fn(|l| b.radius(i(l))),
-                T::from_fn(|l| b.radius(j(l))),
-            ],
-            velocity: [LaneVec3::gather(|l| b.velocity(i(l))), vj],
-            angular_velocity: [
-                LaneVec3::gather(|l| b.spin(i(l))),
-                LaneVec3::gather(|l| b.spin(j(l))),
-            ],
+            radius: [T::from_fn(|l| si(l).0), T::from_fn(|l| sj(l).0)],
+            velocity: [LaneVec3::gather(|l| si(l).1), vj],
+            angular_velocity: [LaneVec3::gather(|l| si(l).2), LaneVec3::gather(|l| sj(l).2)],
         }
     }
 
@@ -633,6 +701,7 @@ impl<L> Shared<'_, L> {
 /// pairs are queued ([`pair_contact`]) and their laws run in batches.
 /// `Y_PERIODIC`: whether the cell is periodic in y (the minimum image then
 /// has a y step).
+#[inline(always)]
 fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
     s: &Shared<L>,
     b: BlockSlices,

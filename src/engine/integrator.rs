@@ -208,6 +208,38 @@ impl<'a> ChunkSlices<'a> {
 /// contacts with its spheres as partner j (in that order).
 pub(super) fn drift_chunk(
     chunk: usize,
+    spheres: ChunkSlices,
+    from_partners: &[[u32; 2]],
+    shared: &DriftShared,
+) -> IntegrationReport {
+    #[cfg(target_arch = "x86_64")]
+    if crate::engine::contact::lanes_avx::available() {
+        // SAFETY: the CPU has AVX.
+        return unsafe { drift_chunk_avx(chunk, spheres, from_partners, shared) };
+    }
+    drift_chunk_baseline(chunk, spheres, from_partners, shared)
+}
+
+/// [`drift_chunk_baseline`] compiled for AVX (three-operand forms; no
+/// fused multiply-adds, so the same bits).
+///
+/// # Safety
+/// The CPU has AVX.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+#[inline(never)]
+unsafe fn drift_chunk_avx(
+    chunk: usize,
+    spheres: ChunkSlices,
+    from_partners: &[[u32; 2]],
+    shared: &DriftShared,
+) -> IntegrationReport {
+    drift_chunk_baseline(chunk, spheres, from_partners, shared)
+}
+
+#[inline(always)]
+fn drift_chunk_baseline(
+    chunk: usize,
     ChunkSlices {
         ps,
         vs,

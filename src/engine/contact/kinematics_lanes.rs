@@ -146,4 +146,12 @@ mod tests {
             lanes_give_the_scalar_kinematics_bits::<crate::engine::contact::lanes_avx::F64x4>();
         }
     }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn eight_lanes_give_the_scalar_kinematics_bits() {
+        if crate::engine::contact::lanes_avx512::available() {
+            lanes_give_the_scalar_kinematics_bits::<crate::engine::contact::lanes_avx512::F64x8>();
+        }
+    }
 }

@@ -1,6 +1,7 @@
 //! Contacts in the lanes of a SIMD register, for the laws'
 //! `contact_forces_lanes`: two in SSE2's `wide::f64x2` (baseline x86-64),
-//! four in AVX's [`F64x4`](super::lanes_avx::F64x4) where the CPU has it.
+//! four in AVX's [`F64x4`](super::lanes_avx::F64x4) and eight in
+//! AVX-512's [`F64x8`](super::lanes_avx512::F64x8) where the CPU has them.
 //! Each operation is the scalar one per lane, in nalgebra's order, so a lane
 //! gives the scalar code's bits whatever the width.
 
@@ -12,8 +13,8 @@ use super::{ContactHistory, ContactKinematics};
 use crate::engine::particles::Vec3;
 
 /// How many contacts the force pass's laws evaluate at once: 2 (SSE2, any
-/// x86-64) or 4 (AVX, where this CPU has it). Every width gives the same
-/// bits; only the speed differs.
+/// x86-64), 4 (AVX, where this CPU has it) or 8 (AVX-512F and DQ). Every
+/// width gives the same bits; only the speed differs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct LaneWidth(usize);
 
@@ -21,9 +22,10 @@ impl LaneWidth {
     /// Two lanes (SSE2).
     pub const TWO: Self = Self(2);
 
-    /// The widest this CPU runs.
+    /// The widest this CPU runs (8 over 4: 1.05–1.17× the dense
+    /// annulus's steps with Walton–Braun, BENCHMARKS.md session 25).
     pub fn fastest() -> Self {
-        Self::new(4).unwrap_or(Self::TWO)
+        Self::new(8).or(Self::new(4)).unwrap_or(Self::TWO)
     }
 
     /// `lanes` contacts at once, if this CPU runs that width.
@@ -32,8 +34,17 @@ impl LaneWidth {
             2 => Ok(Self::TWO),
             4 if super::lanes_avx::available() => Ok(Self(4)),
             4 => Err("4 lanes need AVX, which this CPU lacks; allowed: 2".into()),
+            8 if super::lanes_avx512::available() => Ok(Self(8)),
+            8 => Err(format!(
+                "8 lanes need AVX-512F and DQ, which this CPU lacks; allowed: {}",
+                if super::lanes_avx::available() {
+                    "2, 4"
+                } else {
+                    "2"
+                }
+            )),
             _ => Err(format!(
-                "{lanes} lanes: allowed are 2 and 4 (4 where the CPU has AVX)"
+                "{lanes} lanes: allowed are 2, 4 (where the CPU has AVX) and 8 (AVX-512F and DQ)"
             )),
         }
     }
@@ -49,6 +60,40 @@ impl Default for LaneWidth {
         Self::fastest()
     }
 }
+
+/// The five ordered, quiet compares of an x86 [`Lane`] impl, from the
+/// impl's module's `compare::<PREDICATE>(a, b)` (all-ones or all-zero lanes).
+#[cfg(target_arch = "x86_64")]
+macro_rules! ordered_compares {
+    () => {
+        #[inline(always)]
+        fn cmp_ge(self, o: Self) -> Self {
+            compare::<_CMP_GE_OQ>(self, o)
+        }
+
+        #[inline(always)]
+        fn cmp_gt(self, o: Self) -> Self {
+            compare::<_CMP_GT_OQ>(self, o)
+        }
+
+        #[inline(always)]
+        fn cmp_lt(self, o: Self) -> Self {
+            compare::<_CMP_LT_OQ>(self, o)
+        }
+
+        #[inline(always)]
+        fn cmp_le(self, o: Self) -> Self {
+            compare::<_CMP_LE_OQ>(self, o)
+        }
+
+        #[inline(always)]
+        fn cmp_eq(self, o: Self) -> Self {
+            compare::<_CMP_EQ_OQ>(self, o)
+        }
+    };
+}
+#[cfg(target_arch = "x86_64")]
+pub(super) use ordered_compares;
 
 /// One contact quantity in each of `N` lanes. Compares give all-ones or
 /// all-zero lanes, and `blend` takes a lane of `t` where the mask is set.
@@ -453,6 +498,66 @@ pub(super) mod check {
         lanes_match_scalar::<wide::f64x2, _, _>(law, rng, &case, groups);
         if super::super::lanes_avx::available() {
             lanes_match_scalar::<super::super::lanes_avx::F64x4, _, _>(law, rng, &case, groups);
+        }
+        #[cfg(target_arch = "x86_64")]
+        if super::super::lanes_avx512::available() {
+            lanes_match_scalar::<super::super::lanes_avx512::F64x8, _, _>(law, rng, &case, groups);
+        }
+    }
+
+    /// Each operation of `T`'s lanes against SSE2's two, on values that
+    /// include ±0, NaN, infinities and subnormals (`T::N` even).
+    pub fn ops_give_the_bits_of_two<T: Lane>() {
+        use wide::f64x2;
+        let v = [
+            1.5,
+            -0.0,
+            0.0,
+            f64::NAN,
+            f64::INFINITY,
+            -2.25e-310,
+            3.0,
+            -7.0e10,
+            f64::NEG_INFINITY,
+        ];
+        let wide = |i: usize| T::from_fn(|l| v[(i + l) % v.len()]);
+        let two = |i: usize, h: usize| f64x2::from_fn(|l| v[(i + 2 * h + l) % v.len()]);
+        type Op<T> = fn(T, T) -> T;
+        let ops: [(Op<T>, Op<f64x2>); 11] = [
+            (|a, b| a + b, |a, b| a + b),
+            (|a, b| a - b, |a, b| a - b),
+            (|a, b| a * b, |a, b| a * b),
+            (|a, b| a / b, |a, b| a / b),
+            (|a, b| a.cmp_ge(b), |a, b| a.cmp_ge(b)),
+            (|a, b| a.cmp_gt(b), |a, b| a.cmp_gt(b)),
+            (|a, b| a.cmp_lt(b), |a, b| a.cmp_lt(b)),
+            (|a, b| a.cmp_le(b), |a, b| a.cmp_le(b)),
+            (|a, b| a.cmp_eq(b), |a, b| a.cmp_eq(b)),
+            (
+                |a, b| a.cmp_gt(b).blend(a, b),
+                |a, b| a.cmp_gt(b).blend(a, b),
+            ),
+            (
+                |a, b| (a ^ b).sqrt() | a.abs(),
+                |a, b| (a ^ b).sqrt() | a.abs(),
+            ),
+        ];
+        for i in 0..v.len() {
+            for j in 0..v.len() {
+                for (k, (op, op2)) in ops.iter().enumerate() {
+                    let r = op(wide(i), wide(j));
+                    for h in 0..T::N / 2 {
+                        let r2 = op2(two(i, h), two(j, h));
+                        for l in 0..2 {
+                            let (a, b) = (r.lane(2 * h + l), r2.lane(l));
+                            assert_eq!(a.to_bits(), b.to_bits(), "op {k} at {i}, {j}");
+                        }
+                    }
+                }
+                let m = wide(i).cmp_ge(wide(j));
+                let bits = (0..T::N).map(|l| u32::from(m.lane(l).to_bits() >> 63 == 1) << l);
+                assert_eq!(m.mask_bits(), bits.sum::<u32>());
+            }
         }
     }
 

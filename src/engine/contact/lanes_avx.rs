@@ -126,30 +126,7 @@ impl Lane for F64x4 {
         Self(unsafe { _mm256_andnot_pd(Self::splat(-0.0).0, self.0) })
     }
 
-    #[inline(always)]
-    fn cmp_ge(self, o: Self) -> Self {
-        compare::<_CMP_GE_OQ>(self, o)
-    }
-
-    #[inline(always)]
-    fn cmp_gt(self, o: Self) -> Self {
-        compare::<_CMP_GT_OQ>(self, o)
-    }
-
-    #[inline(always)]
-    fn cmp_lt(self, o: Self) -> Self {
-        compare::<_CMP_LT_OQ>(self, o)
-    }
-
-    #[inline(always)]
-    fn cmp_le(self, o: Self) -> Self {
-        compare::<_CMP_LE_OQ>(self, o)
-    }
-
-    #[inline(always)]
-    fn cmp_eq(self, o: Self) -> Self {
-        compare::<_CMP_EQ_OQ>(self, o)
-    }
+    super::lanes::ordered_compares!();
 
     /// By the mask's sign bits (a compare's lanes are all ones or all zeros).
     #[inline(always)]
@@ -168,64 +145,14 @@ impl Lane for F64x4 {
 #[cfg(all(test, target_arch = "x86_64"))]
 mod tests {
     use super::*;
-    use wide::f64x2;
 
-    /// Each operation of the four lanes against SSE2's two, on values
-    /// that include ±0, NaN, infinities and subnormals.
+    /// Each operation of the four lanes against SSE2's two.
     #[test]
     fn four_lanes_give_the_bits_of_two() {
         if !available() {
+            eprintln!("no AVX on this CPU: the four lanes are not checked");
             return;
         }
-        let v = [
-            1.5,
-            -0.0,
-            0.0,
-            f64::NAN,
-            f64::INFINITY,
-            -2.25e-310,
-            3.0,
-            -7.0e10,
-        ];
-        let four = |i: usize| F64x4::from_fn(|l| v[(i + l) % v.len()]);
-        let two = |i: usize, h: usize| f64x2::from_fn(|l| v[(i + 2 * h + l) % v.len()]);
-        type Op4 = fn(F64x4, F64x4) -> F64x4;
-        type Op2 = fn(f64x2, f64x2) -> f64x2;
-        let ops: [(Op4, Op2); 11] = [
-            (|a, b| a + b, |a, b| a + b),
-            (|a, b| a - b, |a, b| a - b),
-            (|a, b| a * b, |a, b| a * b),
-            (|a, b| a / b, |a, b| a / b),
-            (|a, b| a.cmp_ge(b), |a, b| a.cmp_ge(b)),
-            (|a, b| a.cmp_gt(b), |a, b| a.cmp_gt(b)),
-            (|a, b| a.cmp_lt(b), |a, b| a.cmp_lt(b)),
-            (|a, b| a.cmp_le(b), |a, b| a.cmp_le(b)),
-            (|a, b| a.cmp_eq(b), |a, b| a.cmp_eq(b)),
-            (
-                |a, b| a.cmp_gt(b).blend(a, b),
-                |a, b| a.cmp_gt(b).blend(a, b),
-            ),
-            (
-                |a, b| (a ^ b).sqrt() | a.abs(),
-                |a, b| (a ^ b).sqrt() | a.abs(),
-            ),
-        ];
-        for i in 0..v.len() {
-            for j in 0..v.len() {
-                for (k, (op4, op2)) in ops.iter().enumerate() {
-                    let r4 = op4(four(i), four(j));
-                    for h in 0..2 {
-                        let r2 = op2(two(i, h), two(j, h));
-                        for l in 0..2 {
-                            let (a, b) = (r4.lane(2 * h + l), r2.lane(l));
-                            assert_eq!(a.to_bits(), b.to_bits(), "op {k} at {i}, {j}");
-                        }
-                    }
-                }
-                let m = four(i).cmp_ge(four(j));
-                let bits = (0..4).map(|l| u32::from(m.lane(l).to_bits() >> 63 == 1) << l);
-                assert_eq!(m.mask_bits(), bits.sum::<u32>());
-            }
-        }
+        super::super::lanes::check::ops_give_the_bits_of_two::<F64x4>();
     }
 }

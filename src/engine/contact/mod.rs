@@ -8,6 +8,7 @@ pub mod cube_root;
 pub mod kinematics_lanes;
 pub mod lanes;
 pub mod lanes_avx;
+pub mod lanes_avx512;
 pub mod linear;
 mod linear_lanes;
 pub mod walton_braun;
