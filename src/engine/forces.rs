@@ -519,19 +519,21 @@ impl BlockOut<'_> {
                 // Two lanes (the same bits) for a short rest: in a dilute
                 // cell most blocks end on one contact.
                 let w = [rest[0], last];
-                self.evaluate_lanes::<L, f64x2>(s, &w, rest.len());
-            } else if T::N > 4 && rest.len() <= 4 {
-                // Four for a rest that fits them (eight lanes run only
-                // where AVX does).
-                #[cfg(target_arch = "x86_64")]
-                {
-                    let w = std::array::from_fn::<_, 4, _>(|l| *rest.get(l).unwrap_or(&last));
-                    self.evaluate_lanes::<L, super::contact::lanes_avx::F64x4>(s, &w, rest.len());
-                }
-            } else {
-                let w = T::array_from_fn(|l| *rest.get(l).unwrap_or(&last));
-                self.evaluate_lanes::<L, T>(s, w.as_ref(), rest.len());
+                return self.evaluate_lanes::<L, f64x2>(s, &w, rest.len());
             }
+            // Four for a rest that fits them (eight lanes run only where
+            // AVX does).
+            #[cfg(target_arch = "x86_64")]
+            if T::N > 4 && rest.len() <= 4 {
+                let w = std::array::from_fn::<_, 4, _>(|l| *rest.get(l).unwrap_or(&last));
+                return self.evaluate_lanes::<L, super::contact::lanes_avx::F64x4>(
+                    s,
+                    &w,
+                    rest.len(),
+                );
+            }
+            let w = T::array_from_fn(|l| *rest.get(l).unwrap_or(&last));
+            self.evaluate_lanes::<L, T>(s, w.as_ref(), rest.len());
         }
     }
 

@@ -159,6 +159,9 @@ pub(super) struct DriftShared<'a> {
     pub ctx: &'a StepContext<'a>,
     /// Spheres per chunk (the force block).
     pub chunk: ForceBlock,
+    /// Whether the drift runs its AVX build: only where the CPU has AVX
+    /// (the force pass's lane width is 4 or more).
+    pub avx: bool,
 }
 
 /// The state arrays of one drift chunk (or a run of them).
@@ -213,8 +216,9 @@ pub(super) fn drift_chunk(
     shared: &DriftShared,
 ) -> IntegrationReport {
     #[cfg(target_arch = "x86_64")]
-    if crate::engine::contact::lanes_avx::available() {
-        // SAFETY: the CPU has AVX.
+    if shared.avx {
+        // SAFETY: the CPU has AVX (a lane width of 4 or more is made only
+        // where it does).
         return unsafe { drift_chunk_avx(chunk, spheres, from_partners, shared) };
     }
     drift_chunk_baseline(chunk, spheres, from_partners, shared)
