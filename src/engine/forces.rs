@@ -335,9 +335,8 @@ pub(super) fn cut_runs(
 /// [`block_forces`] of a single block.
 pub(super) fn one_block<L: ContactLaw>(s: &Shared<L>, b: BlockSlices) -> ForceReport {
     #[cfg(target_arch = "x86_64")]
-    if s.lanes.lanes() >= 4 {
-        // SAFETY: a width of 4 or 8 is made only where the CPU has AVX
-        // (`LaneWidth::new`).
+    if s.lanes.avx() {
+        // SAFETY: the CPU has AVX (`LaneWidth::avx`).
         return unsafe { one_block_avx(s, b) };
     }
     one_block_baseline(s, b)

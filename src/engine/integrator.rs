@@ -159,8 +159,8 @@ pub(super) struct DriftShared<'a> {
     pub ctx: &'a StepContext<'a>,
     /// Spheres per chunk (the force block).
     pub chunk: ForceBlock,
-    /// Whether the drift runs its AVX build: only where the CPU has AVX
-    /// (the force pass's lane width is 4 or more).
+    /// Whether the drift runs its AVX build: the force pass's
+    /// [`LaneWidth::avx`](super::contact::lanes::LaneWidth::avx).
     pub avx: bool,
 }
 
@@ -217,8 +217,7 @@ pub(super) fn drift_chunk(
 ) -> IntegrationReport {
     #[cfg(target_arch = "x86_64")]
     if shared.avx {
-        // SAFETY: the CPU has AVX (a lane width of 4 or more is made only
-        // where it does).
+        // SAFETY: the CPU has AVX (`LaneWidth::avx`).
         return unsafe { drift_chunk_avx(chunk, spheres, from_partners, shared) };
     }
     drift_chunk_baseline(chunk, spheres, from_partners, shared)

@@ -121,7 +121,7 @@ pub fn forces_and_drift<L: ContactLaw>(
         measure_displacement: inputs.measure_displacement,
         ctx: &inputs.drift,
         chunk: block,
-        avx: inputs.lanes_records.0.lanes() >= 4,
+        avx: inputs.lanes_records.0.avx(),
     };
     let region = Region {
         board: Board::new(arrays.n_blocks, team.threads()),

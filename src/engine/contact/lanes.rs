@@ -53,6 +53,12 @@ impl LaneWidth {
     pub fn lanes(self) -> usize {
         self.0
     }
+
+    /// Whether the CPU has AVX: a width of 4 or 8 is made only where it
+    /// does ([`Self::new`]), so the code compiled for AVX may run.
+    pub fn avx(self) -> bool {
+        self.0 >= 4
+    }
 }
 
 impl Default for LaneWidth {
