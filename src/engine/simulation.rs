@@ -292,7 +292,7 @@ impl Simulation {
     /// Advances one time step (its parallel phases on this thread's
     /// [`Team`] for the current rayon pool's width).
     pub fn step(&mut self) -> Result<(), Instability> {
-        with_team(|team| self.step_on(team, true))
+        with_team(|team| self.step_on_team(team, true))
     }
 
     /// [`Self::step`], writing the contact records or not: without them
@@ -300,16 +300,12 @@ impl Simulation {
     /// step) for the steps between a run's observations. The same motion,
     /// bit for bit; the dense annulus saves ~25 instructions a contact.
     pub fn step_with_records(&mut self, records: bool) -> Result<(), Instability> {
-        with_team(|team| self.step_on(team, records))
+        with_team(|team| self.step_on_team(team, records))
     }
 
     /// [`Self::step_with_records`] on `team`, of any width (more threads
     /// than cores included: the state is the same bits).
     pub fn step_on_team(&mut self, team: &Team, records: bool) -> Result<(), Instability> {
-        self.step_on(team, records)
-    }
-
-    fn step_on(&mut self, team: &Team, records: bool) -> Result<(), Instability> {
         let mut laps = Laps::start();
         if self.needs_rebuild {
             self.rebuild_neighbours();
