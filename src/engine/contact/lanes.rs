@@ -141,6 +141,18 @@ pub trait Lane:
     /// Bit `l` set where lane `l`'s sign bit is (a mask's set lanes).
     fn mask_bits(self) -> u32;
 
+    /// The x, y and z of `*v(l)` in lanes (SSE2: field by field; AVX and
+    /// AVX-512: each three-vector in one load, then a transpose). Pure
+    /// data movement: the same bits at every width.
+    #[inline(always)]
+    fn gather3<'a>(v: impl Fn(usize) -> &'a Vec3) -> [Self; 3] {
+        [
+            Self::from_fn(|l| v(l).x),
+            Self::from_fn(|l| v(l).y),
+            Self::from_fn(|l| v(l).z),
+        ]
+    }
+
     /// `[f(0), f(1), ..]`, called in lane order.
     #[inline(always)]
     fn array_from_fn<U: Copy>(f: impl Fn(usize) -> U) -> Self::Array<U> {
@@ -238,11 +250,8 @@ impl<T: Lane> LaneVec3<T> {
     /// Lane `l` is `*f(l)`, read in place (`f` an address: no copy).
     #[inline(always)]
     pub fn gather<'a>(f: impl Fn(usize) -> &'a Vec3) -> Self {
-        Self {
-            x: T::from_fn(|l| f(l).x),
-            y: T::from_fn(|l| f(l).y),
-            z: T::from_fn(|l| f(l).z),
-        }
+        let [x, y, z] = T::gather3(f);
+        Self { x, y, z }
     }
 
     pub const ZERO: Self = Self {
@@ -563,6 +572,43 @@ pub(super) mod check {
                 let m = wide(i).cmp_ge(wide(j));
                 let bits = (0..T::N).map(|l| u32::from(m.lane(l).to_bits() >> 63 == 1) << l);
                 assert_eq!(m.mask_bits(), bits.sum::<u32>());
+            }
+        }
+        gather3_moves_the_bits::<T>(&v);
+    }
+
+    /// [`Lane::gather3`] against the field-by-field gather: three-vectors
+    /// from `v` (signed zeros, NaN, subnormals), one per lane, in scattered
+    /// order, the array's last element included (the loads stop at its z).
+    fn gather3_moves_the_bits<T: Lane>(v: &[f64]) {
+        let vecs: Vec<Vec3> = (0..2 * v.len())
+            .map(|k| {
+                Vec3::new(
+                    v[k % v.len()],
+                    v[(k / 2 + 3) % v.len()],
+                    v[(k / 3 + 5) % v.len()],
+                )
+            })
+            .collect();
+        let last = vecs.len() - 1;
+        for start in 0..vecs.len() {
+            let pick = |l: usize| {
+                if l == 1 {
+                    last
+                } else {
+                    (start + 5 * l) % vecs.len()
+                }
+            };
+            let lanes = T::gather3(|l| &vecs[pick(l)]);
+            for (a, lanes) in lanes.iter().enumerate() {
+                for l in 0..T::N {
+                    let want = vecs[pick(l)][a];
+                    assert_eq!(
+                        lanes.lane(l).to_bits(),
+                        want.to_bits(),
+                        "axis {a}, lane {l}"
+                    );
+                }
             }
         }
     }

@@ -14,6 +14,7 @@ use std::arch::x86_64::*;
 use std::ops::{Add, BitAnd, BitOr, BitXor, Div, Mul, Sub};
 
 use super::lanes::Lane;
+use crate::engine::particles::Vec3;
 
 /// Whether this CPU runs [`F64x4`] (AVX), detected once.
 #[inline]
@@ -94,6 +95,27 @@ impl Lane for F64x4 {
     fn from_fn(mut f: impl FnMut(usize) -> f64) -> Self {
         let (a, b, c) = (f(0), f(1), f(2));
         Self::from_array([a, b, c, f(3)])
+    }
+
+    /// Each `v(l)` in one masked load (x, y, z; no read past its end),
+    /// then a 4 x 4 transpose.
+    #[inline(always)]
+    fn gather3<'a>(v: impl Fn(usize) -> &'a Vec3) -> [Self; 3] {
+        // SAFETY: AVX is available (module doc); each load reads the three
+        // f64 of a live `Vec3` (`[f64; 3]` in memory), the fourth masked.
+        unsafe {
+            let xyz = _mm256_set_epi64x(0, -1, -1, -1);
+            let row = |l: usize| _mm256_maskload_pd(v(l).as_ptr(), xyz);
+            let (r0, r1, r2, r3) = (row(0), row(1), row(2), row(3));
+            // x0 x1 z0 z1 | y0 y1 0 0 | x2 x3 z2 z3 | y2 y3 0 0
+            let (a, b) = (_mm256_unpacklo_pd(r0, r1), _mm256_unpackhi_pd(r0, r1));
+            let (c, d) = (_mm256_unpacklo_pd(r2, r3), _mm256_unpackhi_pd(r2, r3));
+            [
+                Self(_mm256_permute2f128_pd::<0x20>(a, c)),
+                Self(_mm256_permute2f128_pd::<0x20>(b, d)),
+                Self(_mm256_permute2f128_pd::<0x31>(a, c)),
+            ]
+        }
     }
 
     #[inline(always)]

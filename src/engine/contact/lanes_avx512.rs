@@ -15,6 +15,7 @@ use std::arch::x86_64::*;
 use std::ops::{Add, BitAnd, BitOr, BitXor, Div, Mul, Sub};
 
 use super::lanes::Lane;
+use crate::engine::particles::Vec3;
 
 /// Whether this CPU runs [`F64x8`] (AVX-512F and DQ), detected once.
 #[inline]
@@ -118,6 +119,33 @@ impl Lane for F64x8 {
     #[inline(always)]
     fn array<U: Copy>(u: U) -> [U; 8] {
         [u; 8]
+    }
+
+    /// Each `v(l)` in one masked load (x, y, z; no read past its end) into
+    /// the half of a register, then a transpose.
+    #[inline(always)]
+    fn gather3<'a>(v: impl Fn(usize) -> &'a Vec3) -> [Self; 3] {
+        // SAFETY: AVX-512F is available (module doc). Each load reads the
+        // three f64 of a live `Vec3` (`[f64; 3]` in memory); the second of
+        // a pair is addressed 4 f64 early with only lanes 4-6 enabled, and
+        // masked lanes are not read (nor fault).
+        unsafe {
+            let pair = |l: usize| {
+                let lo = _mm512_maskz_loadu_pd(0b0000_0111, v(l).as_ptr());
+                _mm512_mask_loadu_pd(lo, 0b0111_0000, v(l + 4).as_ptr().wrapping_sub(4))
+            };
+            let (q0, q1, q2, q3) = (pair(0), pair(1), pair(2), pair(3));
+            // x0 x1 z0 z1 x4 x5 z4 z5 | y0 y1 0 0 y4 y5 0 0 | the same for 2, 3, 6, 7
+            let (a, b) = (_mm512_unpacklo_pd(q0, q1), _mm512_unpackhi_pd(q0, q1));
+            let (c, d) = (_mm512_unpacklo_pd(q2, q3), _mm512_unpackhi_pd(q2, q3));
+            let low = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13);
+            let high = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
+            [
+                Self(_mm512_permutex2var_pd(a, low, c)),
+                Self(_mm512_permutex2var_pd(b, low, d)),
+                Self(_mm512_permutex2var_pd(a, high, c)),
+            ]
+        }
     }
 
     #[inline(always)]
