@@ -146,10 +146,13 @@ impl std::fmt::Display for BenchReport {
         if let Some(h) = self.bed_height {
             writeln!(f, "bed_height_m         {h:.6}")?;
         }
+        // The force pass and the drift share one region: the calling
+        // thread's forces come with the drift of its own blocks (all of it
+        // on one thread); the rest is the other runs' drift, walls, checks.
         let [(n, pn), (p, pp), (i, pi)] = self.phases.shares();
         writeln!(
             f,
-            "phases_s             neigh {n:.4} ({pn:.1} %)  pair {p:.4} ({pp:.1} %)  integrate {i:.4} ({pi:.1} %)"
+            "phases_s             neigh {n:.4} ({pn:.1} %)  pair+own_drift {p:.4} ({pp:.1} %)  rest {i:.4} ({pi:.1} %)"
         )?;
         if let Some([before, after]) = self.core_round_trip_ns {
             writeln!(

@@ -314,22 +314,23 @@ const SPHERE_WORK: usize = 4;
 /// them). Work is listed pairs, spheres, and the sphere pairs the blocks
 /// had in contact at the last evaluation (the histories in use; a dense
 /// bed's bottom blocks hold most of them). Which thread runs a block does
-/// not change what it computes.
+/// not change what it computes. `[before, starts]`: the work before each
+/// block (scratch), and the runs' starts (both cleared first).
 pub(super) fn cut_runs(
     row_start: &[u32],
     (block, n_free): (ForceBlock, usize),
     pools: &[HistoryPool],
     threads: usize,
-) -> Vec<usize> {
-    // Work before block c.
-    let mut before = Vec::with_capacity(pools.len() + 1);
+    [before, starts]: [&mut Vec<usize>; 2],
+) {
+    before.clear();
     before.push(0);
     for (c, pool) in pools.iter().enumerate() {
         let (lo, hi) = block.spheres(c..c + 1, n_free);
         let pairs = (row_start[hi] - row_start[lo]) as usize;
         before.push(before[c] + pairs + SPHERE_WORK * (hi - lo) + CONTACT_WORK * pool.in_use());
     }
-    even_runs(&before, threads)
+    even_runs(before, threads, starts);
 }
 
 /// [`block_forces`] of a single block.

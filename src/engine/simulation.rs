@@ -11,7 +11,7 @@ use super::neighbours::{FLOOR, ForceBlock, NeighbourList};
 use super::parameters::StepParameters;
 use super::particles::{Bodies, Vec3};
 use super::stability::{Instability, arr};
-use super::step_region::{StepInputs, forces_and_drift};
+use super::step_region::{RegionScratch, StepInputs, forces_and_drift};
 use super::team::{Team, with_team};
 
 /// The largest free-sphere displacement since the last build is measured
@@ -59,10 +59,9 @@ pub struct Simulation {
     /// build [m]: measured every [`EXACT_REACH_EVERY`] steps, else grown by
     /// `max |v| dt` per step.
     free_reach: f64,
-    /// Per drift chunk, the contacts of the current step from earlier
-    /// blocks whose partner j lies in it (scratch).
+    /// The step region's scratch (the drift's lists, the board, the runs).
     #[serde(skip)]
-    incoming: Vec<Vec<[u32; 2]>>,
+    region: RegionScratch,
     wall_shift_since_build: f64,
     /// Distance the sliding images moved since the last build [m].
     sliding_shift_since_build: f64,
@@ -103,7 +102,7 @@ impl Simulation {
             lane_width: LaneWidth::fastest(),
             build_position: Vec::new(),
             free_reach: 0.0,
-            incoming: Vec::new(),
+            region: RegionScratch::default(),
             wall_shift_since_build: 0.0,
             sliding_shift_since_build: 0.0,
             needs_rebuild: true,
@@ -380,7 +379,7 @@ impl Simulation {
             &mut self.bodies,
             &mut self.neighbours,
             floor,
-            &mut self.incoming,
+            &mut self.region,
             &inputs,
             team,
         );

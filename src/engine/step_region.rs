@@ -13,7 +13,7 @@
 
 use std::marker::PhantomData;
 use std::sync::Mutex;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Instant;
 
 use super::boundary::Domain;
@@ -54,34 +54,73 @@ pub struct StepOutcome {
     pub forces_done_at: Instant,
 }
 
+/// What a thread observed in a step's region, and when it had done its
+/// share of the force pass.
+type ThreadReport = (ForceReport, IntegrationReport, Instant);
+
+/// What the step's region keeps from step to step, so that a step
+/// allocates nothing once these have their sizes: the drift's scratch (one
+/// list per block), the board, the runs' cuts and the threads' reports. A
+/// clone starts empty (it is scratch).
+#[derive(Default)]
+pub struct RegionScratch {
+    incoming: Vec<Vec<[u32; 2]>>,
+    board: Board,
+    /// Work before each block, and where each thread's run begins.
+    runs: [Vec<usize>; 2],
+    /// Per thread index.
+    outcome: Vec<Mutex<Option<ThreadReport>>>,
+}
+
+impl Clone for RegionScratch {
+    fn clone(&self) -> Self {
+        Self::default()
+    }
+}
+
+impl std::fmt::Debug for RegionScratch {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("RegionScratch")
+    }
+}
+
 /// Evaluates every listed pair and floor contact (histories, records,
 /// contact sums; [`super::forces`]) and advances every sphere one leapfrog
 /// step ([`super::integrator`]), the walls too, in one region of `team`.
-/// `floor` is the floor's height and its histories, one per free sphere;
-/// `incoming` is the drift's scratch, one list per block.
+/// `floor` is the floor's height and its histories, one per free sphere.
 pub fn forces_and_drift<L: ContactLaw>(
     law: &L,
     bodies: &mut Bodies,
     list: &mut NeighbourList,
     floor: Option<(f64, &mut [ContactHistory])>,
-    incoming: &mut Vec<Vec<[u32; 2]>>,
+    scratch: &mut RegionScratch,
     inputs: &StepInputs,
     team: &Team,
 ) -> StepOutcome {
     let n_free = bodies.n_dynamic;
     prepare_force_pass(list, n_free, inputs.lanes_records.1);
-    incoming.resize_with(list.contact_blocks.len(), Vec::new);
+    let RegionScratch {
+        incoming,
+        board,
+        runs: [before, starts],
+        outcome,
+    } = scratch;
+    let n_blocks = list.contact_blocks.len();
+    incoming.resize_with(n_blocks, Vec::new);
+    board.reset(n_blocks, team.threads());
+    outcome.resize_with(team.threads(), || Mutex::new(None));
     let (floor_z, floor_history) = match floor {
         Some((z, history)) => (Some(z), history),
         None => (None, &mut [][..]),
     };
     let block = list.block;
     let bounds = (block, list.closure_bound, list.pair_span);
-    let starts = cut_runs(
+    cut_runs(
         &list.row_start,
         (block, n_free),
         &list.pools,
         team.threads(),
+        [before, starts],
     );
     let (parts, partner) = ListParts::split(list, floor_history, incoming);
     let row_start = parts.row_start;
@@ -124,13 +163,13 @@ pub fn forces_and_drift<L: ContactLaw>(
         avx: inputs.lanes_records.0.avx(),
     };
     let region = Region {
-        board: Board::new(arrays.n_blocks, team.threads()),
+        board,
         arrays,
         starts,
         shared,
         drift,
         build_position: inputs.build_position,
-        outcome: (0..team.threads()).map(|_| Mutex::new(None)).collect(),
+        outcome,
     };
     team.run(&|t| region.thread(t));
     region.outcome()
@@ -138,9 +177,13 @@ pub fn forces_and_drift<L: ContactLaw>(
 
 /// Who has taken which piece of the region, and which blocks have their
 /// forces.
+#[derive(Default)]
 struct Board {
     force_taken: Vec<AtomicBool>,
     force_done: Vec<AtomicBool>,
+    /// Blocks `0..done_before` are known to have their forces (a lower
+    /// bound, raised by [`Self::forces_done`]: no poll rescans them).
+    done_before: AtomicUsize,
     /// A block's force pass panicked (the drift is then skipped; the team
     /// resumes the panic).
     poisoned: AtomicBool,
@@ -149,15 +192,18 @@ struct Board {
 }
 
 impl Board {
-    fn new(n_blocks: usize, threads: usize) -> Self {
-        let flags = |n: usize| (0..n).map(|_| AtomicBool::new(false)).collect();
-        Self {
-            force_taken: flags(n_blocks),
-            force_done: flags(n_blocks),
-            poisoned: AtomicBool::new(false),
-            drift_taken: flags(threads),
-            walls_taken: flags(threads),
-        }
+    /// Every flag cleared, for `n_blocks` blocks and `threads` threads.
+    fn reset(&mut self, n_blocks: usize, threads: usize) {
+        let clear = |flags: &mut Vec<AtomicBool>, n: usize| {
+            flags.resize_with(n, AtomicBool::default);
+            flags.iter_mut().for_each(|f| *f.get_mut() = false);
+        };
+        clear(&mut self.force_taken, n_blocks);
+        clear(&mut self.force_done, n_blocks);
+        clear(&mut self.drift_taken, threads);
+        clear(&mut self.walls_taken, threads);
+        *self.done_before.get_mut() = 0;
+        *self.poisoned.get_mut() = false;
     }
 
     /// Whether this call took `flag` (first to it).
@@ -167,9 +213,16 @@ impl Board {
 
     /// Whether blocks `0..end` all have their forces.
     fn forces_done(&self, end: usize) -> bool {
-        self.force_done[..end]
+        let known = self.done_before.load(Ordering::Acquire);
+        if known >= end {
+            return true;
+        }
+        let missing = self.force_done[known..end]
             .iter()
-            .all(|f| f.load(Ordering::Acquire))
+            .position(|f| !f.load(Ordering::Acquire));
+        let done_to = missing.map_or(end, |m| known + m);
+        self.done_before.fetch_max(done_to, Ordering::AcqRel);
+        done_to >= end
     }
 }
 
@@ -189,15 +242,15 @@ impl Drop for DoneOnDrop<'_> {
 /// One step's region: what its threads share.
 struct Region<'a, L> {
     arrays: Arrays<'a>,
-    board: Board,
+    board: &'a Board,
     /// Block indices where each thread's run begins (and the count last).
-    starts: Vec<usize>,
+    starts: &'a [usize],
     shared: Shared<'a, L>,
     /// The drift's constants (`later` is set per run).
     drift: DriftShared<'a>,
     build_position: &'a [Vec3],
     /// Per thread index, what it observed.
-    outcome: Vec<Mutex<Option<(ForceReport, IntegrationReport, Instant)>>>,
+    outcome: &'a [Mutex<Option<ThreadReport>>],
 }
 
 impl<L: ContactLaw> Region<'_, L> {
@@ -246,7 +299,7 @@ impl<L: ContactLaw> Region<'_, L> {
         if !Board::take(&self.board.force_taken[b]) {
             return false;
         }
-        let _done = DoneOnDrop(&self.board, b);
+        let _done = DoneOnDrop(self.board, b);
         // SAFETY: block b was taken once, by this call.
         let slices = unsafe { self.arrays.block(b) };
         *forces = ForceReport::merge(*forces, one_block(&self.shared, slices));
@@ -335,7 +388,7 @@ impl<L: ContactLaw> Region<'_, L> {
         let mut motion = IntegrationReport::default();
         let mut forces_done_at = None;
         for slot in self.outcome {
-            let slot = slot.into_inner().unwrap_or_else(|e| e.into_inner());
+            let slot = slot.lock().unwrap_or_else(|e| e.into_inner()).take();
             if let Some((f, m, at)) = slot {
                 forces = ForceReport::merge(forces, f);
                 motion = IntegrationReport::merge(motion, m);

@@ -233,11 +233,12 @@ impl Drop for Team {
 /// begin, from `before[k]`, the work of the pieces before piece `k` (rising,
 /// one more entry than pieces): piece indices rising from 0 to the piece
 /// count, `threads + 1` of them; each cut is the piece boundary nearest its
-/// even share, at least one piece after the previous cut.
-pub fn even_runs(before: &[usize], threads: usize) -> Vec<usize> {
+/// even share, at least one piece after the previous cut. Written to
+/// `starts` (cleared first: no allocation once it has the capacity).
+pub fn even_runs(before: &[usize], threads: usize, starts: &mut Vec<usize>) {
     let n = before.len().saturating_sub(1);
     let total = before.last().copied().unwrap_or(0);
-    let mut starts = Vec::with_capacity(threads + 1);
+    starts.clear();
     starts.push(0);
     for k in 1..threads {
         let target = total * k / threads;
@@ -251,7 +252,6 @@ pub fn even_runs(before: &[usize], threads: usize) -> Vec<usize> {
         starts.push(cut.min(n));
     }
     starts.push(n);
-    starts
 }
 
 /// Spins, then yields, until `done()`.
@@ -497,6 +497,11 @@ mod tests {
     /// Cuts at the boundary nearest each even share, one piece on at least.
     #[test]
     fn even_runs_cut_at_the_nearest_boundary_of_each_share() {
+        let even_runs = |before: &[usize], threads| {
+            let mut starts = vec![7; 9];
+            even_runs(before, threads, &mut starts);
+            starts
+        };
         // The annulus 706 force blocks: 3257, 2498, 2137, 767.
         let before = [0, 3257, 5755, 7892, 8659];
         assert_eq!(even_runs(&before, 2), vec![0, 1, 4]);
