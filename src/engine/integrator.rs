@@ -347,8 +347,10 @@ fn apply_contact_sums(kick: &Kick, vs: &mut [Vec3], ws: &mut [Vec3], dt: f64) ->
             bits &= bits - 1;
             let s = &sums[k];
             vs[k] += s.force * (inv_mass[k] * dt);
-            ws[k] += s.torque * (inv_inertia[k] * dt);
-            spin_bad |= !ws[k].norm_squared().is_finite();
+            // Tested in registers (as `advance_spheres`' speed).
+            let w = ws[k] + s.torque * (inv_inertia[k] * dt);
+            ws[k] = w;
+            spin_bad |= !w.norm_squared().is_finite();
         }
     }
     // Which one is found after the kicks: a rare case, kept out of the loop.
@@ -396,13 +398,19 @@ fn advance_spheres<const GRAVITY: bool>(
     let lanes = BoxLanes::new(box_lo, box_hi);
     let mut all_in = BoxLanes::ALL;
     for (k, (p, v)) in ps.iter_mut().zip(vs.iter_mut()).enumerate() {
+        // In registers, then stored: read back from memory, `|v|^2` loaded
+        // v.y and v.z in one load across the two stores of v, which cannot
+        // be forwarded (a stall a sphere: ~45 % of the drift in `perf`).
+        let mut vk = *v;
         if GRAVITY {
-            *v += gravity_dt;
+            vk += gravity_dt;
         }
-        *p += *v * ctx.dt;
-        let v2 = v.norm_squared();
+        *v = vk;
+        let pk = *p + vk * ctx.dt;
+        *p = pk;
+        let v2 = vk.norm_squared();
         // NaN fails every comparison: the box test also catches a non-finite p.
-        all_in &= lanes.inside(p, v2);
+        all_in &= lanes.inside(&pk, v2);
         let m = &mut max_v2[k % 4];
         *m = if v2 > *m { v2 } else { *m };
     }
