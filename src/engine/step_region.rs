@@ -109,6 +109,10 @@ pub fn forces_and_drift<L: ContactLaw>(
     incoming.resize_with(n_blocks, Vec::new);
     board.reset(n_blocks, team.threads());
     outcome.resize_with(team.threads(), || Mutex::new(None));
+    // Empty (a step that panicked left its threads' reports).
+    for slot in outcome.iter_mut() {
+        *slot.get_mut().unwrap_or_else(|e| e.into_inner()) = None;
+    }
     let (floor_z, floor_history) = match floor {
         Some((z, history)) => (Some(z), history),
         None => (None, &mut [][..]),
