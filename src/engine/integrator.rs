@@ -394,13 +394,13 @@ fn advance_spheres<const GRAVITY: bool>(
     ctx: &StepContext,
     (box_lo, box_hi): (&Vec3, &Vec3),
 ) -> (f64, Option<usize>) {
-    let mut max_v2 = [0.0f64; 4];
     let lanes = BoxLanes::new(box_lo, box_hi);
-    let mut all_in = BoxLanes::ALL;
-    for (k, (p, v)) in ps.iter_mut().zip(vs.iter_mut()).enumerate() {
-        // In registers, then stored: read back from memory, `|v|^2` loaded
-        // v.y and v.z in one load across the two stores of v, which cannot
-        // be forwarded (a stall a sphere: ~45 % of the drift in `perf`).
+    // One sphere: drifted, its `|v|^2` folded into `m` and its box test into
+    // `inside` (`v` and `p` in registers, then stored: read back from
+    // memory, `|v|^2` loaded v.y and v.z in one load across the two stores
+    // of v, which cannot be forwarded, a stall a sphere: ~45 % of the drift
+    // in `perf`).
+    let one = |p: &mut Vec3, v: &mut Vec3, m: &mut f64, inside: &mut f64x2| {
         let mut vk = *v;
         if GRAVITY {
             vk += gravity_dt;
@@ -410,10 +410,33 @@ fn advance_spheres<const GRAVITY: bool>(
         *p = pk;
         let v2 = vk.norm_squared();
         // NaN fails every comparison: the box test also catches a non-finite p.
-        all_in &= lanes.inside(&pk, v2);
-        let m = &mut max_v2[k % 4];
+        *inside &= lanes.inside(&pk, v2);
         *m = if v2 > *m { v2 } else { *m };
+    };
+    // Four spheres at a time with their own maxima and two box masks, in
+    // registers (indexed by `k % 4` they were kept on the stack); a max
+    // and an `&` do not depend on their order.
+    let mut max_v2 = [0.0f64; 4];
+    let mut all_in = [BoxLanes::ALL; 2];
+    let mut quads_p = ps.chunks_exact_mut(4);
+    let mut quads_v = vs.chunks_exact_mut(4);
+    for (p4, v4) in (&mut quads_p).zip(&mut quads_v) {
+        let [m0, m1, m2, m3] = &mut max_v2;
+        let [a0, a1] = &mut all_in;
+        one(&mut p4[0], &mut v4[0], m0, a0);
+        one(&mut p4[1], &mut v4[1], m1, a1);
+        one(&mut p4[2], &mut v4[2], m2, a0);
+        one(&mut p4[3], &mut v4[3], m3, a1);
     }
+    for (k, (p, v)) in quads_p
+        .into_remainder()
+        .iter_mut()
+        .zip(quads_v.into_remainder())
+        .enumerate()
+    {
+        one(p, v, &mut max_v2[k], &mut all_in[k % 2]);
+    }
+    let all_in = all_in[0] & all_in[1];
     if BoxLanes::all(all_in) {
         let [a, b, c, d] = max_v2;
         return (a.max(b).max(c.max(d)), None);
