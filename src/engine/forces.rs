@@ -16,8 +16,10 @@ use std::mem::MaybeUninit;
 use wide::f64x2;
 
 use super::boundary::Domain;
-use super::contact::kinematics_lanes::{LanePairs, PairState, sphere_kinematics_lanes};
-use super::contact::lanes::{Lane, LaneKinematics, LaneVec3, LaneWidth};
+use super::contact::kinematics_lanes::{
+    LanePairs, PairState, floor_kinematics_lanes, sphere_kinematics_lanes,
+};
+use super::contact::lanes::{Lane, LaneKinematics, LaneVec3, LaneWidth, mask};
 use super::contact::{ContactHistory, ContactKinematics, ContactLaw};
 use super::neighbours::{
     Contact, ContactSum, FLOOR, ForceBlock, HistoryPool, LaterContact, NO_HISTORY, NeighbourList,
@@ -71,6 +73,23 @@ fn touching_kinematics(p: &PairState, dt: f64) -> (ContactKinematics, [f64; 2]) 
     let lj = rj - 0.5 * alpha;
     let v_rel = (vi + wi.cross(&(n * li))) - (vj - wj.cross(&(n * lj)));
     (kinematics(n, alpha, v_rel, dt), [li, lj])
+}
+
+/// Kinematics and lever arms `[R - alpha/2, 0]` of a sphere (radius `r`,
+/// velocity `v`, spin `w`) on the floor with overlap `alpha > 0`: normal
+/// `(0, 0, -1)`, contact-point velocity `v + w x (n l)`.
+#[inline(always)]
+pub fn floor_kinematics(
+    alpha: f64,
+    r: f64,
+    v: Vec3,
+    w: Vec3,
+    dt: f64,
+) -> (ContactKinematics, [f64; 2]) {
+    let nrm = Vec3::new(0.0, 0.0, -1.0);
+    let lever = r - 0.5 * alpha;
+    let v_rel = v + w.cross(&(nrm * lever));
+    (kinematics(nrm, alpha, v_rel, dt), [lever, 0.0])
 }
 
 /// Kinematics from the unit normal, the overlap and the relative velocity
@@ -165,12 +184,6 @@ impl<'a> SphereState<'a> {
     fn velocity(&self, j: usize) -> &Vec3 {
         // SAFETY: as `position`.
         unsafe { &*self.velocity.add(self.index(j)) }
-    }
-
-    #[inline(always)]
-    fn spin(&self, j: usize) -> &Vec3 {
-        // SAFETY: as `position`.
-        unsafe { &*self.spin.add(self.index(j)) }
     }
 
     #[inline(always)]
@@ -608,19 +621,6 @@ impl BlockOut<'_> {
 }
 
 impl<L> Shared<'_, L> {
-    /// The state of touching pair `(i, j)` with image vector `d`.
-    #[inline(always)]
-    fn pair_state(&self, (i, j, _): (u32, u32, u32), d: Vec3) -> PairState {
-        let (i, j) = (i as usize, j as usize);
-        let b = self.bodies;
-        PairState {
-            d,
-            radius: [b.radius(i), b.radius(j)],
-            velocity: [*b.velocity(i), self.velocity_j(i, j)],
-            angular_velocity: [*b.spin(i), *b.spin(j)],
-        }
-    }
-
     /// The velocity of partner j as i sees it: its sliding image's (through
     /// y, `+-gamma_dot L_y` more along x).
     #[inline(always)]
@@ -637,14 +637,19 @@ impl<L> Shared<'_, L> {
         vj
     }
 
-    /// [`Self::pair_state`] of the contacts `w` (sphere pairs), one per
-    /// lane, gathered field by field.
+    /// The [`PairState`]s of the contacts `w`, one per lane, gathered field
+    /// by field (sphere pairs; with `MIXED`, floor contacts too, whose lanes
+    /// hold sphere i twice and `d = 0`).
     #[inline(always)]
-    fn lane_pairs<T: Lane>(&self, w: &[Waiting]) -> LanePairs<T> {
-        debug_assert!(w.iter().all(|q| matches!(q.geometry, Geometry::Pair(_))));
+    fn lane_pairs<T: Lane, const MIXED: bool>(&self, w: &[Waiting]) -> LanePairs<T> {
+        debug_assert!(MIXED || w.iter().all(|q| matches!(q.geometry, Geometry::Pair(_))));
         let b = self.bodies;
         let i = |l: usize| w[l].ids.0 as usize;
-        let j = |l: usize| w[l].ids.1 as usize;
+        // A floor lane (in a mixed group) reads sphere i as its partner.
+        let j = |l: usize| match w[l].geometry {
+            Geometry::Floor(_) if MIXED => w[l].ids.0 as usize,
+            _ => w[l].ids.1 as usize,
+        };
         // SAFETY: `Waiting`'s rule: a queued pair's i and j were checked
         // when the pair loop queued it.
         let si = |l: usize| unsafe { b.queued(i(l)) };
@@ -668,33 +673,26 @@ impl<L> Shared<'_, L> {
     }
 
     /// Kinematics and lever arms of the contacts `w` (`T::N`), one per
-    /// lane: all in lanes when all are sphere pairs, else one by one.
+    /// lane, all in lanes: a group with floor contacts takes both the pair
+    /// and the floor kinematics, each lane its own.
     #[inline(always)]
     fn lane_kinematics<T: Lane>(&self, w: &[Waiting]) -> (LaneKinematics<T>, [T; 2]) {
         let w = &w[..T::N];
-        if w.iter().all(|q| matches!(q.geometry, Geometry::Pair(_))) {
-            return sphere_kinematics_lanes(&self.lane_pairs(w), self.dt);
+        let floor = |l: usize| matches!(w[l].geometry, Geometry::Floor(_));
+        if !(0..T::N).any(floor) {
+            return sphere_kinematics_lanes(&self.lane_pairs::<T, false>(w), self.dt);
         }
-        let k = T::array_from_fn(|l| self.kinematics(&w[l]));
-        let k = k.as_ref();
-        let lever = |m: usize| T::from_fn(|l| k[l].1[m]);
-        (LaneKinematics::gather(|l| &k[l].0), [lever(0), lever(1)])
-    }
-
-    /// Kinematics and lever arms of one queued contact.
-    #[inline(always)]
-    fn kinematics(&self, w: &Waiting) -> (ContactKinematics, [f64; 2]) {
-        match w.geometry {
-            Geometry::Pair(d) => touching_kinematics(&self.pair_state(w.ids, d), self.dt),
-            Geometry::Floor(alpha) => {
-                let b = self.bodies;
-                let i = w.ids.0 as usize;
-                let nrm = Vec3::new(0.0, 0.0, -1.0);
-                let lever = b.radius(i) - 0.5 * alpha;
-                let v_rel = b.velocity(i) + b.spin(i).cross(&(nrm * lever));
-                (kinematics(nrm, alpha, v_rel, self.dt), [lever, 0.0])
-            }
-        }
+        let p = self.lane_pairs::<T, true>(w);
+        let (pair, [li, lj]) = sphere_kinematics_lanes(&p, self.dt);
+        let alpha = T::from_fn(|l| match w[l].geometry {
+            Geometry::Floor(alpha) => alpha,
+            Geometry::Pair(_) => 0.0,
+        });
+        let (r, v, spin) = (p.radius[0], p.velocity[0], p.angular_velocity[0]);
+        let (on_floor, lever) = floor_kinematics_lanes(alpha, r, v, spin, self.dt);
+        let m = mask::<T>(floor);
+        let kin = LaneKinematics::select(m, &on_floor, &pair);
+        (kin, [m.blend(lever, li), m.blend(T::ZERO, lj)])
     }
 }
 

@@ -70,12 +70,43 @@ pub fn sphere_kinematics_lanes<T: Lane>(p: &LanePairs<T>, dt: f64) -> (LaneKinem
     (kin, [li, lj])
 }
 
+/// The floor's kinematics and lever arms `[R - alpha/2, 0]` of `T::N`
+/// spheres (radii `r`, velocities `v`, spins `w`) with overlaps `alpha`,
+/// one per lane: the operations of the scalar `forces::floor_kinematics`
+/// in its order (normal `(0, 0, -1)`).
+#[inline(always)]
+pub fn floor_kinematics_lanes<T: Lane>(
+    alpha: T,
+    r: T,
+    v: LaneVec3<T>,
+    w: LaneVec3<T>,
+    dt: f64,
+) -> (LaneKinematics<T>, T) {
+    let n = LaneVec3 {
+        x: T::ZERO,
+        y: T::ZERO,
+        z: T::splat(-1.0),
+    };
+    let lever = r - T::splat(0.5) * alpha;
+    let v_rel = v.add(w.cross(n.scale(lever)));
+    let vn = v_rel.dot(n);
+    let kin = LaneKinematics {
+        normal: n,
+        overlap: alpha,
+        overlap_rate: vn,
+        tangential_velocity: v_rel.sub(n.scale(vn)),
+        dt: T::splat(dt),
+    };
+    (kin, lever)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::engine::contact::ContactKinematics;
     use crate::engine::contact::lanes::check::{rng, unit};
-    use crate::engine::forces::sphere_kinematics;
+    use crate::engine::contact::lanes::mask;
+    use crate::engine::forces::{floor_kinematics, sphere_kinematics};
     use rand::Rng;
 
     fn bits(k: &ContactKinematics, lever: &[f64; 2]) -> Vec<u64> {
@@ -122,12 +153,29 @@ mod tests {
         let dt = 2.5e-6;
         for _ in 0..50000 {
             let p: Vec<PairState> = (0..T::N).map(|_| pair(&mut rng)).collect();
-            let (kin, [li, lj]) = sphere_kinematics_lanes::<T>(&LanePairs::gather(&p), dt);
+            // Some lanes on the floor instead (sphere i's state), as a mixed
+            // group of the force pass takes them.
+            let on_floor: Vec<bool> = (0..T::N).map(|_| rng.gen_bool(0.3)).collect();
+            let alpha: Vec<f64> = (0..T::N).map(|_| rng.gen_range(1e-9..1e-4)).collect();
+            let lanes = LanePairs::gather(&p);
+            let (kin, [li, lj]) = sphere_kinematics_lanes::<T>(&lanes, dt);
+            let (r, v, w) = (
+                lanes.radius[0],
+                lanes.velocity[0],
+                lanes.angular_velocity[0],
+            );
+            let (floor, lever) = floor_kinematics_lanes(T::from_fn(|l| alpha[l]), r, v, w, dt);
+            let m = mask::<T>(|l| on_floor[l]);
+            let kin = LaneKinematics::select(m, &floor, &kin);
+            let [li, lj] = [m.blend(lever, li), m.blend(T::ZERO, lj)];
             for (l, q) in p.iter().enumerate() {
                 let [vi, vj] = q.velocity;
                 let [wi, wj] = q.angular_velocity;
-                let (k, lever) =
-                    sphere_kinematics(q.d, q.radius[0], q.radius[1], vi, vj, wi, wj, dt).unwrap();
+                let (k, lever) = if on_floor[l] {
+                    floor_kinematics(alpha[l], q.radius[0], vi, wi, dt)
+                } else {
+                    sphere_kinematics(q.d, q.radius[0], q.radius[1], vi, vj, wi, wj, dt).unwrap()
+                };
                 let lanes = [li.lane(l), lj.lane(l)];
                 assert_eq!(bits(&kin.lane(l), &lanes), bits(&k, &lever), "{q:?}");
             }

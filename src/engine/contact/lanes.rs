@@ -363,6 +363,22 @@ pub struct LaneKinematics<T> {
 }
 
 impl<T: Lane> LaneKinematics<T> {
+    /// Per lane: `a`'s kinematics where `mask` is set, else `b`'s.
+    #[inline(always)]
+    pub fn select(mask: T, a: &Self, b: &Self) -> Self {
+        Self {
+            normal: LaneVec3::select(mask, a.normal, b.normal),
+            overlap: mask.blend(a.overlap, b.overlap),
+            overlap_rate: mask.blend(a.overlap_rate, b.overlap_rate),
+            tangential_velocity: LaneVec3::select(
+                mask,
+                a.tangential_velocity,
+                b.tangential_velocity,
+            ),
+            dt: mask.blend(a.dt, b.dt),
+        }
+    }
+
     /// Lane `l` is `*k(l)`, read in place.
     #[inline(always)]
     pub fn gather<'a>(k: impl Fn(usize) -> &'a ContactKinematics) -> Self {
@@ -412,7 +428,7 @@ pub(super) fn per_contact<T: Lane>(f: impl Fn(&ContactHistory) -> f64, h: &[Cont
 
 /// All-ones lanes where `b(l)` holds.
 #[inline(always)]
-pub(super) fn mask<T: Lane>(b: impl Fn(usize) -> bool) -> T {
+pub(crate) fn mask<T: Lane>(b: impl Fn(usize) -> bool) -> T {
     let on = f64::from_bits(u64::MAX);
     T::from_fn(|l| if b(l) { on } else { 0.0 })
 }
