@@ -59,15 +59,27 @@ pub fn sphere_kinematics_lanes<T: Lane>(p: &LanePairs<T>, dt: f64) -> (LaneKinem
     let v_rel = vi
         .add(wi.cross(n.scale(li)))
         .sub(vj.sub(wj.cross(n.scale(lj))));
+    (split_velocity(n, alpha, v_rel, dt), [li, lj])
+}
+
+/// The kinematics of unit normals `n`, overlaps `alpha` and contact-point
+/// velocities `v_rel`: `d(alpha)/dt = v_rel . n` and the tangential rest
+/// (the scalar `forces::kinematics`' operations).
+#[inline(always)]
+fn split_velocity<T: Lane>(
+    n: LaneVec3<T>,
+    alpha: T,
+    v_rel: LaneVec3<T>,
+    dt: f64,
+) -> LaneKinematics<T> {
     let vn = v_rel.dot(n);
-    let kin = LaneKinematics {
+    LaneKinematics {
         normal: n,
         overlap: alpha,
         overlap_rate: vn,
         tangential_velocity: v_rel.sub(n.scale(vn)),
         dt: T::splat(dt),
-    };
-    (kin, [li, lj])
+    }
 }
 
 /// The floor's kinematics and lever arms `[R - alpha/2, 0]` of `T::N`
@@ -89,15 +101,7 @@ pub fn floor_kinematics_lanes<T: Lane>(
     };
     let lever = r - T::splat(0.5) * alpha;
     let v_rel = v.add(w.cross(n.scale(lever)));
-    let vn = v_rel.dot(n);
-    let kin = LaneKinematics {
-        normal: n,
-        overlap: alpha,
-        overlap_rate: vn,
-        tangential_velocity: v_rel.sub(n.scale(vn)),
-        dt: T::splat(dt),
-    };
-    (kin, lever)
+    (split_velocity(n, alpha, v_rel, dt), lever)
 }
 
 #[cfg(test)]
