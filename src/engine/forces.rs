@@ -415,9 +415,9 @@ const BATCH: usize = 64;
 
 /// What the contact laws of one block write: histories and contacts, the
 /// records kept in pair order; and the largest sphere–sphere overlap. The
-/// pair loop queues touching contacts; a full batch (and the rest at the
-/// block's end) is evaluated two contacts at a time
-/// ([`sphere_kinematics_x2`], [`ContactLaw::contact_forces_lanes`]).
+/// pair loop queues touching contacts ([`Queue`]); a full batch (and the
+/// rest at the block's end) is evaluated [`LaneWidth`] contacts at a time
+/// ([`sphere_kinematics_lanes`], [`ContactLaw::contact_forces_lanes`]).
 struct BlockOut<'a> {
     pool: &'a mut HistoryPool,
     /// Contact sums of the block's spheres, from its first, `lo`, and which
@@ -432,13 +432,107 @@ struct BlockOut<'a> {
     contacts: &'a mut Vec<Contact>,
     /// Contacts with a free partner of a later block, for the drift.
     later: &'a mut Vec<LaterContact>,
-    /// Touching contacts not yet evaluated: the first `queued`, in pair
-    /// order (the rest uninitialised: a 3 KB fill per block cost the dilute
-    /// cell ~1.5 % of its step).
-    batch: [MaybeUninit<Waiting>; BATCH],
-    queued: usize,
     /// Largest overlap of the sphere pairs recorded [m].
     max_pair_overlap: f64,
+}
+
+/// Touching contacts not yet evaluated: the first `queued`, in pair order
+/// (the rest uninitialised: a 3 KB fill per block cost the dilute cell
+/// ~1.5 % of its step). Apart from [`BlockOut`], so that the groups read
+/// the entries in place while the outputs are written.
+struct Queue {
+    batch: [MaybeUninit<Waiting>; BATCH],
+    queued: usize,
+}
+
+impl Queue {
+    /// Queues a touching contact; evaluates the batch once it is full.
+    #[inline(always)]
+    fn add<L: ContactLaw>(&mut self, out: &mut BlockOut, s: &Shared<L>, c: Waiting) {
+        self.batch[self.queued % BATCH] = MaybeUninit::new(c);
+        self.queued += 1;
+        if self.queued == BATCH {
+            self.flush(out, s);
+        }
+    }
+
+    /// Evaluates the queued contacts in order, [`LaneWidth`] at a time.
+    /// Out of line (each width its own function): the pair loop keeps its
+    /// registers (inlined, the law cost the dilute Couette cell's loop +12 %
+    /// instructions per step).
+    #[inline(never)]
+    fn flush<L: ContactLaw>(&mut self, out: &mut BlockOut, s: &Shared<L>) {
+        #[cfg(target_arch = "x86_64")]
+        match s.lanes.lanes() {
+            // SAFETY: a width of 4 is made only where the CPU has AVX
+            // (`LaneWidth::new`).
+            4 => return unsafe { self.flush_avx(out, s) },
+            // SAFETY: a width of 8 only where it has AVX-512F and DQ.
+            8 => return unsafe { self.flush_avx512(out, s) },
+            _ => {}
+        }
+        self.flush_lanes::<L, f64x2>(out, s);
+    }
+
+    /// [`Self::flush_lanes`] in AVX-512's eight lanes.
+    ///
+    /// # Safety
+    /// The CPU has AVX, AVX-512F and AVX-512DQ.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx,avx512f,avx512dq")]
+    #[inline(never)]
+    unsafe fn flush_avx512<L: ContactLaw>(&mut self, out: &mut BlockOut, s: &Shared<L>) {
+        self.flush_lanes::<L, super::contact::lanes_avx512::F64x8>(out, s);
+    }
+
+    /// [`Self::flush_lanes`] in AVX's four lanes, compiled for AVX.
+    ///
+    /// # Safety
+    /// The CPU has AVX.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    #[inline(never)]
+    unsafe fn flush_avx<L: ContactLaw>(&mut self, out: &mut BlockOut, s: &Shared<L>) {
+        self.flush_lanes::<L, super::contact::lanes_avx::F64x4>(out, s);
+    }
+
+    /// The queued contacts, `T::N` at a time; a last group with fewer
+    /// fills its other lanes with its last contact, whose copies' results
+    /// are dropped.
+    #[inline(always)]
+    fn flush_lanes<L: ContactLaw, T: Lane>(&mut self, out: &mut BlockOut, s: &Shared<L>) {
+        let n = std::mem::take(&mut self.queued).min(BATCH);
+        // SAFETY: the first `n` entries were written by `add` since the
+        // last flush (`MaybeUninit<T>` has `T`'s layout).
+        let queued =
+            unsafe { &*(&self.batch[..n] as *const [MaybeUninit<Waiting>] as *const [Waiting]) };
+        let mut groups = queued.chunks_exact(T::N);
+        for w in &mut groups {
+            out.evaluate_lanes::<L, T>(s, w, T::N);
+        }
+        let rest = groups.remainder();
+        if let Some(&last) = rest.last() {
+            if T::N > 2 && rest.len() <= 2 {
+                // Two lanes (the same bits) for a short rest: in a dilute
+                // cell most blocks end on one contact.
+                let w = [rest[0], last];
+                return out.evaluate_lanes::<L, f64x2>(s, &w, rest.len());
+            }
+            // Four for a rest that fits them (eight lanes run only where
+            // AVX does).
+            #[cfg(target_arch = "x86_64")]
+            if T::N > 4 && rest.len() <= 4 {
+                let w = std::array::from_fn::<_, 4, _>(|l| *rest.get(l).unwrap_or(&last));
+                return out.evaluate_lanes::<L, super::contact::lanes_avx::F64x4>(
+                    s,
+                    &w,
+                    rest.len(),
+                );
+            }
+            let w = T::array_from_fn(|l| *rest.get(l).unwrap_or(&last));
+            out.evaluate_lanes::<L, T>(s, w.as_ref(), rest.len());
+        }
+    }
 }
 
 impl BlockOut<'_> {
@@ -455,98 +549,6 @@ impl BlockOut<'_> {
         match at {
             HistoryAt::Pool(k) => self.pool.slots[k as usize],
             HistoryAt::Floor(k) => self.floor_history[k],
-        }
-    }
-
-    /// Queues a touching contact; evaluates the batch once it is full.
-    #[inline(always)]
-    fn add<L: ContactLaw>(&mut self, s: &Shared<L>, c: Waiting) {
-        self.batch[self.queued % BATCH] = MaybeUninit::new(c);
-        self.queued += 1;
-        if self.queued == BATCH {
-            self.flush(s);
-        }
-    }
-
-    /// Evaluates the queued contacts in order, [`LaneWidth`] at a time.
-    /// Out of line (each width its own function): the pair loop keeps its
-    /// registers (inlined, the law cost the dilute Couette cell's loop +12 %
-    /// instructions per step).
-    #[inline(never)]
-    fn flush<L: ContactLaw>(&mut self, s: &Shared<L>) {
-        #[cfg(target_arch = "x86_64")]
-        match s.lanes.lanes() {
-            // SAFETY: a width of 4 is made only where the CPU has AVX
-            // (`LaneWidth::new`).
-            4 => return unsafe { self.flush_avx(s) },
-            // SAFETY: a width of 8 only where it has AVX-512F and DQ.
-            8 => return unsafe { self.flush_avx512(s) },
-            _ => {}
-        }
-        self.flush_lanes::<L, f64x2>(s);
-    }
-
-    /// [`Self::flush_lanes`] in AVX-512's eight lanes.
-    ///
-    /// # Safety
-    /// The CPU has AVX, AVX-512F and AVX-512DQ.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx,avx512f,avx512dq")]
-    #[inline(never)]
-    unsafe fn flush_avx512<L: ContactLaw>(&mut self, s: &Shared<L>) {
-        self.flush_lanes::<L, super::contact::lanes_avx512::F64x8>(s);
-    }
-
-    /// [`Self::flush_lanes`] in AVX's four lanes, compiled for AVX.
-    ///
-    /// # Safety
-    /// The CPU has AVX.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx")]
-    #[inline(never)]
-    unsafe fn flush_avx<L: ContactLaw>(&mut self, s: &Shared<L>) {
-        self.flush_lanes::<L, super::contact::lanes_avx::F64x4>(s);
-    }
-
-    /// The queued contacts, `T::N` at a time; a last group with fewer
-    /// fills its other lanes with its last contact, whose copies' results
-    /// are dropped.
-    #[inline(always)]
-    fn flush_lanes<L: ContactLaw, T: Lane>(&mut self, s: &Shared<L>) {
-        let n = std::mem::take(&mut self.queued).min(BATCH);
-        // A copy of the queued entries only (a dilute cell flushes a few per
-        // block), read in place by the groups while the outputs are written.
-        let mut batch = [const { MaybeUninit::<Waiting>::uninit() }; BATCH];
-        batch[..n].copy_from_slice(&self.batch[..n]);
-        // SAFETY: the first `n` entries were written by `add` since the
-        // last flush (`MaybeUninit<T>` has `T`'s layout).
-        let queued =
-            unsafe { &*(&batch[..n] as *const [MaybeUninit<Waiting>] as *const [Waiting]) };
-        let mut groups = queued.chunks_exact(T::N);
-        for w in &mut groups {
-            self.evaluate_lanes::<L, T>(s, w, T::N);
-        }
-        let rest = groups.remainder();
-        if let Some(&last) = rest.last() {
-            if T::N > 2 && rest.len() <= 2 {
-                // Two lanes (the same bits) for a short rest: in a dilute
-                // cell most blocks end on one contact.
-                let w = [rest[0], last];
-                return self.evaluate_lanes::<L, f64x2>(s, &w, rest.len());
-            }
-            // Four for a rest that fits them (eight lanes run only where
-            // AVX does).
-            #[cfg(target_arch = "x86_64")]
-            if T::N > 4 && rest.len() <= 4 {
-                let w = std::array::from_fn::<_, 4, _>(|l| *rest.get(l).unwrap_or(&last));
-                return self.evaluate_lanes::<L, super::contact::lanes_avx::F64x4>(
-                    s,
-                    &w,
-                    rest.len(),
-                );
-            }
-            let w = T::array_from_fn(|l| *rest.get(l).unwrap_or(&last));
-            self.evaluate_lanes::<L, T>(s, w.as_ref(), rest.len());
         }
     }
 
@@ -726,9 +728,11 @@ fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
         floor_history: b.floor_history,
         contacts,
         later,
+        max_pair_overlap: 0.0,
+    };
+    let mut queue = Queue {
         batch: [const { MaybeUninit::uninit() }; BATCH],
         queued: 0,
-        max_pair_overlap: 0.0,
     };
     let mut report = ForceReport::default();
     for i in lo..hi {
@@ -760,7 +764,7 @@ fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
                     if touches(dist2, rsum) {
                         let begins = *slot == NO_HISTORY;
                         report.collisions_begun += u64::from(begins);
-                        pair_contact(s, &mut out, slot, ids, d);
+                        pair_contact(s, &mut out, &mut queue, slot, ids, d);
                     } else {
                         // The contact has ended: its history goes back to the pool.
                         out.pool.release(*slot);
@@ -771,11 +775,11 @@ fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
             *apart = apart_until(s.closure_bound, excess * s.inv_span - s.gap_margin);
         }
         if let Some(z0) = s.floor_z {
-            let overlap = floor_contact(s, &mut out, i, i - lo, z0);
+            let overlap = floor_contact(s, &mut out, &mut queue, i, i - lo, z0);
             report.max_floor_overlap = larger(report.max_floor_overlap, overlap);
         }
     }
-    out.flush(s);
+    queue.flush(&mut out, s);
     report.max_pair_overlap = out.max_pair_overlap;
     report
 }
@@ -803,6 +807,7 @@ fn apart_until(closure_bound: f64, gap: f64) -> f32 {
 fn pair_contact<L: ContactLaw>(
     s: &Shared<L>,
     out: &mut BlockOut,
+    queue: &mut Queue,
     slot: &mut u32,
     ids: (u32, u32, u32),
     d: Vec3,
@@ -815,7 +820,7 @@ fn pair_contact<L: ContactLaw>(
         ids,
         history: HistoryAt::Pool(*slot),
     };
-    out.add(s, waiting);
+    queue.add(out, s, waiting);
 }
 
 /// Sphere i (the block's `k`-th) against the floor plane `z = z0`. Returns
@@ -824,6 +829,7 @@ fn pair_contact<L: ContactLaw>(
 fn floor_contact<L: ContactLaw>(
     s: &Shared<L>,
     out: &mut BlockOut,
+    queue: &mut Queue,
     i: usize,
     k: usize,
     z0: f64,
@@ -839,6 +845,6 @@ fn floor_contact<L: ContactLaw>(
         ids: (i as u32, FLOOR, 0),
         history: HistoryAt::Floor(k),
     };
-    out.add(s, waiting);
+    queue.add(out, s, waiting);
     alpha
 }
