@@ -23,18 +23,29 @@ pub(super) fn move_walls(ps: &mut [Vec3], vs: &[Vec3], domain: &Domain, dt: f64)
     }
     let no_wrap = BoxLanes::new(&lo, &hi);
     // Branch-free with four running maxima, as `advance_spheres` (one
-    // `f64::max` chain cost ~12 cycles a wall sphere); the rare wrap in a
+    // `f64::max` chain cost ~12 cycles a wall sphere), kept in registers
+    // (indexed by `k % 4` they were on the stack); the rare wrap in a
     // second pass.
-    let mut fastest = [0.0f64; 4];
-    let mut all_in = BoxLanes::ALL;
-    for (k, (p, v)) in ps.iter_mut().zip(vs).enumerate() {
+    let one = |(p, v): (&mut Vec3, &Vec3), m: &mut f64, inside: &mut f64x2| {
         let v2 = v.norm_squared();
-        let m = &mut fastest[k % 4];
         *m = if v2 > *m { v2 } else { *m };
-        *p += v * dt;
-        all_in &= no_wrap.inside(p, 0.0);
+        let pk = *p + v * dt;
+        *p = pk;
+        *inside &= no_wrap.inside(&pk, 0.0);
+    };
+    let [mut m0, mut m1, mut m2, mut m3] = [0.0f64; 4];
+    let [mut in0, mut in1] = [BoxLanes::ALL; 2];
+    let mut walls = ps.iter_mut().zip(vs);
+    while let Some(w) = walls.next() {
+        one(w, &mut m0, &mut in0);
+        let Some(w) = walls.next() else { break };
+        one(w, &mut m1, &mut in1);
+        let Some(w) = walls.next() else { break };
+        one(w, &mut m2, &mut in0);
+        let Some(w) = walls.next() else { break };
+        one(w, &mut m3, &mut in1);
     }
-    if !BoxLanes::all(all_in) {
+    if !BoxLanes::all(in0 & in1) {
         for (p, v) in ps.iter_mut().zip(vs) {
             if !BoxLanes::all(no_wrap.inside(p, 0.0)) {
                 let mut image = [0; 3];
@@ -44,8 +55,7 @@ pub(super) fn move_walls(ps: &mut [Vec3], vs: &[Vec3], domain: &Domain, dt: f64)
             }
         }
     }
-    let [a, b, c, d] = fastest;
-    a.max(b).max(c.max(d))
+    m0.max(m1).max(m2.max(m3))
 }
 
 /// What one integration step observed.
