@@ -9,7 +9,9 @@ use std::ops::{Add, BitAnd, BitOr, BitXor, Div, Mul, Sub};
 
 use wide::{CmpEq, CmpGe, CmpGt, CmpLe, CmpLt, f64x2};
 
-use super::{ContactHistory, ContactKinematics};
+use super::ContactHistory;
+#[cfg(test)]
+use super::ContactKinematics;
 use crate::engine::particles::Vec3;
 
 /// How many contacts the force pass's laws evaluate at once: 2 (SSE2, any
@@ -379,8 +381,9 @@ impl<T: Lane> LaneKinematics<T> {
         }
     }
 
-    /// Lane `l` is `*k(l)`, read in place.
-    #[inline(always)]
+    /// Lane `l` is `*k(l)`, read in place (the checks' scalar cases; the
+    /// force pass makes its kinematics in lanes).
+    #[cfg(test)]
     pub fn gather<'a>(k: impl Fn(usize) -> &'a ContactKinematics) -> Self {
         Self {
             normal: LaneVec3::gather(|l| &k(l).normal),
