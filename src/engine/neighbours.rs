@@ -5,15 +5,20 @@
 //! (CSR: only j is stored). A rebuild is O(N): counting sort of spheres into
 //! cells of edge at least `2 R_max + skin`, then a 27-cell search over a
 //! copy of the positions and radii in cell order (a row's 3 x cells are one
-//! contiguous range).
+//! contiguous range), four candidates at a time in AVX's lanes (two in
+//! SSE2's), branch-free but for the pushes.
 //!
 //! Contact histories are sparse (a few % of listed pairs touch): each block
 //! of free spheres ([`ForceBlock`]) owns a pool of histories, and a pair holds
 //! the index of its slot in its block's pool ([`NO_HISTORY`] while it has
 //! none). A rebuild carries the slot index of every pair that stays listed.
 
+use wide::f64x2;
+
 use super::boundary::Domain;
+use super::boundary::periodic::WrappedImage;
 use super::contact::ContactHistory;
+use super::contact::lanes::{Lane, LaneVec3};
 use super::particles::{Bodies, Vec3};
 use super::team::with_team;
 
@@ -352,10 +357,12 @@ impl Grid {
             // Truncation equals floor here (negative k maps to 0); floor() is a
             // library call on baseline x86-64.
             let k = (p[a] - self.lo[a]) / self.width[a];
-            c[a] = if k <= 0.0 {
-                0
+            // Clamped as f64, then one conversion (`as usize` is a
+            // branchy sequence on x86-64); NaN maps to 0 as before.
+            c[a] = if k > 0.0 {
+                k.min((self.n[a] - 1) as f64) as u32 as usize
             } else {
-                (k as usize).min(self.n[a] - 1)
+                0
             };
         }
         c
@@ -385,8 +392,15 @@ impl Grid {
         let mut len = 0;
         for off in [-1i64, 0, 1] {
             let k = c as i64 + off;
+            // `k.rem_euclid(n)` for `-1 <= k <= n` (no division).
             let k = if periodic {
-                k.rem_euclid(n as i64) as usize
+                (if k < 0 {
+                    k + n as i64
+                } else if k >= n as i64 {
+                    k - n as i64
+                } else {
+                    k
+                }) as usize
             } else if k < 0 || k >= n as i64 {
                 continue;
             } else {
@@ -408,6 +422,8 @@ struct CellIndex<'a> {
     bodies: &'a [u32],
     /// `[x, y, z, R]` of `bodies[k]` (contiguous reads in the search).
     sphere: &'a [[f64; 4]],
+    /// The cell's minimum image for wrapped positions (the search's).
+    image: WrappedImage,
 }
 
 /// The runs of consecutive cells in `xs` (sorted but for one wrap), as
@@ -428,13 +444,13 @@ fn runs(xs: &[usize]) -> impl Iterator<Item = (usize, usize)> + '_ {
 }
 
 /// The spheres `j > i` but the large ones in the cells around free sphere
-/// `i` (at `pi`) that are `near`, pushed to `row`.
-#[inline]
-fn cell_candidates(
+/// `i` (at `pi`, radius `ri`) within `R_i + R_j + skin`, pushed to `row`.
+#[inline(always)]
+fn cell_candidates<T: Lane, const Y_PERIODIC: bool>(
     (cells, large): (&CellIndex, LargeSpheres),
     domain: &Domain,
-    (i, pi): (usize, &Vec3),
-    near: &impl Fn(Vec3, f64) -> bool,
+    (i, pi, ri): (usize, &Vec3, f64),
+    skin: f64,
     row: &mut Vec<u32>,
 ) {
     let grid = &cells.grid;
@@ -442,32 +458,87 @@ fn cell_candidates(
     let (xs, nx) = grid.axis_neighbours(c[0], 0, domain.periodic[0]);
     let (ys, ny) = grid.axis_neighbours(c[1], 1, domain.periodic[1]);
     let (zs, nz) = grid.axis_neighbours(c[2], 2, domain.periodic[2]);
-    // Candidates of cells `first..=last` of one row (y, z): consecutive
-    // cells are contiguous in the cell order.
-    let mut scan = |first: usize, last: usize, cy: usize, cz: usize| {
-        let range = cells.start[grid.index([first, cy, cz])] as usize
-            ..cells.start[grid.index([last, cy, cz]) + 1] as usize;
-        for (&j, q) in cells.bodies[range.clone()].iter().zip(&cells.sphere[range]) {
-            if (j as usize) <= i || large.is_large(q[3]) {
-                continue;
-            }
-            if near(Vec3::new(q[0], q[1], q[2]), q[3]) {
-                row.push(j);
-            }
-        }
+    let centre = Centre {
+        i,
+        p: LaneVec3::gather(|_| pi),
+        r: T::splat(ri),
     };
+    let within = (cells.image, large.r_small, skin);
     for &cz in &zs[..nz] {
         for &cy in &ys[..ny] {
             if grid.slides_through(domain, c[1], cy) {
                 // The row lies across y in a sliding image: its
                 // neighbours can be in any x cell.
-                scan(0, grid.n[0] - 1, cy, cz);
+                let near = cells.row_of_cells(0, grid.n[0] - 1, cy, cz);
+                near_lanes::<T, Y_PERIODIC>(near, &centre, within, row);
             } else {
                 for (first, last) in runs(&xs[..nx]) {
-                    scan(first, last, cy, cz);
+                    let near = cells.row_of_cells(first, last, cy, cz);
+                    near_lanes::<T, Y_PERIODIC>(near, &centre, within, row);
                 }
             }
         }
+    }
+}
+
+impl CellIndex<'_> {
+    /// The spheres (and their `[x, y, z, R]`) of cells `first..=last` of
+    /// one row (y, z): consecutive cells are contiguous in the cell order.
+    #[inline(always)]
+    fn row_of_cells(
+        &self,
+        first: usize,
+        last: usize,
+        cy: usize,
+        cz: usize,
+    ) -> (&[u32], &[[f64; 4]]) {
+        let range = self.start[self.grid.index([first, cy, cz])] as usize
+            ..self.start[self.grid.index([last, cy, cz]) + 1] as usize;
+        (&self.bodies[range.clone()], &self.sphere[range])
+    }
+}
+
+/// The sphere whose row is searched, in lanes.
+struct Centre<T> {
+    i: usize,
+    p: LaneVec3<T>,
+    r: T,
+}
+
+/// Pushes to `row` the spheres `j > i` of `bodies` (with their `[x, y, z,
+/// R]` in `spheres`) that are not large (`R <= r_small`) and within
+/// `R_i + R_j + skin` of the centre: `T::N` at a time, branch-free but for
+/// the pushes (the rows hold ~1 in 10 of the candidates). A last chunk
+/// with fewer repeats its last candidate in the other lanes (masked out).
+/// Each lane's test is the scalar's: `|d|^2 < ((R_i + R_j) + skin)^2`
+/// with `d` the minimum image.
+#[inline(always)]
+fn near_lanes<T: Lane, const Y_PERIODIC: bool>(
+    (bodies, spheres): (&[u32], &[[f64; 4]]),
+    centre: &Centre<T>,
+    (image, r_small, skin): (WrappedImage, f64, f64),
+    row: &mut Vec<u32>,
+) {
+    let n = bodies.len().min(spheres.len());
+    let mut c = 0;
+    while c < n {
+        let m = (n - c).min(T::N);
+        let at = |l: usize| c + l.min(m - 1);
+        let q = |l: usize| &spheres[at(l)];
+        let [x, y, z, r] = T::gather4(q);
+        let p = LaneVec3 { x, y, z };
+        let j = T::from_fn(|l| f64::from(bodies[at(l)]));
+        let d = image.apply_lanes::<T, Y_PERIODIC>(p.sub(centre.p));
+        let reach = centre.r + r + T::splat(skin);
+        let near = d.dot(d).cmp_lt(reach * reach);
+        let small = r.cmp_le(T::splat(r_small));
+        let after = j.cmp_gt(T::splat(centre.i as f64));
+        let mut keep = (near & small & after).mask_bits() & ((1 << m) - 1);
+        while keep != 0 {
+            row.push(bodies[c + keep.trailing_zeros() as usize]);
+            keep &= keep - 1;
+        }
+        c += T::N;
     }
 }
 
@@ -478,20 +549,79 @@ struct OldList<'a> {
     row_start: &'a [u32],
 }
 
+/// What every row search of a rebuild reads.
+#[derive(Clone, Copy)]
+struct Search<'a> {
+    bodies: &'a Bodies,
+    domain: &'a Domain,
+    cells: &'a CellIndex<'a>,
+    large: LargeSpheres<'a>,
+    old: &'a OldList<'a>,
+    skin: f64,
+    /// Whether the CPU has AVX (and the search runs in its lanes).
+    avx: bool,
+}
+
 impl RowChunk {
-    /// Builds the sorted rows of free spheres `range` with their carried
-    /// history slots; slots of pairs that leave the list go back to `pool`.
-    #[allow(clippy::too_many_arguments)]
-    fn build(
+    /// [`Self::build_lanes`] in four lanes where [`Search::avx`], else in
+    /// two (the rows are the same).
+    fn build(&mut self, range: std::ops::Range<usize>, s: &Search, pool: &mut HistoryPool) {
+        #[cfg(target_arch = "x86_64")]
+        if s.avx {
+            // SAFETY: the CPU has AVX.
+            return unsafe { self.build_avx(range, s, pool) };
+        }
+        self.build_periodic::<f64x2>(range, s, pool);
+    }
+
+    /// [`Self::build_periodic`] in AVX's four lanes.
+    ///
+    /// # Safety
+    /// The CPU has AVX.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    #[inline(never)]
+    unsafe fn build_avx(
         &mut self,
         range: std::ops::Range<usize>,
-        bodies: &Bodies,
-        domain: &Domain,
-        (cells, large): (&CellIndex, LargeSpheres),
-        old: &OldList,
+        s: &Search,
         pool: &mut HistoryPool,
-        skin: f64,
     ) {
+        self.build_periodic::<super::contact::lanes_avx::F64x4>(range, s, pool);
+    }
+
+    #[inline(always)]
+    fn build_periodic<T: Lane>(
+        &mut self,
+        range: std::ops::Range<usize>,
+        s: &Search,
+        pool: &mut HistoryPool,
+    ) {
+        if s.cells.image.y_periodic() {
+            self.build_lanes::<T, true>(range, s, pool);
+        } else {
+            self.build_lanes::<T, false>(range, s, pool);
+        }
+    }
+
+    /// Builds the sorted rows of free spheres `range` with their carried
+    /// history slots; slots of pairs that leave the list go back to `pool`.
+    #[inline(always)]
+    fn build_lanes<T: Lane, const Y_PERIODIC: bool>(
+        &mut self,
+        range: std::ops::Range<usize>,
+        s: &Search,
+        pool: &mut HistoryPool,
+    ) {
+        let Search {
+            bodies,
+            domain,
+            cells,
+            large,
+            old,
+            skin,
+            ..
+        } = *s;
         self.partner.clear();
         self.slot.clear();
         self.row_len.clear();
@@ -516,7 +646,7 @@ impl RowChunk {
                         .map(|(j, _)| j as u32),
                 );
             } else {
-                cell_candidates((cells, large), domain, (i, &pi), &near, row);
+                cell_candidates::<T, Y_PERIODIC>((cells, large), domain, (i, &pi, ri), skin, row);
                 let after = large.index.iter().filter(|&&j| j as usize > i);
                 row.extend(after.filter(|&&j| {
                     let j = j as usize;
@@ -691,6 +821,12 @@ impl NeighbourList {
 
     /// Rebuilds the list from the current positions, keeping histories of listed pairs.
     pub fn rebuild(&mut self, bodies: &Bodies, domain: &Domain) {
+        self.rebuild_in(bodies, domain, super::contact::lanes_avx::available());
+    }
+
+    /// [`Self::rebuild`], the rows searched in AVX's four lanes if `avx`
+    /// (the CPU has it), else in two (the same rows).
+    fn rebuild_in(&mut self, bodies: &Bodies, domain: &Domain, avx: bool) {
         let n_dyn = bodies.n_dynamic;
         let n_all = bodies.len();
         let r_max = bodies.max_radius();
@@ -757,13 +893,22 @@ impl NeighbourList {
                 start: &self.cell_start,
                 bodies: &self.cell_bodies,
                 sphere: &self.cell_spheres,
+                image: domain.wrapped_image(),
             };
             let old = OldList {
                 partner: &self.partner,
                 slot: &self.slot,
                 row_start: &self.row_start,
             };
-            let skin = self.skin;
+            let search = Search {
+                bodies,
+                domain,
+                cells: &cells,
+                large,
+                old: &old,
+                skin: self.skin,
+                avx,
+            };
             let blocks = self.chunks[..n_blocks]
                 .iter_mut()
                 .zip(self.pools.iter_mut())
@@ -773,7 +918,7 @@ impl NeighbourList {
                 team.map(blocks, |(c, (chunk, pool))| {
                     let lo = c * block;
                     let hi = (lo + block).min(n_dyn);
-                    chunk.build(lo..hi, bodies, domain, (&cells, large), &old, pool, skin);
+                    chunk.build(lo..hi, &search, pool);
                 })
             });
         }
@@ -875,9 +1020,11 @@ mod tests {
         let skin = 0.1;
         let r_small = small_radius(&b.radius, b.max_radius(), skin, &mut Vec::new());
         assert_eq!(r_small, 0.5, "the four large spheres are set apart");
-        let mut list = NeighbourList::new(skin);
-        list.rebuild(&b, &domain);
-        let listed: Vec<(u32, u32)> = list.pairs().collect();
+        let listed = |avx: bool| {
+            let mut list = NeighbourList::new(skin);
+            list.rebuild_in(&b, &domain, avx);
+            list.pairs().collect::<Vec<(u32, u32)>>()
+        };
         let mut all = Vec::new();
         for i in 0..b.n_dynamic {
             for j in i + 1..b.len() {
@@ -895,7 +1042,11 @@ mod tests {
             large_pairs.count() > 20,
             "the test must see large spheres' pairs"
         );
-        assert_eq!(listed, all);
+        // The search in two lanes, and in four where the CPU has AVX.
+        assert_eq!(listed(false), all);
+        if crate::engine::contact::lanes_avx::available() {
+            assert_eq!(listed(true), all);
+        }
     }
 
     /// Polydisperse radii within 20 %: no sphere is set apart.

@@ -2,6 +2,7 @@
 //! with Lees–Edwards sliding images in y when the cell is sheared.
 
 use super::lees_edwards::LeesEdwards;
+use crate::engine::contact::lanes::{Lane, LaneVec3};
 use crate::engine::particles::Vec3;
 
 /// Axis-aligned cell `[lo, lo + lengths)`, periodic on selected axes.
@@ -222,6 +223,24 @@ impl WrappedImage {
         d
     }
 
+    /// [`Self::apply_for`] in lanes: each lane's bits are the scalar's.
+    #[inline(always)]
+    pub fn apply_lanes<T: Lane, const Y_PERIODIC: bool>(&self, mut d: LaneVec3<T>) -> LaneVec3<T> {
+        let images = |x: T, a: usize| {
+            let up = x.cmp_lt(T::splat(-self.half[a])) & T::ONE;
+            let down = x.cmp_gt(T::splat(self.half[a])) & T::ONE;
+            up - down
+        };
+        if Y_PERIODIC {
+            let sy = images(d.y, 1);
+            d.y = d.y + sy * T::splat(self.length.y);
+            d.x = d.x + sy * T::splat(self.offset);
+        }
+        d.x = d.x + images(d.x, 0) * T::splat(self.length.x);
+        d.z = d.z + images(d.z, 2) * T::splat(self.length.z);
+        d
+    }
+
     #[inline(always)]
     pub fn apply(&self, mut d: Vec3) -> Vec3 {
         let sy = self.images(&d, 1);
@@ -286,6 +305,20 @@ mod tests {
                     b.map(f64::to_bits),
                     "{periodic:?} {pi:?} {pj:?}"
                 );
+                // In lanes (the neighbour search's), beside an unshifted lane.
+                let lanes =
+                    LaneVec3::<wide::f64x2>::from_fn(|l| if l == 0 { d } else { Vec3::zeros() });
+                let lanes = if periodic[1] {
+                    image.apply_lanes::<_, true>(lanes)
+                } else {
+                    image.apply_lanes::<_, false>(lanes)
+                };
+                assert_eq!(
+                    lanes.lane(0).map(f64::to_bits),
+                    b.map(f64::to_bits),
+                    "{periodic:?} lanes"
+                );
+                assert_eq!(lanes.lane(1), Vec3::zeros());
                 shifted += usize::from(a != d);
             }
             // Not a vacuous check: a quarter of the pairs or more (z only) cross a face.

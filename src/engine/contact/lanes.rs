@@ -155,6 +155,18 @@ pub trait Lane:
         ]
     }
 
+    /// The four f64 of `*v(l)` in lanes (AVX: each in one load, then a
+    /// 4 x 4 transpose). Pure data movement: the same bits at every width.
+    #[inline(always)]
+    fn gather4<'a>(v: impl Fn(usize) -> &'a [f64; 4]) -> [Self; 4] {
+        [
+            Self::from_fn(|l| v(l)[0]),
+            Self::from_fn(|l| v(l)[1]),
+            Self::from_fn(|l| v(l)[2]),
+            Self::from_fn(|l| v(l)[3]),
+        ]
+    }
+
     /// `[f(0), f(1), ..]`, called in lane order.
     #[inline(always)]
     fn array_from_fn<U: Copy>(f: impl Fn(usize) -> U) -> Self::Array<U> {
@@ -594,6 +606,29 @@ pub(super) mod check {
             }
         }
         gather3_moves_the_bits::<T>(&v);
+        gather4_moves_the_bits::<T>(&v);
+    }
+
+    /// [`Lane::gather4`] against the field-by-field gather: `[f64; 4]`
+    /// records made from `v`, one per lane, in scattered order.
+    fn gather4_moves_the_bits<T: Lane>(v: &[f64]) {
+        let records: Vec<[f64; 4]> = (0..2 * v.len())
+            .map(|k| std::array::from_fn(|a| v[(k / (a + 1) + 3 * a) % v.len()]))
+            .collect();
+        for start in 0..records.len() {
+            let pick = |l: usize| (start + 7 * l) % records.len();
+            let lanes = T::gather4(|l| &records[pick(l)]);
+            for (a, lanes) in lanes.iter().enumerate() {
+                for l in 0..T::N {
+                    let want = records[pick(l)][a];
+                    assert_eq!(
+                        lanes.lane(l).to_bits(),
+                        want.to_bits(),
+                        "field {a}, lane {l}"
+                    );
+                }
+            }
+        }
     }
 
     /// [`Lane::gather3`] against the field-by-field gather: three-vectors

@@ -80,6 +80,26 @@ fn compare<const P: i32>(a: F64x4, b: F64x4) -> F64x4 {
     F64x4(unsafe { _mm256_cmp_pd::<P>(a.0, b.0) })
 }
 
+/// The rows `row(0..4)` as columns: lane `l` of column `k` is element `k`
+/// of row `l`.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn transpose(row: impl Fn(usize) -> __m256d) -> [F64x4; 4] {
+    // SAFETY: AVX is available (module doc).
+    unsafe {
+        let (r0, r1, r2, r3) = (row(0), row(1), row(2), row(3));
+        // x0 x1 z0 z1 | y0 y1 w0 w1 | x2 x3 z2 z3 | y2 y3 w2 w3
+        let (a, b) = (_mm256_unpacklo_pd(r0, r1), _mm256_unpackhi_pd(r0, r1));
+        let (c, d) = (_mm256_unpacklo_pd(r2, r3), _mm256_unpackhi_pd(r2, r3));
+        [
+            F64x4(_mm256_permute2f128_pd::<0x20>(a, c)),
+            F64x4(_mm256_permute2f128_pd::<0x20>(b, d)),
+            F64x4(_mm256_permute2f128_pd::<0x31>(a, c)),
+            F64x4(_mm256_permute2f128_pd::<0x31>(b, d)),
+        ]
+    }
+}
+
 #[cfg(target_arch = "x86_64")]
 impl Lane for F64x4 {
     const N: usize = 4;
@@ -97,25 +117,24 @@ impl Lane for F64x4 {
         Self::from_array([a, b, c, f(3)])
     }
 
+    /// Each `v(l)` in one load, then a 4 x 4 transpose.
+    #[inline(always)]
+    fn gather4<'a>(v: impl Fn(usize) -> &'a [f64; 4]) -> [Self; 4] {
+        // SAFETY: AVX is available (module doc); each load reads the four
+        // f64 of a live `[f64; 4]`.
+        transpose(|l| unsafe { _mm256_loadu_pd(v(l).as_ptr()) })
+    }
+
     /// Each `v(l)` in one masked load (x, y, z; no read past its end),
     /// then a 4 x 4 transpose.
     #[inline(always)]
     fn gather3<'a>(v: impl Fn(usize) -> &'a Vec3) -> [Self; 3] {
         // SAFETY: AVX is available (module doc); each load reads the three
         // f64 of a live `Vec3` (`[f64; 3]` in memory), the fourth masked.
-        unsafe {
-            let xyz = _mm256_set_epi64x(0, -1, -1, -1);
-            let row = |l: usize| _mm256_maskload_pd(v(l).as_ptr(), xyz);
-            let (r0, r1, r2, r3) = (row(0), row(1), row(2), row(3));
-            // x0 x1 z0 z1 | y0 y1 0 0 | x2 x3 z2 z3 | y2 y3 0 0
-            let (a, b) = (_mm256_unpacklo_pd(r0, r1), _mm256_unpackhi_pd(r0, r1));
-            let (c, d) = (_mm256_unpacklo_pd(r2, r3), _mm256_unpackhi_pd(r2, r3));
-            [
-                Self(_mm256_permute2f128_pd::<0x20>(a, c)),
-                Self(_mm256_permute2f128_pd::<0x20>(b, d)),
-                Self(_mm256_permute2f128_pd::<0x31>(a, c)),
-            ]
-        }
+        let [x, y, z, _] = transpose(|l| unsafe {
+            _mm256_maskload_pd(v(l).as_ptr(), _mm256_set_epi64x(0, -1, -1, -1))
+        });
+        [x, y, z]
     }
 
     #[inline(always)]
