@@ -827,6 +827,8 @@ impl NeighbourList {
     /// [`Self::rebuild`], the rows searched in AVX's four lanes if `avx`
     /// (the CPU has it), else in two (the same rows).
     fn rebuild_in(&mut self, bodies: &Bodies, domain: &Domain, avx: bool) {
+        // The AVX search runs only where the CPU has AVX (`RowChunk::build`).
+        assert!(!avx || super::contact::lanes_avx::available());
         let n_dyn = bodies.n_dynamic;
         let n_all = bodies.len();
         let r_max = bodies.max_radius();
