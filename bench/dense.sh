@@ -7,7 +7,8 @@
 # the same warmed state, interleaved REPS times; then the profile check of
 # the two codes on the 706-atom state over the timed steps: the bed height
 # (95th percentile of z + d/2) and u(y) in the y-zones by the moving wall.
-# Output: bench/out/dense.tsv, its table (bench/summarize_dense.py) and the
+# Output: bench/out/dense.tsv (this run's rows; an earlier run's file is moved
+# to dense.tsv.prev), its table (bench/summarize_dense.py) and the
 # check on stdout.
 # Usage: bench/dense.sh [REPS=1] [COPIES="1 8"]
 set -euo pipefail
@@ -25,8 +26,8 @@ dt=$(value dt_s); eta=$(value eta_n_kg_per_s); kn=$(value k1_n_per_m); kt=$(valu
 H=$(value h_m)
 warm=2.0; steps=24000; zones=16
 res=$out/dense.tsv
-[[ -f $res ]] ||
-  printf 'atoms\tcode\tmodel\tthreads\tparticle_steps_per_s\tcontacts_per_free\tcore_round_trip_ns\n' >"$res"
+if [[ -f $res ]]; then mv "$res" "$res.prev"; fi
+printf 'atoms\tcode\tmodel\tthreads\tparticle_steps_per_s\tcontacts_per_free\tcore_round_trip_ns\n' >"$res"
 
 ours() { # copies model threads [extra bench args...]
   local rx=$1 model=$2 t=$3 r

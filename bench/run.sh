@@ -7,7 +7,8 @@
 # sheared state; LAMMPS starts from our warmed state (data file) and runs
 # its own untimed warm-up first. Runs are interleaved and repeated REPS
 # times (the machine is shared); bench/summarize.py takes medians.
-# Output: bench/out/results.tsv and a markdown table on stdout.
+# Output: bench/out/results.tsv (this run's rows; a file left by an earlier
+# run is moved to results.tsv.prev) and a markdown table on stdout.
 # Usage: bench/run.sh [REPS=3] [SIZES="1k 30k 250k"]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -23,7 +24,8 @@ eta=$($g check "${base[@]}" --set 'contact.model="linear"' | awk '$1 == "eta_n_k
 kn=$($g check "${base[@]}" | awk '$1 == "k1_n_per_m" {print $2}')
 kt=$($g check "${base[@]}" | awk '$1 == "kt0_n_per_m" {print $2}')
 res=$out/results.tsv
-[[ -f $res ]] || printf 'size\tcode\tmodel\tthreads\tatoms\tsteps\tseconds\tparticle_steps_per_s\tpeak_rss_kib\tstate_hash\tcore_round_trip_ns\n' >"$res"
+if [[ -f $res ]]; then mv "$res" "$res.prev"; fi
+printf 'size\tcode\tmodel\tthreads\tatoms\tsteps\tseconds\tparticle_steps_per_s\tpeak_rss_kib\tstate_hash\tcore_round_trip_ns\n' >"$res"
 
 # size -> geometry overrides, warm-up [s], replication, timed steps
 geom() {
