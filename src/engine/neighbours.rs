@@ -447,12 +447,11 @@ fn runs(xs: &[usize]) -> impl Iterator<Item = (usize, usize)> + '_ {
 /// `i` (at `pi`, radius `ri`) within `R_i + R_j + skin`, pushed to `row`.
 #[inline(always)]
 fn cell_candidates<T: Lane, const Y_PERIODIC: bool>(
-    (cells, large): (&CellIndex, LargeSpheres),
-    domain: &Domain,
+    s: &Search,
     (i, pi, ri): (usize, &Vec3, f64),
-    skin: f64,
     row: &mut Vec<u32>,
 ) {
+    let (cells, domain) = (s.cells, s.domain);
     let grid = &cells.grid;
     let c = grid.coord(pi);
     let (xs, nx) = grid.axis_neighbours(c[0], 0, domain.periodic[0]);
@@ -463,7 +462,7 @@ fn cell_candidates<T: Lane, const Y_PERIODIC: bool>(
         p: LaneVec3::gather(|_| pi),
         r: T::splat(ri),
     };
-    let within = (cells.image, large.r_small, skin);
+    let within = (cells.image, s.large.r_small, s.skin);
     for &cz in &zs[..nz] {
         for &cy in &ys[..ny] {
             if grid.slides_through(domain, c[1], cy) {
@@ -616,7 +615,6 @@ impl RowChunk {
         let Search {
             bodies,
             domain,
-            cells,
             large,
             old,
             skin,
@@ -646,7 +644,7 @@ impl RowChunk {
                         .map(|(j, _)| j as u32),
                 );
             } else {
-                cell_candidates::<T, Y_PERIODIC>((cells, large), domain, (i, &pi, ri), skin, row);
+                cell_candidates::<T, Y_PERIODIC>(s, (i, &pi, ri), row);
                 let after = large.index.iter().filter(|&&j| j as usize > i);
                 row.extend(after.filter(|&&j| {
                     let j = j as usize;
