@@ -170,16 +170,23 @@ fn oblique_impact_in_gross_sliding() {
                 ..StepParameters::new(dt, D)
             };
             let mut sim = Simulation::new(b, boundaries, model, params);
-            let mut touched = false;
+            let (mut touched, mut left) = (false, false);
             for _ in 0..100_000 {
                 sim.step().unwrap();
                 let h = sim.boundaries.floor.as_ref().unwrap().history[0];
                 if h.alpha_max > 0.0 {
                     touched = true;
                 } else if touched {
+                    // The contact has ended: its history is the default again.
+                    assert_eq!(h, ContactHistory::default(), "{name}: floor history kept");
+                    left = true;
                     break;
                 }
             }
+            assert!(
+                left,
+                "{name} tan {tan_theta}: the floor history was not reset"
+            );
             let v = sim.bodies.velocity[0];
             let w = sim.bodies.angular_velocity[0];
             let e_n = v.z / v_n;

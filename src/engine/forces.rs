@@ -22,8 +22,8 @@ use super::contact::kinematics_lanes::{
 use super::contact::lanes::{Lane, LaneKinematics, LaneVec3, LaneWidth, mask};
 use super::contact::{ContactHistory, ContactKinematics, ContactLaw};
 use super::neighbours::{
-    Contact, ContactSum, FLOOR, ForceBlock, HistoryPool, LaterContact, NO_HISTORY, NeighbourList,
-    Touched,
+    Contact, ContactSum, FLOOR, FORCE_BLOCK, ForceBlock, HistoryPool, LaterContact, NO_HISTORY,
+    NeighbourList, Touched,
 };
 use super::particles::Vec3;
 use super::team::even_runs;
@@ -253,6 +253,8 @@ pub(super) struct BlockSlices<'a> {
     pub pool: &'a mut HistoryPool,
     /// Floor histories of the block's spheres (empty without a floor).
     pub floor_history: &'a mut [ContactHistory],
+    /// Which of them may differ from the default ([`NeighbourList::floor_touched`]).
+    pub floor_touched: &'a mut Touched,
     pub contacts: &'a mut Vec<Contact>,
     pub later: &'a mut Vec<LaterContact>,
 }
@@ -266,6 +268,11 @@ pub(super) fn prepare_force_pass(list: &mut NeighbourList, n_dynamic: usize, rec
     list.later_contacts.resize_with(n_blocks, Vec::new);
     list.contact_sums.resize(n_dynamic, ContactSum::default());
     list.contact_touched.resize(n_blocks, Touched::default());
+    if list.floor_touched.len() != n_blocks {
+        list.floor_touched.clear();
+        list.floor_touched
+            .resize(n_blocks, [u64::MAX; FORCE_BLOCK / 64]);
+    }
     if list.apart_until.len() != n_dynamic || list.pair_span <= 0.0 {
         list.apart_until.clear();
         list.apart_until.resize(n_dynamic, 0.0);
@@ -429,6 +436,7 @@ struct BlockOut<'a> {
     hi: u32,
     n_free: u32,
     floor_history: &'a mut [ContactHistory],
+    floor_touched: &'a mut Touched,
     contacts: &'a mut Vec<Contact>,
     /// Contacts with a free partner of a later block, for the drift.
     later: &'a mut Vec<LaterContact>,
@@ -726,6 +734,7 @@ fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
         hi: hi as u32,
         n_free: bodies.n_dynamic as u32,
         floor_history: b.floor_history,
+        floor_touched: b.floor_touched,
         contacts,
         later,
         max_pair_overlap: 0.0,
@@ -824,8 +833,9 @@ fn pair_contact<L: ContactLaw>(
 }
 
 /// Sphere i (the block's `k`-th) against the floor plane `z = z0`. Returns
-/// the overlap (0 if none).
-#[inline]
+/// the overlap (0 if none). Inlined (out of line, its call cost the dense
+/// annulus ~25 instructions a sphere).
+#[inline(always)]
 fn floor_contact<L: ContactLaw>(
     s: &Shared<L>,
     out: &mut BlockOut,
@@ -836,10 +846,15 @@ fn floor_contact<L: ContactLaw>(
 ) -> f64 {
     let b = s.bodies;
     let alpha = b.radius(i) - (b.position(i).z - z0);
+    let (word, bit) = (k / 64, 1u64 << (k % 64));
     if alpha <= 0.0 {
-        out.floor_history[k] = ContactHistory::default();
+        if out.floor_touched[word] & bit != 0 {
+            out.floor_history[k] = ContactHistory::default();
+            out.floor_touched[word] &= !bit;
+        }
         return 0.0;
     }
+    out.floor_touched[word] |= bit;
     let waiting = Waiting {
         geometry: Geometry::Floor(alpha),
         ids: (i as u32, FLOOR, 0),

@@ -188,6 +188,12 @@ pub struct NeighbourList {
     /// Per block, which spheres have a contact sum (scratch, as the sums).
     #[serde(skip)]
     pub contact_touched: Vec<Touched>,
+    /// Per block, which spheres' floor histories may differ from the
+    /// default: a clear bit is a history the force pass reset and has not
+    /// written since (every bit set when sized, as after a checkpoint), so
+    /// that a sphere off the floor costs a bit test, not a 56-byte store.
+    #[serde(skip)]
+    pub floor_touched: Vec<Touched>,
     /// Number of rebuilds so far.
     pub rebuilds: u64,
     // Scratch buffers reused between rebuilds (not saved in checkpoints).

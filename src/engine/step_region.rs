@@ -431,6 +431,7 @@ struct Arrays<'a> {
     has_floor: bool,
     /// Per block.
     touched: *mut Touched,
+    floor_touched: *mut Touched,
     pools: *mut HistoryPool,
     contacts: *mut Vec<Contact>,
     later: *mut Vec<LaterContact>,
@@ -454,6 +455,7 @@ struct ListParts<'a> {
     /// Per free sphere, or empty without a floor.
     floor_history: &'a mut [ContactHistory],
     touched: &'a mut [Touched],
+    floor_touched: &'a mut [Touched],
     pools: &'a mut [HistoryPool],
     contacts: &'a mut [Vec<Contact>],
     later: &'a mut [Vec<LaterContact>],
@@ -481,6 +483,7 @@ impl<'a> ListParts<'a> {
             later_contacts,
             contact_sums,
             contact_touched,
+            floor_touched,
             ..
         } = list;
         let parts = Self {
@@ -489,6 +492,7 @@ impl<'a> ListParts<'a> {
             sums: contact_sums,
             floor_history,
             touched: contact_touched,
+            floor_touched,
             pools,
             contacts: contact_blocks,
             later: later_contacts,
@@ -515,6 +519,7 @@ impl<'a> Arrays<'a> {
         assert!(velocity.len() == n_all && spin.len() == n_all && image.len() == n_all);
         assert!(list.pools.len() == n_blocks && n_free.div_ceil(list.block.get()) == n_blocks);
         assert!(list.later.len() == n_blocks && list.touched.len() == n_blocks);
+        assert!(list.floor_touched.len() == n_blocks);
         assert!(list.incoming.len() == n_blocks && list.sums.len() == n_free);
         assert!(list.slot.len() == list.row_start[n_free] as usize && list.apart.len() == n_free);
         assert!(list.floor_history.is_empty() || list.floor_history.len() == n_free);
@@ -531,6 +536,7 @@ impl<'a> Arrays<'a> {
             has_floor: !list.floor_history.is_empty(),
             floor_history: list.floor_history.as_mut_ptr(),
             touched: list.touched.as_mut_ptr(),
+            floor_touched: list.floor_touched.as_mut_ptr(),
             pools: list.pools.as_mut_ptr(),
             contacts: list.contacts.as_mut_ptr(),
             later: list.later.as_mut_ptr(),
@@ -574,6 +580,7 @@ impl<'a> Arrays<'a> {
                     self.floor_history.add(floor.0),
                     floor.1,
                 ),
+                floor_touched: &mut *self.floor_touched.add(b),
                 contacts: &mut *self.contacts.add(b),
                 later: &mut *self.later.add(b),
             }
