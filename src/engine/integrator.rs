@@ -96,47 +96,6 @@ pub struct StepContext<'a> {
     pub bounds: (Vec3, Vec3),
 }
 
-/// The drift of a group of consecutive chunks from `first_chunk` on:
-/// completes each chunk's contact sums (from the force pass) with the
-/// contacts of earlier blocks whose partner j it holds, in contact order
-/// (first indexed into `incoming`, `(block, index)` references); applies
-/// them (`v += F dt / m`, `w += tau dt / I`), adds gravity and advances
-/// each free sphere one leapfrog step; reports the largest speed squared
-/// and, when asked, the largest squared distance from `build_position`
-/// (minimum image); checks that every sphere stays finite and inside the
-/// allowed region.
-pub(super) fn drift_group(
-    first_chunk: usize,
-    spheres: ChunkSlices,
-    incoming: &mut [Vec<[u32; 2]>],
-    shared: &DriftShared,
-) -> IntegrationReport {
-    index_group(shared.later, shared.chunk, first_chunk, incoming);
-    spheres
-        .chunks(shared.chunk)
-        .zip(incoming.iter())
-        .enumerate()
-        .map(|(q, (chunk, from_partners))| {
-            drift_chunk(first_chunk + q, chunk, from_partners, shared)
-        })
-        .fold(IntegrationReport::default(), IntegrationReport::merge)
-}
-
-/// The partner-j references `(block, index)` of the chunks
-/// `first..first + group.len()`, from the force pass's per-block lists of
-/// contacts with a later block.
-fn index_group(
-    later: &[Vec<LaterContact>],
-    chunk: ForceBlock,
-    first: usize,
-    group: &mut [Vec<[u32; 2]>],
-) {
-    group.iter_mut().for_each(Vec::clear);
-    for (b, contacts) in later.iter().enumerate() {
-        index_block(b, contacts, chunk, first, group);
-    }
-}
-
 /// Appends to `group` (the chunks `first..first + group.len()`) the
 /// references `(b, index)` of block b's contacts `later` whose partner j
 /// it holds, in index order.
@@ -149,8 +108,9 @@ pub(super) fn index_block(
     group: &mut [Vec<[u32; 2]>],
 ) {
     for (k, c) in later.iter().enumerate() {
-        let c = c.j as usize >> chunk.shift();
-        if let Some(list) = c.checked_sub(first).and_then(|c| group.get_mut(c)) {
+        // Below `first` wraps past the group: one bound check for both ends.
+        let c = (c.j as usize >> chunk.shift()).wrapping_sub(first);
+        if let Some(list) = group.get_mut(c) {
             list.push([b as u32, k as u32]);
         }
     }
@@ -161,7 +121,7 @@ pub(super) struct DriftShared<'a> {
     pub inv_mass: &'a [f64],
     pub inv_inertia: &'a [f64],
     /// Per block, its contacts with a free partner j of a later block
-    /// (those of the blocks before the group's end at least).
+    /// (those of the blocks before the chunk's end at least).
     pub later: &'a [Vec<LaterContact>],
     /// `g dt` [m/s].
     pub gravity_dt: Vec3,
@@ -174,7 +134,7 @@ pub(super) struct DriftShared<'a> {
     pub avx: bool,
 }
 
-/// The state arrays of one drift chunk (or a run of them).
+/// The state arrays of one drift chunk.
 pub(super) struct ChunkSlices<'a> {
     pub ps: &'a mut [Vec3],
     pub vs: &'a mut [Vec3],
@@ -182,47 +142,24 @@ pub(super) struct ChunkSlices<'a> {
     pub ims: &'a mut [[i32; 3]],
     pub p0s: &'a [Vec3],
     pub sums: &'a mut [ContactSum],
-    /// Per chunk, which spheres have a contact sum.
+    /// Which of the chunk's spheres have a contact sum (one element).
     pub touched: &'a mut [Touched],
 }
 
-impl<'a> ChunkSlices<'a> {
-    /// The arrays cut into chunks of `chunk` spheres (the last may be
-    /// shorter).
-    fn chunks(self, chunk: ForceBlock) -> impl Iterator<Item = ChunkSlices<'a>> {
-        let size = chunk.get();
-        let Self {
-            ps,
-            vs,
-            ws,
-            ims,
-            p0s,
-            sums,
-            touched,
-        } = self;
-        let runs = ps.chunks_mut(size).zip(vs.chunks_mut(size));
-        let runs = runs.zip(ws.chunks_mut(size)).zip(ims.chunks_mut(size));
-        let runs = runs.zip(p0s.chunks(size)).zip(sums.chunks_mut(size));
-        let runs = runs.zip(touched.chunks_mut(1));
-        runs.map(|((((((ps, vs), ws), ims), p0s), sums), touched)| Self {
-            ps,
-            vs,
-            ws,
-            ims,
-            p0s,
-            sums,
-            touched,
-        })
-    }
-}
-
-/// The drift of chunk `chunk` (spheres `chunk * shared.chunk ..`), with
-/// `from_partners` the `(block, index)` references of the earlier blocks'
-/// contacts with its spheres as partner j (in that order).
-pub(super) fn drift_chunk(
+/// The drift of chunk `chunk` (spheres `chunk * shared.chunk ..`):
+/// completes its spheres' contact sums (from the force pass) with the
+/// contacts of earlier blocks whose partner j it holds, `from_partners`,
+/// lists of `(block, index)` references into `shared.later` that together
+/// are in contact order (as [`index_block`] makes them); applies them
+/// (`v += F dt / m`, `w += tau dt / I`), adds gravity and advances each
+/// sphere one leapfrog step; reports the largest speed squared and, when
+/// asked, the largest squared distance from `build_position` (minimum
+/// image); checks that every sphere stays finite and inside the allowed
+/// region.
+pub(super) fn drift_chunk<'p>(
     chunk: usize,
     spheres: ChunkSlices,
-    from_partners: &[[u32; 2]],
+    from_partners: impl IntoIterator<Item = &'p [[u32; 2]]>,
     shared: &DriftShared,
 ) -> IntegrationReport {
     #[cfg(target_arch = "x86_64")]
@@ -241,17 +178,17 @@ pub(super) fn drift_chunk(
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
 #[inline(never)]
-unsafe fn drift_chunk_avx(
+unsafe fn drift_chunk_avx<'p>(
     chunk: usize,
     spheres: ChunkSlices,
-    from_partners: &[[u32; 2]],
+    from_partners: impl IntoIterator<Item = &'p [[u32; 2]]>,
     shared: &DriftShared,
 ) -> IntegrationReport {
     drift_chunk_baseline(chunk, spheres, from_partners, shared)
 }
 
 #[inline(always)]
-fn drift_chunk_baseline(
+fn drift_chunk_baseline<'p>(
     chunk: usize,
     ChunkSlices {
         ps,
@@ -262,7 +199,7 @@ fn drift_chunk_baseline(
         sums,
         touched,
     }: ChunkSlices,
-    from_partners: &[[u32; 2]],
+    from_partners: impl IntoIterator<Item = &'p [[u32; 2]]>,
     shared: &DriftShared,
 ) -> IntegrationReport {
     let DriftShared {
@@ -316,17 +253,19 @@ fn drift_chunk_baseline(
 /// contacts `(block, index)` of earlier blocks whose partner j it holds, in
 /// that order: `-F` and `l_j n x F_t` on j.
 #[inline(always)]
-fn add_from_earlier_blocks(
+fn add_from_earlier_blocks<'p>(
     later: &[Vec<LaterContact>],
-    from_partners: &[[u32; 2]],
+    from_partners: impl IntoIterator<Item = &'p [[u32; 2]]>,
     sums: &mut [ContactSum],
     touched: &mut Touched,
     first: usize,
 ) {
-    for &[b, k] in from_partners {
-        let c = &later[b as usize][k as usize];
-        let j = (c.j as usize).wrapping_sub(first);
-        ContactSum::add(sums, touched, j, c.force_j, c.torque_j);
+    for list in from_partners {
+        for &[b, k] in list {
+            let c = &later[b as usize][k as usize];
+            let j = (c.j as usize).wrapping_sub(first);
+            ContactSum::add(sums, touched, j, c.force_j, c.torque_j);
+        }
     }
 }
 

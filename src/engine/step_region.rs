@@ -3,13 +3,18 @@
 //! Force block b reads only its own spheres, later ones (its rows hold
 //! partners `j > i`) and the walls; it writes only its own outputs. Chunk
 //! c's drift (the spheres of block c) needs the contacts of every block up
-//! to c and writes only chunk c. So a thread drifts its run of chunks as
-//! soon as every block before the run's end has its forces, while others
-//! may still evaluate later blocks: no barrier between the two passes, and
-//! a thread drifts the spheres whose forces it has just summed (unless a
-//! thread done early took them). The walls move once every block has its
-//! forces. Every sum is taken in the order of two separate passes, so the
-//! bits depend neither on the thread count nor on which thread ran what.
+//! to c and writes only chunk c. Each thread owns a run of consecutive
+//! blocks: it evaluates them in order and, as each ends (its data still in
+//! cache), indexes the block's contacts with later blocks by the chunk of
+//! their partner j, into its own row of lists. On the first run, where
+//! every block before has its forces, it then drifts the block's chunk at
+//! once. The other runs' chunks drift once every run up to theirs is
+//! indexed, their owner taking them from the front and any thread done
+//! early from the back. No barrier between the two passes; the walls move
+//! once every block has its forces. A chunk's sums are completed from the
+//! rows in run order, each in block order: the order of two separate
+//! passes, so the bits depend neither on the thread count nor on which
+//! thread ran what.
 
 use std::marker::PhantomData;
 use std::sync::Mutex;
@@ -23,8 +28,7 @@ use super::forces::{
     BlockSlices, ForceReport, Shared, SphereState, cut_runs, one_block, prepare_force_pass,
 };
 use super::integrator::{
-    ChunkSlices, DriftShared, IntegrationReport, StepContext, drift_chunk, drift_group,
-    index_block, move_walls,
+    ChunkSlices, DriftShared, IntegrationReport, StepContext, drift_chunk, index_block, move_walls,
 };
 use super::neighbours::{
     Contact, ContactSum, ForceBlock, HistoryPool, LaterContact, NeighbourList, Touched,
@@ -59,11 +63,13 @@ pub struct StepOutcome {
 type ThreadReport = (ForceReport, IntegrationReport, Instant);
 
 /// What the step's region keeps from step to step, so that a step
-/// allocates nothing once these have their sizes: the drift's scratch (one
-/// list per block), the board, the runs' cuts and the threads' reports. A
-/// clone starts empty (it is scratch).
+/// allocates nothing once these have their sizes: the drift's scratch (a
+/// row of lists per run, one list per block), the board, the runs' cuts and
+/// the threads' reports. A clone starts empty (it is scratch).
 #[derive(Default)]
 pub struct RegionScratch {
+    /// Run r's row at `r * blocks ..`: per chunk c, the `(block, index)`
+    /// references of run r's contacts with a partner j in chunk c.
     incoming: Vec<Vec<[u32; 2]>>,
     board: Board,
     /// Work before each block, and where each thread's run begins.
@@ -106,7 +112,7 @@ pub fn forces_and_drift<L: ContactLaw>(
         outcome,
     } = scratch;
     let n_blocks = list.contact_blocks.len();
-    incoming.resize_with(n_blocks, Vec::new);
+    incoming.resize_with(n_blocks * team.threads(), Vec::new);
     board.reset(n_blocks, team.threads());
     outcome.resize_with(team.threads(), || Mutex::new(None));
     // Empty (a step that panicked left its threads' reports).
@@ -179,8 +185,8 @@ pub fn forces_and_drift<L: ContactLaw>(
     region.outcome()
 }
 
-/// Who has taken which piece of the region, and which blocks have their
-/// forces.
+/// Who has taken which piece of the region, which blocks have their
+/// forces and which runs are indexed.
 #[derive(Default)]
 struct Board {
     force_taken: Vec<AtomicBool>,
@@ -191,6 +197,12 @@ struct Board {
     /// A block's force pass panicked (the drift is then skipped; the team
     /// resumes the panic).
     poisoned: AtomicBool,
+    /// Per run: taken by the thread that evaluates and indexes it in order
+    /// (its owner, or a thread that finds it left).
+    run_taken: Vec<AtomicBool>,
+    /// Per run: every block has its forces and is indexed into the run's row.
+    indexed: Vec<AtomicBool>,
+    /// Per run.
     drift_taken: Vec<AtomicBool>,
     walls_taken: Vec<AtomicBool>,
 }
@@ -204,6 +216,8 @@ impl Board {
         };
         clear(&mut self.force_taken, n_blocks);
         clear(&mut self.force_done, n_blocks);
+        clear(&mut self.run_taken, threads);
+        clear(&mut self.indexed, threads);
         clear(&mut self.drift_taken, threads);
         clear(&mut self.walls_taken, threads);
         *self.done_before.get_mut() = 0;
@@ -228,18 +242,22 @@ impl Board {
         self.done_before.fetch_max(done_to, Ordering::AcqRel);
         done_to >= end
     }
+
+    fn poisoned(&self) -> bool {
+        self.poisoned.load(Ordering::Acquire)
+    }
 }
 
-/// Marks a block's forces done when dropped, and the board poisoned if
-/// that happens in a panic.
-struct DoneOnDrop<'a>(&'a Board, usize);
+/// Sets a flag of the board when dropped, and the board poisoned if that
+/// happens in a panic.
+struct SetOnDrop<'a>(&'a Board, &'a AtomicBool);
 
-impl Drop for DoneOnDrop<'_> {
+impl Drop for SetOnDrop<'_> {
     fn drop(&mut self) {
         if std::thread::panicking() {
             self.0.poisoned.store(true, Ordering::Release);
         }
-        self.0.force_done[self.1].store(true, Ordering::Release);
+        self.1.store(true, Ordering::Release);
     }
 }
 
@@ -250,7 +268,7 @@ struct Region<'a, L> {
     /// Block indices where each thread's run begins (and the count last).
     starts: &'a [usize],
     shared: Shared<'a, L>,
-    /// The drift's constants (`later` is set per run).
+    /// The drift's constants (`later` is set per chunk).
     drift: DriftShared<'a>,
     build_position: &'a [Vec3],
     /// Per thread index, what it observed.
@@ -258,22 +276,18 @@ struct Region<'a, L> {
 }
 
 impl<L: ContactLaw> Region<'_, L> {
-    /// Thread `t`'s share: the force pass of its run of blocks and of those
-    /// left at the ends of the others' runs; the drift of its run's chunks
-    /// (at once if their blocks have their forces, else after the blocks
-    /// it took), then of runs left by others; then the walls.
+    /// Thread `t`'s share: its run of blocks (forces, index, and on the
+    /// first run the drift); blocks left at the ends of the others' runs;
+    /// runs no thread has taken (a helper the host has not run); then the
+    /// drift of its run's chunks and of those left in the others'; then
+    /// the walls.
     fn thread(&self, t: usize) {
         let threads = self.starts.len() - 1;
         let others = move || (0..threads).rev().filter(move |&r| r != t);
         let mut forces = ForceReport::default();
         let mut motion = IntegrationReport::default();
-        if threads == 1 {
-            self.lead_run(&mut forces, &mut motion);
-        } else {
-            for b in self.run(t) {
-                self.evaluate(b, &mut forces);
-            }
-            self.drift_run(t, false, &mut motion);
+        if Board::take(&self.board.run_taken[t]) {
+            self.own_run(t, &mut forces, &mut motion);
         }
         for r in others() {
             for b in self.run(r).rev() {
@@ -283,8 +297,14 @@ impl<L: ContactLaw> Region<'_, L> {
             }
         }
         let forces_done_at = Instant::now();
+        // In run order: a run's drift waits for the rows before it.
+        for r in (0..threads).filter(|&r| r != t) {
+            if Board::take(&self.board.run_taken[r]) {
+                self.own_run(r, &mut forces, &mut motion);
+            }
+        }
         for r in std::iter::once(t).chain(others()) {
-            self.drift_run(r, true, &mut motion);
+            self.drift_run(r, &mut motion);
         }
         for k in std::iter::once(t).chain(others()) {
             self.move_walls(k, threads, &mut motion);
@@ -303,69 +323,75 @@ impl<L: ContactLaw> Region<'_, L> {
         if !Board::take(&self.board.force_taken[b]) {
             return false;
         }
-        let _done = DoneOnDrop(self.board, b);
+        let _done = SetOnDrop(self.board, &self.board.force_done[b]);
         // SAFETY: block b was taken once, by this call.
         let slices = unsafe { self.arrays.block(b) };
         *forces = ForceReport::merge(*forces, one_block(&self.shared, slices));
         true
     }
 
-    /// The drift of run r's chunks, unless another thread took it; when its
-    /// blocks (and those before) lack forces, waits for them with `wait`,
-    /// else leaves it.
-    fn drift_run(&self, r: usize, wait: bool, motion: &mut IntegrationReport) {
+    /// Run r's blocks in order, by the thread that took the run: each
+    /// block's forces (or, if another thread took it, a wait for them),
+    /// then its contacts with later chunks indexed into row r. On the first
+    /// run, where blocks `0..=b` then have their forces, chunk b drifts at
+    /// once (its spheres still in cache). Marks the run indexed at the end.
+    fn own_run(&self, r: usize, forces: &mut ForceReport, motion: &mut IntegrationReport) {
+        let _indexed = SetOnDrop(self.board, &self.board.indexed[r]);
         let run = self.run(r);
-        if !wait && !self.board.forces_done(run.end) {
+        // A run of every block drifts each chunk as its block ends.
+        let alone = run.len() == self.arrays.n_blocks && Board::take(&self.board.drift_taken[r]);
+        // SAFETY: row r is taken with run r, once, by this call.
+        let row = unsafe { self.arrays.row(r, run.start) };
+        row.iter_mut().for_each(Vec::clear);
+        for b in run.clone() {
+            if !self.evaluate(b, forces) {
+                wait_until(|| self.board.force_done[b].load(Ordering::Acquire));
+            }
+            if self.board.poisoned() {
+                return;
+            }
+            // SAFETY: block b has its forces; its later list is read only.
+            let later = unsafe { self.arrays.later(b) };
+            index_block(b, later, self.drift.chunk, run.start, row);
+            if alone {
+                let report = self.drift_chunk(b, std::iter::once(&row[b - run.start][..]));
+                *motion = IntegrationReport::merge(*motion, report);
+            }
+        }
+    }
+
+    /// The drift of run r's chunks, once every run up to r is indexed,
+    /// unless another thread took it.
+    fn drift_run(&self, r: usize, motion: &mut IntegrationReport) {
+        let indexed = |q: usize| self.board.indexed[q].load(Ordering::Acquire);
+        wait_until(|| (0..=r).all(indexed) || self.board.poisoned());
+        if self.board.poisoned() || !Board::take(&self.board.drift_taken[r]) {
             return;
         }
-        if !Board::take(&self.board.drift_taken[r]) {
-            return;
+        for c in self.run(r) {
+            // SAFETY: rows 0..=r are indexed: no longer written.
+            let lists = (0..=r).map(|q| unsafe { self.arrays.incoming(q, c) });
+            let report = self.drift_chunk(c, lists);
+            *motion = IntegrationReport::merge(*motion, report);
         }
-        wait_until(|| self.board.forces_done(run.end));
-        if self.board.poisoned.load(Ordering::Acquire) {
-            return;
-        }
-        // SAFETY: run r's drift was taken once, by this call, and every
-        // block before its end has its forces.
-        let (spheres, later) = unsafe { self.arrays.chunks(run.clone(), self.build_position) };
-        // SAFETY: as above.
-        let incoming = unsafe { self.arrays.incoming(run.clone()) };
+    }
+
+    /// Chunk c's drift, with `from_partners` the references of the earlier
+    /// blocks' contacts with its spheres, in contact order. The caller has
+    /// taken the chunk, and every block up to c has its forces.
+    fn drift_chunk<'p>(
+        &self,
+        c: usize,
+        from_partners: impl IntoIterator<Item = &'p [[u32; 2]]>,
+    ) -> IntegrationReport {
+        // SAFETY: chunk c is the caller's, and no force pass of a block up
+        // to c runs any more.
+        let (spheres, later) = unsafe { self.arrays.chunk(c, self.build_position) };
         let shared = DriftShared {
             later,
             ..self.drift
         };
-        let report = drift_group(run.start, spheres, incoming, &shared);
-        *motion = IntegrationReport::merge(*motion, report);
-    }
-
-    /// The whole cell on a team of one: each block's forces, then at once
-    /// the drift of its chunk (its spheres still in cache). The contacts
-    /// of earlier blocks with a chunk's spheres as partner j are indexed as
-    /// each block ends, in block order: the lists [`drift_group`] would
-    /// make. (With more threads every other run's drift waits for the first
-    /// run's forces, so those come first there.)
-    fn lead_run(&self, forces: &mut ForceReport, motion: &mut IntegrationReport) {
-        let run = self.run(0);
-        assert!(
-            Board::take(&self.board.drift_taken[0]),
-            "a team of one shares its region with no thread"
-        );
-        // SAFETY: run 0's drift was taken by this call, so is its scratch.
-        let incoming = unsafe { self.arrays.incoming(run.clone()) };
-        incoming.iter_mut().for_each(Vec::clear);
-        for b in run {
-            assert!(self.evaluate(b, forces), "block {b} taken twice");
-            // SAFETY: chunk b is this call's, and blocks 0..=b have their
-            // forces (from this thread).
-            let (spheres, later) = unsafe { self.arrays.chunks(b..b + 1, self.build_position) };
-            index_block(b, &later[b], self.drift.chunk, 0, incoming);
-            let shared = DriftShared {
-                later,
-                ..self.drift
-            };
-            let report = drift_chunk(b, spheres, &incoming[b], &shared);
-            *motion = IntegrationReport::merge(*motion, report);
-        }
+        drift_chunk(c, spheres, from_partners, &shared)
     }
 
     /// Piece k of `pieces` of the walls, unless another thread took it,
@@ -435,7 +461,9 @@ struct Arrays<'a> {
     pools: *mut HistoryPool,
     contacts: *mut Vec<Contact>,
     later: *mut Vec<LaterContact>,
+    /// Per run and block (a row per run).
     incoming: *mut Vec<[u32; 2]>,
+    n_incoming: usize,
     n_blocks: usize,
     row_start: &'a [u32],
     /// Free spheres per block.
@@ -520,7 +548,7 @@ impl<'a> Arrays<'a> {
         assert!(list.pools.len() == n_blocks && n_free.div_ceil(list.block.get()) == n_blocks);
         assert!(list.later.len() == n_blocks && list.touched.len() == n_blocks);
         assert!(list.floor_touched.len() == n_blocks);
-        assert!(list.incoming.len() == n_blocks && list.sums.len() == n_free);
+        assert!(list.incoming.len().is_multiple_of(n_blocks.max(1)) && list.sums.len() == n_free);
         assert!(list.slot.len() == list.row_start[n_free] as usize && list.apart.len() == n_free);
         assert!(list.floor_history.is_empty() || list.floor_history.len() == n_free);
         Self {
@@ -540,6 +568,7 @@ impl<'a> Arrays<'a> {
             pools: list.pools.as_mut_ptr(),
             contacts: list.contacts.as_mut_ptr(),
             later: list.later.as_mut_ptr(),
+            n_incoming: list.incoming.len(),
             incoming: list.incoming.as_mut_ptr(),
             n_blocks,
             row_start: list.row_start,
@@ -587,22 +616,21 @@ impl<'a> Arrays<'a> {
         }
     }
 
-    /// The drift's parts of the chunks `blocks`: their spheres' state and
-    /// sums, and the later-contact lists of every block before their end.
+    /// The drift's parts of chunk c: its spheres' state and sums, and the
+    /// later-contact lists of every block up to c.
     ///
     /// # Safety
-    /// No other reference to those chunks' parts lives while these do, and
-    /// no force pass of a block before `blocks.end` runs any more.
-    unsafe fn chunks<'s>(
+    /// No other reference to the chunk's parts lives while these do, and
+    /// no force pass of a block up to c runs any more.
+    unsafe fn chunk<'s>(
         &'s self,
-        blocks: std::ops::Range<usize>,
+        c: usize,
         build_position: &'s [Vec3],
     ) -> (ChunkSlices<'s>, &'s [Vec<LaterContact>]) {
-        assert!(blocks.end <= self.n_blocks && build_position.len() >= self.n_free);
-        let (lo, hi) = self.spheres(blocks.clone());
-        let (first, n) = (blocks.start, blocks.len());
+        assert!(c < self.n_blocks && build_position.len() >= self.n_free);
+        let (lo, hi) = self.spheres(c..c + 1);
         // SAFETY: in bounds, and the caller's alone; the later lists of the
-        // blocks before `blocks.end` are no longer written.
+        // blocks up to c are no longer written.
         unsafe {
             let spheres = ChunkSlices {
                 ps: std::slice::from_raw_parts_mut(self.position.add(lo), hi - lo),
@@ -611,22 +639,45 @@ impl<'a> Arrays<'a> {
                 ims: std::slice::from_raw_parts_mut(self.image.add(lo), hi - lo),
                 p0s: &build_position[lo..hi],
                 sums: std::slice::from_raw_parts_mut(self.sums.add(lo), hi - lo),
-                touched: std::slice::from_raw_parts_mut(self.touched.add(first), n),
+                touched: std::slice::from_raw_parts_mut(self.touched.add(c), 1),
             };
-            let later = std::slice::from_raw_parts(self.later, blocks.end);
+            let later = std::slice::from_raw_parts(self.later, c + 1);
             (spheres, later)
         }
     }
 
-    /// The drift's scratch of the chunks `blocks`.
+    /// Block b's contacts with a partner j in a later block.
+    ///
+    /// # Safety
+    /// Block b's force pass has ended.
+    unsafe fn later(&self, b: usize) -> &[LaterContact] {
+        assert!(b < self.n_blocks);
+        // SAFETY: in bounds, and no longer written.
+        unsafe { &*self.later.add(b) }
+    }
+
+    /// Run r's row of the drift's scratch, its chunks `from..`.
     ///
     /// # Safety
     /// No other reference to it lives while this does.
-    #[allow(clippy::mut_from_ref)] // the board hands each piece out once
-    unsafe fn incoming(&self, blocks: std::ops::Range<usize>) -> &mut [Vec<[u32; 2]>] {
-        assert!(blocks.start <= blocks.end && blocks.end <= self.n_blocks);
+    #[allow(clippy::mut_from_ref)] // the board hands each row out once
+    unsafe fn row(&self, r: usize, from: usize) -> &mut [Vec<[u32; 2]>] {
+        assert!(from <= self.n_blocks && (r + 1) * self.n_blocks <= self.n_incoming);
         // SAFETY: in bounds, and the caller's alone.
-        unsafe { std::slice::from_raw_parts_mut(self.incoming.add(blocks.start), blocks.len()) }
+        unsafe {
+            let row = self.incoming.add(r * self.n_blocks + from);
+            std::slice::from_raw_parts_mut(row, self.n_blocks - from)
+        }
+    }
+
+    /// Run r's references for chunk c.
+    ///
+    /// # Safety
+    /// Row r is no longer written.
+    unsafe fn incoming(&self, r: usize, c: usize) -> &[[u32; 2]] {
+        assert!(c < self.n_blocks && (r + 1) * self.n_blocks <= self.n_incoming);
+        // SAFETY: in bounds, and read only.
+        unsafe { &*self.incoming.add(r * self.n_blocks + c) }
     }
 
     /// Piece k of `pieces` of the walls: positions (written) and velocities.

@@ -256,6 +256,9 @@ pub fn even_runs(before: &[usize], threads: usize, starts: &mut Vec<usize>) {
 
 /// Spins, then yields, until `done()`.
 pub(super) fn wait_until(done: impl Fn() -> bool) {
+    if done() {
+        return;
+    }
     let start = Instant::now();
     let mut k = 0u32;
     while !done() {
