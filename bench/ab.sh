@@ -6,6 +6,7 @@
 # (meaningful for --threads 1; ignores time lost to other processes).
 # With METRIC=quiet, the rate of each run's 10th-percentile run of steps
 # (the quiet_steps_per_s line: a shared host's bursts left out, any thread count).
+# Each run's line: a or b, the rate, the state hash, the core round trips.
 # Usage: [METRIC=cpu|quiet] bench/ab.sh BIN_A BIN_B REPS ARGS...
 set -euo pipefail
 a=$1; b=$2; reps=$3; shift 3
@@ -22,7 +23,10 @@ for ((k = 0; k < reps; k++)); do
       r=$(awk '/^particle_steps_per_s/ {print $2}' <<<"$out")
     fi
     h=$(awk '/^state_hash/ {print $2}' <<<"$out")
-    echo "$which $r $h"
+    # The core round trips before and after (empty on one thread): the
+    # host's placement of the two threads (fast below ~250 ns).
+    rt=$(awk '/^core_round_trip_ns/ {print $2, $3}' <<<"$out")
+    echo "$which $r $h $rt"
     if [[ $which == a ]]; then ra+=("$r"); else rb+=("$r"); fi
   done
 done

@@ -6,12 +6,12 @@
 //! to c and writes only chunk c. Each thread owns a run of consecutive
 //! blocks: it evaluates them in order and, as each ends (its data still in
 //! cache), indexes the block's contacts with later blocks by the chunk of
-//! their partner j, into its own row of lists. On the first run, where
-//! every block before has its forces, it then drifts the block's chunk at
-//! once. The other runs' chunks drift once every run up to theirs is
-//! indexed, their owner taking them from the front and any thread done
-//! early from the back. No barrier between the two passes; the walls move
-//! once every block has its forces. A chunk's sums are completed from the
+//! their partner j, into its own row of lists. A run of every block (one
+//! thread) then drifts the block's chunk at once, every block before it
+//! having its forces. On more threads a run's chunks drift once every run
+//! up to it is indexed, by the thread that takes the run's drift (its
+//! owner, unless that one has not come yet). No barrier between the two
+//! passes; the walls move once every block has its forces. A chunk's sums are completed from the
 //! rows in run order, each in block order: the order of two separate
 //! passes, so the bits depend neither on the thread count nor on which
 //! thread ran what.
@@ -276,11 +276,10 @@ struct Region<'a, L> {
 }
 
 impl<L: ContactLaw> Region<'_, L> {
-    /// Thread `t`'s share: its run of blocks (forces, index, and on the
-    /// first run the drift); blocks left at the ends of the others' runs;
-    /// runs no thread has taken (a helper the host has not run); then the
-    /// drift of its run's chunks and of those left in the others'; then
-    /// the walls.
+    /// Thread `t`'s share: its run of blocks (forces and index; alone, the
+    /// drift too); blocks left at the ends of the others' runs; runs no
+    /// thread has taken (a helper the host has not run); then the drift of
+    /// its run and of runs whose drift no thread has taken; then the walls.
     fn thread(&self, t: usize) {
         let threads = self.starts.len() - 1;
         let others = move || (0..threads).rev().filter(move |&r| r != t);
@@ -332,9 +331,10 @@ impl<L: ContactLaw> Region<'_, L> {
 
     /// Run r's blocks in order, by the thread that took the run: each
     /// block's forces (or, if another thread took it, a wait for them),
-    /// then its contacts with later chunks indexed into row r. On the first
-    /// run, where blocks `0..=b` then have their forces, chunk b drifts at
-    /// once (its spheres still in cache). Marks the run indexed at the end.
+    /// then its contacts with later chunks indexed into row r. A run of
+    /// every block then drifts chunk b at once (blocks `0..=b` have their
+    /// forces; its spheres are still in cache). Marks the run indexed at
+    /// the end.
     fn own_run(&self, r: usize, forces: &mut ForceReport, motion: &mut IntegrationReport) {
         let _indexed = SetOnDrop(self.board, &self.board.indexed[r]);
         let run = self.run(r);
