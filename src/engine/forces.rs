@@ -219,6 +219,8 @@ pub(super) struct Shared<'a, L> {
     /// `L_y / 2` (infinite on a non-periodic y) [m].
     half_y: f64,
     partner: &'a [u32],
+    /// Per listed pair, its row's sphere ([`NeighbourList::owner`]).
+    owner: &'a [u32],
     row_start: &'a [u32],
     /// Free spheres per block.
     block: ForceBlock,
@@ -264,6 +266,9 @@ pub(super) struct BlockSlices<'a> {
 /// rows' bounds are unknown (not saved in checkpoints).
 pub(super) fn prepare_force_pass(list: &mut NeighbourList, n_dynamic: usize, records: bool) {
     let n_blocks = list.contact_blocks.len();
+    if list.owner.len() != list.partner.len() {
+        list.fill_owners();
+    }
     list.contact_records_missing = !records;
     list.later_contacts.resize_with(n_blocks, Vec::new);
     list.contact_sums.resize(n_dynamic, ContactSum::default());
@@ -289,7 +294,7 @@ impl<'a, L> Shared<'a, L> {
         law: &'a L,
         bodies: SphereState<'a>,
         domain: &Domain,
-        (partner, row_start): (&'a [u32], &'a [u32]),
+        (partner, owner, row_start): (&'a [u32], &'a [u32], &'a [u32]),
         (block, closure_bound, pair_span): (ForceBlock, f64, f64),
         floor_z: Option<f64>,
         dt: f64,
@@ -301,6 +306,7 @@ impl<'a, L> Shared<'a, L> {
             domain: *domain,
             half_y: domain.half_y(),
             partner,
+            owner,
             row_start,
             block,
             floor_z,
@@ -708,7 +714,10 @@ impl<L> Shared<'_, L> {
 
 /// The force pass of one block of free spheres. The loop over pairs only
 /// tests distances and releases the histories of ended contacts; touching
-/// pairs are queued ([`pair_contact`]) and their laws run in batches.
+/// pairs are queued ([`pair_contact`]) and their laws run in batches; the
+/// floor contacts follow, in sphere order. Every sphere's sum takes its
+/// contacts in the same order either way: its pairs as j (rows before its
+/// own), its own row, then its floor.
 /// `Y_PERIODIC`: whether the cell is periodic in y (the minimum image then
 /// has a y step).
 #[inline(always)]
@@ -716,10 +725,7 @@ fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
     s: &Shared<L>,
     b: BlockSlices,
 ) -> ForceReport {
-    let bodies = s.bodies;
-    let image = s.domain.wrapped_image();
     let (lo, hi) = s.spheres_of(b.block);
-    let base = s.row_start[lo] as usize;
     let contacts = b.contacts;
     contacts.clear();
     let later = b.later;
@@ -732,7 +738,7 @@ fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
         touched,
         lo: lo as u32,
         hi: hi as u32,
-        n_free: bodies.n_dynamic as u32,
+        n_free: s.bodies.n_dynamic as u32,
         floor_history: b.floor_history,
         floor_touched: b.floor_touched,
         contacts,
@@ -743,47 +749,25 @@ fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
         batch: [const { MaybeUninit::uninit() }; BATCH],
         queued: 0,
     };
-    let mut report = ForceReport::default();
-    for i in lo..hi {
-        let apart = &mut b.apart[i - lo];
-        // Skipped while the row is known apart: it was at its last test (so
-        // no pair has a history), and closed by at most twice the bound's
-        // growth since. (Tested unless provably apart: NaN is tested.)
-        let known_apart = *apart > s.reach;
-        if !known_apart {
-            let pi = *bodies.position(i);
-            let ri = bodies.radius(i);
-            let (r0, r1) = (s.row_start[i] as usize, s.row_start[i + 1] as usize);
-            let partners = &s.partner[r0..r1];
-            let slots = &mut b.slot[r0 - base..r1 - base];
-            // Least `|d|^2 - (R_i + R_j)^2` of the row, negative if a pair
-            // touches [m^2].
-            let mut excess = f64::INFINITY;
-            // Zipped, not indexed: no bounds check on the slots in the hot loop.
-            for (m, (&j, slot)) in partners.iter().zip(slots.iter_mut()).enumerate() {
-                let (pj, rj) = (*bodies.position(j as usize), bodies.radius(j as usize));
-                let d = image.apply_for::<Y_PERIODIC>(pj - pi);
-                let rsum = ri + rj;
-                let dist2 = d.norm_squared();
-                let e = dist2 - rsum * rsum;
-                // Not `f64::min`: one `minsd` (a NaN state stops the run anyway).
-                excess = if e < excess { e } else { excess };
-                if (dist2 < rsum * rsum) | (*slot != NO_HISTORY) {
-                    let ids = (i as u32, j, (r0 + m) as u32);
-                    if touches(dist2, rsum) {
-                        let begins = *slot == NO_HISTORY;
-                        report.collisions_begun += u64::from(begins);
-                        pair_contact(s, &mut out, &mut queue, slot, ids, d);
-                    } else {
-                        // The contact has ended: its history goes back to the pool.
-                        out.pool.release(*slot);
-                        *slot = NO_HISTORY;
-                    }
-                }
-            }
-            *apart = apart_until(s.closure_bound, excess * s.inv_span - s.gap_margin);
-        }
-        if let Some(z0) = s.floor_z {
+    let mut pass = PairPass {
+        s,
+        out: &mut out,
+        queue: &mut queue,
+        slot: b.slot,
+        base: s.row_start[lo] as usize,
+        collisions_begun: 0,
+    };
+    if pass.out.pool.in_use() * DENSE_BLOCK >= hi - lo {
+        pass.every_pair::<Y_PERIODIC>(lo, hi, b.apart);
+    } else {
+        pass.rows::<Y_PERIODIC>(lo, hi, b.apart);
+    }
+    let mut report = ForceReport {
+        collisions_begun: pass.collisions_begun,
+        ..ForceReport::default()
+    };
+    if let Some(z0) = s.floor_z {
+        for i in lo..hi {
             let overlap = floor_contact(s, &mut out, &mut queue, i, i - lo, z0);
             report.max_floor_overlap = larger(report.max_floor_overlap, overlap);
         }
@@ -791,6 +775,105 @@ fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
     queue.flush(&mut out, s);
     report.max_pair_overlap = out.max_pair_overlap;
     report
+}
+
+/// A block whose contacts at the last evaluation number at least
+/// `1 / DENSE_BLOCK` per sphere tests every pair in one loop
+/// ([`PairPass::every_pair`]), not row by row: its rows are seldom known
+/// apart, and a row's end is a mispredicted branch (the annulus, 4 listed
+/// pairs and 1.5 contacts a sphere: 4-5 % of its step; BENCHMARKS.md,
+/// session 31). Either loop gives the same bits.
+const DENSE_BLOCK: usize = 4;
+
+/// The pair loop of one block: what it writes, and where the block's pairs
+/// begin in the list (`base`).
+struct PairPass<'p, 'o, 's, L> {
+    s: &'p Shared<'s, L>,
+    out: &'p mut BlockOut<'o>,
+    queue: &'p mut Queue,
+    slot: &'p mut [u32],
+    base: usize,
+    collisions_begun: u64,
+}
+
+impl<L: ContactLaw> PairPass<'_, '_, '_, L> {
+    /// Listed pair `k` (of the list), from sphere i at `pi` (radius `ri`)
+    /// to j, with its slot: queued if it touches, its history released if
+    /// it has one and does not. Returns `|d|^2 - (R_i + R_j)^2` [m^2].
+    #[inline(always)]
+    fn test<const Y_PERIODIC: bool>(
+        &mut self,
+        (i, pi, ri): (usize, Vec3, f64),
+        (k, j): (usize, u32),
+        slot: &mut u32,
+    ) -> f64 {
+        let bodies = self.s.bodies;
+        let (pj, rj) = (*bodies.position(j as usize), bodies.radius(j as usize));
+        let d = self
+            .s
+            .domain
+            .wrapped_image()
+            .apply_for::<Y_PERIODIC>(pj - pi);
+        let rsum = ri + rj;
+        let dist2 = d.norm_squared();
+        if (dist2 < rsum * rsum) | (*slot != NO_HISTORY) {
+            let ids = (i as u32, j, k as u32);
+            if touches(dist2, rsum) {
+                self.collisions_begun += u64::from(*slot == NO_HISTORY);
+                pair_contact(self.s, self.out, self.queue, slot, ids, d);
+            } else {
+                // The contact has ended: its history goes back to the pool.
+                self.out.pool.release(*slot);
+                *slot = NO_HISTORY;
+            }
+        }
+        dist2 - rsum * rsum
+    }
+
+    /// Spheres `lo..hi`'s rows one by one; a row known apart is skipped,
+    /// and each row tested gets its new bound in `apart`.
+    #[inline(always)]
+    fn rows<const Y_PERIODIC: bool>(&mut self, lo: usize, hi: usize, apart: &mut [f32]) {
+        let s = self.s;
+        let slots = std::mem::take(&mut self.slot);
+        for (i, apart) in (lo..hi).zip(apart) {
+            // Skipped while the row is known apart: it was at its last test (so
+            // no pair has a history), and closed by at most twice the bound's
+            // growth since. (Tested unless provably apart: NaN is tested.)
+            if *apart > s.reach {
+                continue;
+            }
+            let sphere = (i, *s.bodies.position(i), s.bodies.radius(i));
+            let (r0, r1) = (s.row_start[i] as usize, s.row_start[i + 1] as usize);
+            let row = &mut slots[r0 - self.base..r1 - self.base];
+            // Least `|d|^2 - (R_i + R_j)^2` of the row, negative if a pair
+            // touches [m^2].
+            let mut excess = f64::INFINITY;
+            // Zipped, not indexed: no bounds check on the slots in the hot loop.
+            for (m, (&j, slot)) in s.partner[r0..r1].iter().zip(row).enumerate() {
+                let e = self.test::<Y_PERIODIC>(sphere, (r0 + m, j), slot);
+                // Not `f64::min`: one `minsd` (a NaN state stops the run anyway).
+                excess = if e < excess { e } else { excess };
+            }
+            *apart = apart_until(s.closure_bound, excess * s.inv_span - s.gap_margin);
+        }
+    }
+
+    /// Every listed pair of spheres `lo..hi` in one loop, each with its row's
+    /// sphere from `owner`; every row is then to be tested (`apart` 0).
+    #[inline(always)]
+    fn every_pair<const Y_PERIODIC: bool>(&mut self, lo: usize, hi: usize, apart: &mut [f32]) {
+        let s = self.s;
+        let (r0, r1) = (self.base, s.row_start[hi] as usize);
+        let slots = std::mem::take(&mut self.slot);
+        let pairs = s.partner[r0..r1].iter().zip(&s.owner[r0..r1]);
+        for (m, ((&j, &i), slot)) in pairs.zip(slots).enumerate() {
+            let i = i as usize;
+            let sphere = (i, *s.bodies.position(i), s.bodies.radius(i));
+            self.test::<Y_PERIODIC>(sphere, (r0 + m, j), slot);
+        }
+        apart[..hi - lo].fill(0.0);
+    }
 }
 
 /// `f64::max(m, x)` for a running maximum `m` that is not NaN (a NaN `x`

@@ -78,17 +78,26 @@ impl ContactSum {
     /// Adds `force` and `torque` to the sum of the block's `k`-th sphere
     /// (`k < sums.len()`), which they start if `touched` lacks bit k (then
     /// set).
+    ///
+    /// Without a branch on the bit (which a dense bed's contacts make
+    /// unpredictable): a sum not yet started is read as -0, and `-0 + x`
+    /// is `x`, bits and signed zeros included.
     #[inline(always)]
     pub fn add(sums: &mut [Self], touched: &mut Touched, k: usize, force: Vec3, torque: Vec3) {
+        const START: ContactSum = ContactSum {
+            force: Vec3::new(-0.0, -0.0, -0.0),
+            torque: Vec3::new(-0.0, -0.0, -0.0),
+        };
         let s = &mut sums[k];
         let (word, bit) = (k / 64, 1u64 << (k % 64));
-        if touched[word] & bit == 0 {
-            touched[word] |= bit;
-            *s = Self { force, torque };
-        } else {
-            s.force += force;
-            s.torque += torque;
-        }
+        let started = touched[word] & bit != 0;
+        touched[word] |= bit;
+        let from = std::hint::select_unpredictable(started, &*s, &START);
+        let (f, t) = (from.force + force, from.torque + torque);
+        *s = Self {
+            force: f,
+            torque: t,
+        };
     }
 }
 
@@ -136,6 +145,10 @@ pub struct NeighbourList {
     /// Second member j of each pair; the pairs of free sphere i are
     /// `row_start[i]..row_start[i+1]`, sorted by j.
     pub partner: Vec<u32>,
+    /// Per listed pair, the free sphere i whose row holds it (from
+    /// `row_start`; made by [`Self::fill_owners`]).
+    #[serde(skip)]
+    pub owner: Vec<u32>,
     /// History slot of each pair in its block's pool, or [`NO_HISTORY`]
     /// (after a force evaluation: a slot exactly when the pair touches).
     pub slot: Vec<u32>,
@@ -951,6 +964,16 @@ impl NeighbourList {
         self.contact_blocks.resize_with(n_blocks, Vec::new);
         self.contact_blocks.iter_mut().for_each(Vec::clear);
         self.rebuilds += 1;
+        self.fill_owners();
+    }
+
+    /// [`Self::owner`] from the rows.
+    pub fn fill_owners(&mut self) {
+        self.owner.clear();
+        for (i, row) in self.row_start.windows(2).enumerate() {
+            let len = (row[1] - row[0]) as usize;
+            self.owner.extend(std::iter::repeat_n(i as u32, len));
+        }
     }
 
     /// Pairs of free sphere `i` as first member.

@@ -132,7 +132,7 @@ pub fn forces_and_drift<L: ContactLaw>(
         team.threads(),
         [before, starts],
     );
-    let (parts, partner) = ListParts::split(list, floor_history, incoming);
+    let (parts, [partner, owner]) = ListParts::split(list, floor_history, incoming);
     let row_start = parts.row_start;
     let Bodies {
         position,
@@ -156,7 +156,7 @@ pub fn forces_and_drift<L: ContactLaw>(
         law,
         spheres,
         &inputs.force_domain,
-        (partner, row_start),
+        (partner, owner, row_start),
         bounds,
         floor_z,
         inputs.drift.dt,
@@ -494,15 +494,16 @@ struct ListParts<'a> {
 
 impl<'a> ListParts<'a> {
     /// `list`'s parts (with the floor's histories and the drift's scratch),
-    /// and its partners.
+    /// and its pairs' partners and owners.
     fn split(
         list: &'a mut NeighbourList,
         floor_history: &'a mut [ContactHistory],
         incoming: &'a mut [Vec<[u32; 2]>],
-    ) -> (Self, &'a [u32]) {
+    ) -> (Self, [&'a [u32]; 2]) {
         let block = list.block;
         let NeighbourList {
             partner,
+            owner,
             slot,
             row_start,
             apart_until,
@@ -528,7 +529,7 @@ impl<'a> ListParts<'a> {
             row_start,
             block,
         };
-        (parts, partner)
+        (parts, [partner, owner])
     }
 }
 
