@@ -16,6 +16,7 @@ use std::mem::MaybeUninit;
 use wide::f64x2;
 
 use super::boundary::Domain;
+use super::boundary::periodic::WrappedImage;
 use super::contact::kinematics_lanes::{
     LanePairs, PairState, floor_kinematics_lanes, sphere_kinematics_lanes,
 };
@@ -753,14 +754,14 @@ fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
         s,
         out: &mut out,
         queue: &mut queue,
-        slot: b.slot,
+        image: s.domain.wrapped_image(),
         base: s.row_start[lo] as usize,
         collisions_begun: 0,
     };
     if pass.out.pool.in_use() * DENSE_BLOCK >= hi - lo {
-        pass.every_pair::<Y_PERIODIC>(lo, hi, b.apart);
+        pass.every_pair::<Y_PERIODIC>((lo, hi), b.slot, b.apart);
     } else {
-        pass.rows::<Y_PERIODIC>(lo, hi, b.apart);
+        pass.rows::<Y_PERIODIC>((lo, hi), b.slot, b.apart);
     }
     let mut report = ForceReport {
         collisions_begun: pass.collisions_begun,
@@ -785,13 +786,13 @@ fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
 /// session 31). Either loop gives the same bits.
 const DENSE_BLOCK: usize = 4;
 
-/// The pair loop of one block: what it writes, and where the block's pairs
-/// begin in the list (`base`).
+/// The pair loop of one block: what it writes, the cell's minimum image,
+/// and where the block's pairs begin in the list (`base`).
 struct PairPass<'p, 'o, 's, L> {
     s: &'p Shared<'s, L>,
     out: &'p mut BlockOut<'o>,
     queue: &'p mut Queue,
-    slot: &'p mut [u32],
+    image: WrappedImage,
     base: usize,
     collisions_begun: u64,
 }
@@ -809,11 +810,7 @@ impl<L: ContactLaw> PairPass<'_, '_, '_, L> {
     ) -> f64 {
         let bodies = self.s.bodies;
         let (pj, rj) = (*bodies.position(j as usize), bodies.radius(j as usize));
-        let d = self
-            .s
-            .domain
-            .wrapped_image()
-            .apply_for::<Y_PERIODIC>(pj - pi);
+        let d = self.image.apply_for::<Y_PERIODIC>(pj - pi);
         let rsum = ri + rj;
         let dist2 = d.norm_squared();
         if (dist2 < rsum * rsum) | (*slot != NO_HISTORY) {
@@ -830,12 +827,17 @@ impl<L: ContactLaw> PairPass<'_, '_, '_, L> {
         dist2 - rsum * rsum
     }
 
-    /// Spheres `lo..hi`'s rows one by one; a row known apart is skipped,
-    /// and each row tested gets its new bound in `apart`.
+    /// Spheres `lo..hi`'s rows one by one (their pairs' history `slots`);
+    /// a row known apart is skipped, and each row tested gets its new bound
+    /// in `apart`.
     #[inline(always)]
-    fn rows<const Y_PERIODIC: bool>(&mut self, lo: usize, hi: usize, apart: &mut [f32]) {
+    fn rows<const Y_PERIODIC: bool>(
+        &mut self,
+        (lo, hi): (usize, usize),
+        slots: &mut [u32],
+        apart: &mut [f32],
+    ) {
         let s = self.s;
-        let slots = std::mem::take(&mut self.slot);
         for (i, apart) in (lo..hi).zip(apart) {
             // Skipped while the row is known apart: it was at its last test (so
             // no pair has a history), and closed by at most twice the bound's
@@ -859,13 +861,18 @@ impl<L: ContactLaw> PairPass<'_, '_, '_, L> {
         }
     }
 
-    /// Every listed pair of spheres `lo..hi` in one loop, each with its row's
-    /// sphere from `owner`; every row is then to be tested (`apart` 0).
+    /// Every listed pair of spheres `lo..hi` (history `slots`) in one loop,
+    /// each with its row's sphere from `owner`; every row is then to be
+    /// tested (`apart` 0).
     #[inline(always)]
-    fn every_pair<const Y_PERIODIC: bool>(&mut self, lo: usize, hi: usize, apart: &mut [f32]) {
+    fn every_pair<const Y_PERIODIC: bool>(
+        &mut self,
+        (lo, hi): (usize, usize),
+        slots: &mut [u32],
+        apart: &mut [f32],
+    ) {
         let s = self.s;
         let (r0, r1) = (self.base, s.row_start[hi] as usize);
-        let slots = std::mem::take(&mut self.slot);
         let pairs = s.partner[r0..r1].iter().zip(&s.owner[r0..r1]);
         for (m, ((&j, &i), slot)) in pairs.zip(slots).enumerate() {
             let i = i as usize;

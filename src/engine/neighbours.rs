@@ -93,10 +93,9 @@ impl ContactSum {
         let started = touched[word] & bit != 0;
         touched[word] |= bit;
         let from = std::hint::select_unpredictable(started, &*s, &START);
-        let (f, t) = (from.force + force, from.torque + torque);
         *s = Self {
-            force: f,
-            torque: t,
+            force: from.force + force,
+            torque: from.torque + torque,
         };
     }
 }
@@ -967,13 +966,12 @@ impl NeighbourList {
         self.fill_owners();
     }
 
-    /// [`Self::owner`] from the rows.
+    /// [`Self::owner`] from the rows ([`Self::pairs`]).
     pub fn fill_owners(&mut self) {
-        self.owner.clear();
-        for (i, row) in self.row_start.windows(2).enumerate() {
-            let len = (row[1] - row[0]) as usize;
-            self.owner.extend(std::iter::repeat_n(i as u32, len));
-        }
+        let mut owner = std::mem::take(&mut self.owner);
+        owner.clear();
+        owner.extend(self.pairs().map(|(i, _)| i));
+        self.owner = owner;
     }
 
     /// Pairs of free sphere `i` as first member.
