@@ -447,6 +447,9 @@ struct BlockOut<'a> {
     contacts: &'a mut Vec<Contact>,
     /// Contacts with a free partner of a later block, for the drift.
     later: &'a mut Vec<LaterContact>,
+    /// Whether every sum was started at the block's beginning (a dense
+    /// block: [`ContactSum::start_all`]).
+    all_started: bool,
     /// Largest overlap of the sphere pairs recorded [m].
     max_pair_overlap: f64,
 }
@@ -621,18 +624,30 @@ impl BlockOut<'_> {
     /// block gets them in the drift, from `later`).
     #[inline(always)]
     fn add_to_sums(&mut self, i: u32, j: u32, force: Vec3, moment: Vec3, lever: [f64; 2]) {
-        let (sums, touched) = (&mut *self.sums, &mut *self.touched);
         let ki = i.wrapping_sub(self.lo) as usize;
-        ContactSum::add(sums, touched, ki, force, moment * lever[0]);
+        self.add_to_sum(ki, force, moment * lever[0]);
         let kj = j.wrapping_sub(self.lo) as usize;
-        if kj < sums.len() {
-            ContactSum::add(sums, touched, kj, -force, moment * lever[1]);
+        if kj < self.sums.len() {
+            self.add_to_sum(kj, -force, moment * lever[1]);
         } else if (j >= self.hi) & (j < self.n_free) {
             self.later.push(LaterContact {
                 j,
                 force_j: -force,
                 torque_j: moment * lever[1],
             });
+        }
+    }
+}
+
+impl BlockOut<'_> {
+    /// Adds to the sum of the block's `k`-th sphere (without the started
+    /// bits where all are started: the branch is the block's, predicted).
+    #[inline(always)]
+    fn add_to_sum(&mut self, k: usize, force: Vec3, torque: Vec3) {
+        if self.all_started {
+            ContactSum::add_started(self.sums, k, force, torque);
+        } else {
+            ContactSum::add(self.sums, self.touched, k, force, torque);
         }
     }
 }
@@ -744,6 +759,7 @@ fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
         floor_touched: b.floor_touched,
         contacts,
         later,
+        all_started: false,
         max_pair_overlap: 0.0,
     };
     let mut queue = Queue {
@@ -759,6 +775,8 @@ fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
         collisions_begun: 0,
     };
     if pass.out.pool.in_use() * DENSE_BLOCK >= hi - lo {
+        ContactSum::start_all(pass.out.sums, pass.out.touched);
+        pass.out.all_started = true;
         pass.every_pair::<Y_PERIODIC>((lo, hi), b.slot, b.apart);
     } else {
         pass.rows::<Y_PERIODIC>((lo, hi), b.slot, b.apart);

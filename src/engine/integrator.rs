@@ -260,11 +260,16 @@ fn add_from_earlier_blocks<'p>(
     touched: &mut Touched,
     first: usize,
 ) {
+    let all_started = ContactSum::all_started(touched, sums.len());
     for list in from_partners {
         for &[b, k] in list {
             let c = &later[b as usize][k as usize];
             let j = (c.j as usize).wrapping_sub(first);
-            ContactSum::add(sums, touched, j, c.force_j, c.torque_j);
+            if all_started {
+                ContactSum::add_started(sums, j, c.force_j, c.torque_j);
+            } else {
+                ContactSum::add(sums, touched, j, c.force_j, c.torque_j);
+            }
         }
     }
 }

@@ -75,28 +75,72 @@ pub struct LaterContact {
 pub type Touched = [u64; FORCE_BLOCK / 64];
 
 impl ContactSum {
+    /// The sum of no contact: -0 in every component, since `-0 + x` is
+    /// `x`, bits and signed zeros included (and a kick by it changes no
+    /// velocity).
+    pub const START: ContactSum = ContactSum {
+        force: Vec3::new(-0.0, -0.0, -0.0),
+        torque: Vec3::new(-0.0, -0.0, -0.0),
+    };
+
     /// Adds `force` and `torque` to the sum of the block's `k`-th sphere
     /// (`k < sums.len()`), which they start if `touched` lacks bit k (then
     /// set).
     ///
     /// Without a branch on the bit (which a dense bed's contacts make
-    /// unpredictable): a sum not yet started is read as -0, and `-0 + x`
-    /// is `x`, bits and signed zeros included.
+    /// unpredictable): a sum not yet started is read as [`Self::START`].
     #[inline(always)]
     pub fn add(sums: &mut [Self], touched: &mut Touched, k: usize, force: Vec3, torque: Vec3) {
-        const START: ContactSum = ContactSum {
-            force: Vec3::new(-0.0, -0.0, -0.0),
-            torque: Vec3::new(-0.0, -0.0, -0.0),
-        };
         let s = &mut sums[k];
         let (word, bit) = (k / 64, 1u64 << (k % 64));
         let started = touched[word] & bit != 0;
         touched[word] |= bit;
-        let from = std::hint::select_unpredictable(started, &*s, &START);
+        let from = std::hint::select_unpredictable(started, &*s, &Self::START);
         *s = Self {
             force: from.force + force,
             torque: from.torque + torque,
         };
+    }
+
+    /// [`Self::add`] to a sum already started (every sum of a block begun
+    /// at [`Self::START`], [`Self::start_all`]): the same bits, without
+    /// the bit's load, test and store.
+    #[inline(always)]
+    pub fn add_started(sums: &mut [Self], k: usize, force: Vec3, torque: Vec3) {
+        let s = &mut sums[k];
+        *s = Self {
+            force: s.force + force,
+            torque: s.torque + torque,
+        };
+    }
+
+    /// Starts every sum of `sums` (a block's) at [`Self::START`] and marks
+    /// them all in `touched`: a dense block, where most spheres have a
+    /// contact, then adds without the bits ([`Self::add_started`]). Out of
+    /// line: inlined, it cost the dilute cell's pair loop its registers.
+    #[inline(never)]
+    pub fn start_all(sums: &mut [Self], touched: &mut Touched) {
+        sums.fill(Self::START);
+        for (k, word) in touched.iter_mut().enumerate() {
+            *word = first_bits(sums.len(), k);
+        }
+    }
+
+    /// Whether every sum of a chunk of `len` spheres is marked started.
+    #[inline(always)]
+    pub fn all_started(touched: &Touched, len: usize) -> bool {
+        let want = |k: usize| first_bits(len, k);
+        (0..touched.len()).all(|k| touched[k] & want(k) == want(k))
+    }
+}
+
+/// Word k of the bits `0..len` of a [`Touched`].
+#[inline(always)]
+fn first_bits(len: usize, k: usize) -> u64 {
+    match len.saturating_sub(64 * k) {
+        0 => 0,
+        n if n >= 64 => u64::MAX,
+        n => (1u64 << n) - 1,
     }
 }
 
@@ -993,11 +1037,67 @@ impl NeighbourList {
 #[cfg(test)]
 mod tests {
     use super::{
-        FORCE_BLOCK, ForceBlock, NeighbourList, SMALL_BED_FORCE_BLOCK, runs, small_radius,
+        ContactSum, FORCE_BLOCK, ForceBlock, NeighbourList, SMALL_BED_FORCE_BLOCK, Touched, runs,
+        small_radius,
     };
     use crate::engine::boundary::Domain;
     use crate::engine::particles::{Bodies, Vec3};
     use rand::{Rng, SeedableRng};
+
+    /// A dense block's sums started at -0 and added without the bits give
+    /// the bits of the added-with-bits sums (signed zeros included), and
+    /// mark exactly the block's spheres.
+    #[test]
+    fn sums_started_at_minus_zero_match_the_bit_tested_sums() {
+        let mut rng = rand::rngs::StdRng::seed_from_u64(5);
+        for len in [1, 63, 64, 65, 100, FORCE_BLOCK] {
+            let mut with_bits = vec![ContactSum::default(); len];
+            let mut started = vec![ContactSum::default(); len];
+            let (mut bits, mut all) = (Touched::default(), Touched::default());
+            ContactSum::start_all(&mut started, &mut all);
+            for k in 0..FORCE_BLOCK {
+                assert_eq!(
+                    all[k / 64] >> (k % 64) & 1 == 1,
+                    k < len,
+                    "len {len}, bit {k}"
+                );
+            }
+            assert!(ContactSum::all_started(&all, len));
+            let value = |rng: &mut rand::rngs::StdRng| match rng.gen_range(0..4) {
+                0 => 0.0,
+                1 => -0.0,
+                _ => rng.gen_range(-1.0..1.0),
+            };
+            for _ in 0..3 * len {
+                let k = rng.gen_range(0..len);
+                let mut value = || value(&mut rng);
+                let f = Vec3::new(value(), value(), value());
+                let t = Vec3::new(value(), value(), value());
+                ContactSum::add(&mut with_bits, &mut bits, k, f, t);
+                ContactSum::add_started(&mut started, k, f, t);
+            }
+            for k in 0..len {
+                let (a, b) = (&with_bits[k], &started[k]);
+                if bits[k / 64] >> (k % 64) & 1 == 0 {
+                    assert!(
+                        b.force
+                            .iter()
+                            .chain(&b.torque)
+                            .all(|x| x.to_bits() == (-0.0f64).to_bits())
+                    );
+                    continue;
+                }
+                let same =
+                    |x: &Vec3, y: &Vec3| x.iter().zip(y).all(|(p, q)| p.to_bits() == q.to_bits());
+                assert!(
+                    same(&a.force, &b.force) && same(&a.torque, &b.torque),
+                    "sphere {k}"
+                );
+            }
+            all[(len - 1) / 64] &= !(1 << ((len - 1) % 64));
+            assert!(!ContactSum::all_started(&all, len));
+        }
+    }
 
     /// Blocks of 64 for a bed on a floor below 8 blocks of 128, else 128;
     /// the shift is the block's log2.
