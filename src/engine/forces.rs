@@ -384,10 +384,11 @@ unsafe fn one_block_avx<L: ContactLaw>(s: &Shared<L>, b: BlockSlices) -> ForceRe
 
 #[inline(always)]
 fn one_block_baseline<L: ContactLaw>(s: &Shared<L>, b: BlockSlices) -> ForceReport {
-    if s.domain.wrapped_image().y_periodic() {
-        block_forces::<L, true>(s, b)
-    } else {
-        block_forces::<L, false>(s, b)
+    let image = s.domain.wrapped_image();
+    match (image.y_periodic(), image.z_periodic()) {
+        (true, _) => block_forces::<L, true, true>(s, b),
+        (false, true) => block_forces::<L, false, true>(s, b),
+        (false, false) => block_forces::<L, false, false>(s, b),
     }
 }
 
@@ -734,10 +735,11 @@ impl<L> Shared<'_, L> {
 /// floor contacts follow, in sphere order. Every sphere's sum takes its
 /// contacts in the same order either way: its pairs as j (rows before its
 /// own), its own row, then its floor.
-/// `Y_PERIODIC`: whether the cell is periodic in y (the minimum image then
-/// has a y step).
+/// `Y_PERIODIC`, `Z_PERIODIC`: whether the cell is periodic in y (the
+/// minimum image then has a y step) and in z (not on a floor; implied by
+/// `Y_PERIODIC`: [`WrappedImage::apply_for`]).
 #[inline(always)]
-fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
+fn block_forces<L: ContactLaw, const Y_PERIODIC: bool, const Z_PERIODIC: bool>(
     s: &Shared<L>,
     b: BlockSlices,
 ) -> ForceReport {
@@ -777,9 +779,9 @@ fn block_forces<L: ContactLaw, const Y_PERIODIC: bool>(
     if pass.out.pool.in_use() * DENSE_BLOCK >= hi - lo {
         ContactSum::start_all(pass.out.sums, pass.out.touched);
         pass.out.all_started = true;
-        pass.every_pair::<Y_PERIODIC>((lo, hi), b.slot, b.apart);
+        pass.every_pair::<Y_PERIODIC, Z_PERIODIC>((lo, hi), b.slot, b.apart);
     } else {
-        pass.rows::<Y_PERIODIC>((lo, hi), b.slot, b.apart);
+        pass.rows::<Y_PERIODIC, Z_PERIODIC>((lo, hi), b.slot, b.apart);
     }
     let mut report = ForceReport {
         collisions_begun: pass.collisions_begun,
@@ -820,7 +822,7 @@ impl<L: ContactLaw> PairPass<'_, '_, '_, L> {
     /// to j, with its slot: queued if it touches, its history released if
     /// it has one and does not. Returns `|d|^2 - (R_i + R_j)^2` [m^2].
     #[inline(always)]
-    fn test<const Y_PERIODIC: bool>(
+    fn test<const Y_PERIODIC: bool, const Z_PERIODIC: bool>(
         &mut self,
         (i, pi, ri): (usize, Vec3, f64),
         (k, j): (usize, u32),
@@ -828,7 +830,7 @@ impl<L: ContactLaw> PairPass<'_, '_, '_, L> {
     ) -> f64 {
         let bodies = self.s.bodies;
         let (pj, rj) = (*bodies.position(j as usize), bodies.radius(j as usize));
-        let d = self.image.apply_for::<Y_PERIODIC>(pj - pi);
+        let d = self.image.apply_for::<Y_PERIODIC, Z_PERIODIC>(pj - pi);
         let rsum = ri + rj;
         let dist2 = d.norm_squared();
         if (dist2 < rsum * rsum) | (*slot != NO_HISTORY) {
@@ -849,7 +851,7 @@ impl<L: ContactLaw> PairPass<'_, '_, '_, L> {
     /// a row known apart is skipped, and each row tested gets its new bound
     /// in `apart`.
     #[inline(always)]
-    fn rows<const Y_PERIODIC: bool>(
+    fn rows<const Y_PERIODIC: bool, const Z_PERIODIC: bool>(
         &mut self,
         (lo, hi): (usize, usize),
         slots: &mut [u32],
@@ -871,7 +873,7 @@ impl<L: ContactLaw> PairPass<'_, '_, '_, L> {
             let mut excess = f64::INFINITY;
             // Zipped, not indexed: no bounds check on the slots in the hot loop.
             for (m, (&j, slot)) in s.partner[r0..r1].iter().zip(row).enumerate() {
-                let e = self.test::<Y_PERIODIC>(sphere, (r0 + m, j), slot);
+                let e = self.test::<Y_PERIODIC, Z_PERIODIC>(sphere, (r0 + m, j), slot);
                 // Not `f64::min`: one `minsd` (a NaN state stops the run anyway).
                 excess = if e < excess { e } else { excess };
             }
@@ -883,7 +885,7 @@ impl<L: ContactLaw> PairPass<'_, '_, '_, L> {
     /// each with its row's sphere from `owner`; every row is then to be
     /// tested (`apart` 0).
     #[inline(always)]
-    fn every_pair<const Y_PERIODIC: bool>(
+    fn every_pair<const Y_PERIODIC: bool, const Z_PERIODIC: bool>(
         &mut self,
         (lo, hi): (usize, usize),
         slots: &mut [u32],
@@ -895,7 +897,7 @@ impl<L: ContactLaw> PairPass<'_, '_, '_, L> {
         for (m, ((&j, &i), slot)) in pairs.zip(slots).enumerate() {
             let i = i as usize;
             let sphere = (i, *s.bodies.position(i), s.bodies.radius(i));
-            self.test::<Y_PERIODIC>(sphere, (r0 + m, j), slot);
+            self.test::<Y_PERIODIC, Z_PERIODIC>(sphere, (r0 + m, j), slot);
         }
         apart[..hi - lo].fill(0.0);
     }

@@ -208,17 +208,26 @@ impl WrappedImage {
         self.half.y.is_finite()
     }
 
+    /// Whether z is periodic (not where a floor bounds the cell).
+    pub fn z_periodic(&self) -> bool {
+        self.half.z.is_finite()
+    }
+
     /// [`Self::apply`] for a cell periodic in y when `Y_PERIODIC`, else
     /// without the y step, which there adds only `0 * L_y` to y and
     /// `0 * offset` to x (a difference of wrapped positions is never -0, so
-    /// the bits are the same); saves ~9 instructions per call.
+    /// the bits are the same); saves ~9 instructions per call. Without
+    /// `Z_PERIODIC` (and y), z is not periodic and its step, `+ 0 * 0`, is
+    /// left out too: ~6 instructions more, and z's bits as
+    /// [`Domain::min_image_wrapped`] leaves them.
     #[inline(always)]
-    pub fn apply_for<const Y_PERIODIC: bool>(&self, mut d: Vec3) -> Vec3 {
+    pub fn apply_for<const Y_PERIODIC: bool, const Z_PERIODIC: bool>(&self, mut d: Vec3) -> Vec3 {
         if Y_PERIODIC {
             return self.apply(d);
         }
-        for a in [0, 2] {
-            d[a] += self.images(&d, a) * self.length[a];
+        d.x += self.images(&d, 0) * self.length.x;
+        if Z_PERIODIC {
+            d.z += self.images(&d, 2) * self.length.z;
         }
         d
     }
@@ -273,6 +282,7 @@ mod tests {
         for (periodic, sliding) in [
             ([true, false, true], LeesEdwards::default()),
             ([false, false, true], LeesEdwards::default()),
+            ([true, false, false], LeesEdwards::default()),
             ([true; 3], sheared),
         ] {
             let domain = Domain {
@@ -294,11 +304,12 @@ mod tests {
                     pj.z = pi.z - 0.5 * lengths.z;
                 }
                 let d = pj - pi;
-                let a = if periodic[1] {
-                    image.apply_for::<true>(d)
-                } else {
-                    image.apply_for::<false>(d)
+                let a = match (periodic[1], periodic[2]) {
+                    (true, _) => image.apply_for::<true, true>(d),
+                    (false, true) => image.apply_for::<false, true>(d),
+                    (false, false) => image.apply_for::<false, false>(d),
                 };
+                assert_eq!(image.z_periodic(), periodic[2]);
                 let b = domain.min_image_wrapped(d);
                 assert_eq!(
                     a.map(f64::to_bits),
@@ -321,7 +332,8 @@ mod tests {
                 assert_eq!(lanes.lane(1), Vec3::zeros());
                 shifted += usize::from(a != d);
             }
-            // Not a vacuous check: a quarter of the pairs or more (z only) cross a face.
+            // Not a vacuous check: a quarter of the pairs or more (z only,
+            // or x only) cross a face.
             assert!(shifted > 40_000, "{shifted} shifted");
         }
     }
